@@ -1,0 +1,357 @@
+#include "core/json_io.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <system_error>
+
+#include "core/object_set.hpp"
+
+namespace duet {
+
+using nlohmann::json;
+
+InputError::InputError(std::string file, std::string pointer, std::string message)
+    : std::runtime_error(file + ": " + (pointer.empty() ? std::string("(document)") : pointer) +
+                         ": " + message),
+      file_(std::move(file)),
+      pointer_(std::move(pointer)),
+      message_(std::move(message)) {}
+
+JsonCursor::JsonCursor(const json& value, std::string file, std::string pointer)
+    : value_(&value), file_(std::move(file)), pointer_(std::move(pointer)) {}
+
+void JsonCursor::fail(const std::string& message) const {
+  throw InputError(file_, pointer_, message);
+}
+
+namespace {
+std::string type_name(const json& v) { return v.type_name(); }
+// RFC 6901 escaping of a key inside a pointer.
+std::string escape(const std::string& key) {
+  std::string out;
+  for (char ch : key) {
+    if (ch == '~') out += "~0";
+    else if (ch == '/') out += "~1";
+    else out += ch;
+  }
+  return out;
+}
+}  // namespace
+
+bool JsonCursor::has(const std::string& key) const {
+  return value_->is_object() && value_->contains(key);
+}
+
+JsonCursor JsonCursor::at(const std::string& key) const {
+  if (!value_->is_object()) fail("expected an object, found " + type_name(*value_));
+  auto it = value_->find(key);
+  if (it == value_->end()) fail("missing key \"" + key + "\"");
+  return JsonCursor(*it, file_, pointer_ + "/" + escape(key));
+}
+
+JsonCursor JsonCursor::at(std::size_t index) const {
+  return JsonCursor((*value_)[index], file_, pointer_ + "/" + std::to_string(index));
+}
+
+std::size_t JsonCursor::array_size() const {
+  if (!value_->is_array()) fail("expected an array, found " + type_name(*value_));
+  return value_->size();
+}
+
+double JsonCursor::number() const {
+  if (!value_->is_number()) fail("expected a number, found " + type_name(*value_));
+  const double v = value_->get<double>();
+  if (!std::isfinite(v)) fail("expected a finite number");
+  return v;
+}
+
+double JsonCursor::positive() const {
+  const double v = number();
+  if (!(v > 0.0)) fail("expected a positive number, found " + value_->dump());
+  return v;
+}
+
+double JsonCursor::non_negative() const {
+  const double v = number();
+  if (v < 0.0) fail("expected a non-negative number, found " + value_->dump());
+  return v;
+}
+
+std::int64_t JsonCursor::integer(std::int64_t lo, std::int64_t hi) const {
+  if (!value_->is_number_integer())
+    fail("expected an integer, found " + (value_->is_number() ? value_->dump() : type_name(*value_)));
+  if (value_->is_number_unsigned() && value_->get<std::uint64_t>() > static_cast<std::uint64_t>(hi))
+    fail("expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], found " +
+         value_->dump());
+  const auto v = value_->get<std::int64_t>();
+  if (v < lo || v > hi)
+    fail("expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], found " +
+         value_->dump());
+  return v;
+}
+
+std::uint64_t JsonCursor::unsigned_integer() const {
+  if (!value_->is_number_integer() || (!value_->is_number_unsigned() && value_->get<std::int64_t>() < 0))
+    fail("expected a non-negative integer, found " + value_->dump());
+  return value_->get<std::uint64_t>();
+}
+
+bool JsonCursor::boolean() const {
+  if (!value_->is_boolean()) fail("expected true or false, found " + type_name(*value_));
+  return value_->get<bool>();
+}
+
+std::string JsonCursor::string() const {
+  if (!value_->is_string()) fail("expected a string, found " + type_name(*value_));
+  return value_->get<std::string>();
+}
+
+json read_json_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, "", "cannot open the file");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  const std::string text = buffer.str();
+  try {
+    return json::parse(text);
+  } catch (const json::parse_error& e) {
+    // e.byte is 1-based; give line and column, which is what an editor shows.
+    std::size_t line = 1, column = 1;
+    for (std::size_t i = 0; i + 1 < e.byte && i < text.size(); ++i) {
+      if (text[i] == '\n') {
+        ++line;
+        column = 1;
+      } else {
+        ++column;
+      }
+    }
+    std::string what = e.what();
+    const auto colon = what.find("syntax error");
+    if (colon != std::string::npos) what = what.substr(colon);
+    throw InputError(path, "", "invalid JSON at line " + std::to_string(line) + ", column " +
+                                   std::to_string(column) + ": " + what);
+  } catch (const json::exception& e) {
+    throw InputError(path, "", std::string("invalid JSON: ") + e.what());
+  }
+}
+
+namespace {
+
+json vec3(Vec3 v) { return json::array({v.x, v.y, v.z}); }
+json vec2(Vec2 v) { return json::array({v.x, v.y}); }
+json joints(const JointVector& q) {
+  json a = json::array();
+  for (double v : q) a.push_back(v);
+  return a;
+}
+
+Vec2 read_vec2(const JsonCursor& c) {
+  if (c.array_size() != 2) c.fail("expected [x, y]");
+  return Vec2{c.at(0).number(), c.at(1).number()};
+}
+Vec3 read_vec3(const JsonCursor& c) {
+  if (c.array_size() != 3) c.fail("expected [x, y, z]");
+  return Vec3{c.at(0).number(), c.at(1).number(), c.at(2).number()};
+}
+JointVector read_joints(const JsonCursor& c, bool positive) {
+  if (c.array_size() != kJoints) c.fail("expected " + std::to_string(kJoints) + " joint values");
+  JointVector q{};
+  for (std::size_t i = 0; i < q.size(); ++i) q[i] = positive ? c.at(i).positive() : c.at(i).number();
+  return q;
+}
+
+}  // namespace
+
+json scene_to_json(const Scene& s) {
+  json robots = json::array();
+  for (const RobotSetup& r : s.robots) {
+    json slots = json::array();
+    for (const Vec3& p : r.place_slots) slots.push_back(vec3(p));
+    robots.push_back({{"id", r.id},
+                      {"base", vec3(r.base)},
+                      {"base_yaw", r.base_yaw},
+                      {"standby", joints(r.standby)},
+                      {"node", vec2(r.node)},
+                      {"place_slots", slots}});
+  }
+  return json{
+      {"name", s.name},
+      {"shelf", {{"width", s.shelf.width}, {"depth", s.shelf.depth}, {"height", s.shelf.height},
+                 {"wall", s.shelf.wall}}},
+      {"robots", robots},
+      {"tgraph", {{"gripper_radius", s.tgraph.gripper_radius}, {"margin", s.tgraph.margin}}},
+      {"objects", {{"radius_min", s.objects.radius_min}, {"radius_max", s.objects.radius_max},
+                   {"height_min", s.objects.height_min}, {"height_max", s.objects.height_max},
+                   {"gap", s.objects.gap}}},
+      {"grasp_height", s.grasp_height},
+      {"limits", {{"velocity", joints(s.limits.velocity)},
+                  {"acceleration", joints(s.limits.acceleration)},
+                  {"velocity_scaling", s.limits.velocity_scaling},
+                  {"acceleration_scaling", s.limits.acceleration_scaling}}},
+      {"gripper", {{"close_s", s.gripper.close_s}, {"open_s", s.gripper.open_s}}},
+      {"workspace", {{"kind", s.workspace.kind}, {"reach", s.workspace.reach},
+                     {"wall_clearance", s.workspace.wall_clearance}}},
+  };
+}
+
+Scene scene_from_json(const JsonCursor& c) {
+  Scene s;
+  s.name = c.at("name").string();
+  const JsonCursor shelf = c.at("shelf");
+  s.shelf = Shelf{shelf.at("width").positive(), shelf.at("depth").positive(),
+                  shelf.at("height").positive(), shelf.at("wall").positive()};
+  const JsonCursor robots = c.at("robots");
+  const std::size_t m = robots.array_size();
+  if (m < 1 || m > 8) robots.fail("expected 1 to 8 robots");
+  for (std::size_t i = 0; i < m; ++i) {
+    const JsonCursor rc = robots.at(i);
+    RobotSetup r;
+    r.id = static_cast<int>(rc.at("id").integer(1, 8));
+    if (r.id != static_cast<int>(i) + 1)
+      rc.at("id").fail("robots must be numbered 1.." + std::to_string(m) + " in order");
+    r.base = read_vec3(rc.at("base"));
+    r.base_yaw = rc.at("base_yaw").number();
+    r.standby = read_joints(rc.at("standby"), false);
+    r.node = read_vec2(rc.at("node"));
+    const JsonCursor slots = rc.at("place_slots");
+    for (std::size_t k = 0; k < slots.array_size(); ++k) r.place_slots.push_back(read_vec3(slots.at(k)));
+    s.robots.push_back(r);
+  }
+  const JsonCursor tg = c.at("tgraph");
+  s.tgraph = TGraphParams{tg.at("gripper_radius").non_negative(), tg.at("margin").non_negative()};
+  const JsonCursor ob = c.at("objects");
+  s.objects = ObjectRanges{ob.at("radius_min").positive(), ob.at("radius_max").positive(),
+                           ob.at("height_min").positive(), ob.at("height_max").positive(),
+                           ob.at("gap").non_negative()};
+  if (s.objects.radius_max < s.objects.radius_min)
+    ob.at("radius_max").fail("must not be below radius_min");
+  if (s.objects.height_max < s.objects.height_min)
+    ob.at("height_max").fail("must not be below height_min");
+  s.grasp_height = c.at("grasp_height").positive();
+  const JsonCursor lim = c.at("limits");
+  s.limits.velocity = read_joints(lim.at("velocity"), true);
+  s.limits.acceleration = read_joints(lim.at("acceleration"), true);
+  s.limits.velocity_scaling = lim.at("velocity_scaling").positive();
+  s.limits.acceleration_scaling = lim.at("acceleration_scaling").positive();
+  if (s.limits.velocity_scaling > 1.0) lim.at("velocity_scaling").fail("must be at most 1");
+  if (s.limits.acceleration_scaling > 1.0) lim.at("acceleration_scaling").fail("must be at most 1");
+  const JsonCursor gr = c.at("gripper");
+  s.gripper = GripperTimes{gr.at("close_s").non_negative(), gr.at("open_s").non_negative()};
+  const JsonCursor ws = c.at("workspace");
+  s.workspace.kind = ws.at("kind").string();
+  if (s.workspace.kind != "planar_reach") ws.at("kind").fail("unknown workspace model (known: planar_reach)");
+  s.workspace.reach = ws.at("reach").positive();
+  s.workspace.wall_clearance = ws.at("wall_clearance").non_negative();
+  return s;
+}
+
+json instance_to_json(const Instance& inst) {
+  json objects = json::array();
+  for (const Object& o : inst.objects)
+    objects.push_back({{"id", o.id}, {"x", o.x}, {"y", o.y}, {"r", o.r}, {"h", o.h}});
+  return json{{"id", inst.id}, {"seed", inst.seed}, {"target", inst.target}, {"objects", objects}};
+}
+
+Instance instance_from_json(const JsonCursor& c, const Scene& scene) {
+  Instance inst;
+  inst.id = c.at("id").string();
+  if (inst.id.empty()) c.at("id").fail("must not be empty");
+  inst.seed = c.at("seed").unsigned_integer();
+  const JsonCursor objects = c.at("objects");
+  const std::size_t n = objects.array_size();
+  if (n < 1 || n > static_cast<std::size_t>(kMaxObjects))
+    objects.fail("expected 1 to " + std::to_string(kMaxObjects) + " objects, found " + std::to_string(n));
+  for (std::size_t i = 0; i < n; ++i) {
+    const JsonCursor oc = objects.at(i);
+    Object o;
+    o.id = static_cast<int>(oc.at("id").integer(0, kMaxObjects - 1));
+    if (o.id != static_cast<int>(i)) oc.at("id").fail("object ids must be 0..N-1 in order");
+    o.x = oc.at("x").number();
+    o.y = oc.at("y").number();
+    o.r = oc.at("r").positive();
+    o.h = oc.at("h").positive();
+    if (!inside_shelf(scene.shelf, o.centre(), o.r)) oc.fail("object is not inside the shelf");
+    if (o.h > scene.shelf.height) oc.at("h").fail("object is taller than the shelf");
+    for (const Object& p : inst.objects)
+      if (squared_distance(o.centre(), p.centre()) < (o.r + p.r) * (o.r + p.r))
+        oc.fail("object overlaps object " + std::to_string(p.id));
+    inst.objects.push_back(o);
+  }
+  inst.target = static_cast<int>(c.at("target").integer(0, static_cast<std::int64_t>(n) - 1));
+  return inst;
+}
+
+json instances_to_json(const InstanceSet& set) {
+  json instances = json::array();
+  for (const Instance& inst : set.instances) instances.push_back(instance_to_json(inst));
+  return json{{"format", kInstancesFormat},
+              {"scene", scene_to_json(set.scene)},
+              {"generator", {{"seed", set.generator.seed}, {"objects", set.generator.objects},
+                             {"count", set.generator.count}}},
+              {"instances", instances}};
+}
+
+InstanceSet instances_from_json(const JsonCursor& c) {
+  const std::string format = c.at("format").string();
+  if (format != kInstancesFormat)
+    c.at("format").fail("expected \"" + std::string(kInstancesFormat) + "\", found \"" + format + "\"");
+  InstanceSet set;
+  set.scene = scene_from_json(c.at("scene"));
+  const JsonCursor gen = c.at("generator");
+  set.generator.seed = gen.at("seed").unsigned_integer();
+  set.generator.objects = static_cast<int>(gen.at("objects").integer(0, kMaxObjects));
+  set.generator.count = static_cast<int>(gen.at("count").integer(0, 100000000));
+  const JsonCursor list = c.at("instances");
+  const std::size_t count = list.array_size();
+  if (count == 0) list.fail("expected at least one instance");
+  for (std::size_t i = 0; i < count; ++i) {
+    Instance inst = instance_from_json(list.at(i), set.scene);
+    for (const Instance& other : set.instances)
+      if (other.id == inst.id) list.at(i).at("id").fail("duplicate instance id \"" + inst.id + "\"");
+    set.instances.push_back(std::move(inst));
+  }
+  return set;
+}
+
+InstanceSet load_instances(const std::string& path) {
+  const json doc = read_json_file(path);
+  return instances_from_json(JsonCursor(doc, path));
+}
+
+Scene load_scene(const std::string& name_or_path) {
+  if (auto preset = scene_preset(name_or_path)) return *preset;
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(name_or_path, ec)) {
+    std::string known;
+    for (const auto& n : scene_preset_names()) known += (known.empty() ? "" : ", ") + n;
+    throw InputError(name_or_path, "", "unknown scene: neither a preset (" + known + ") nor a JSON file");
+  }
+  const json doc = read_json_file(name_or_path);
+  const JsonCursor c(doc, name_or_path);
+  if (c.has("format")) return instances_from_json(c).scene;
+  return scene_from_json(c);
+}
+
+std::string dump_pretty(const json& j) { return j.dump(1) + "\n"; }
+
+void write_file_atomic(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw std::runtime_error("cannot write " + tmp);
+    out << text;
+    out.flush();
+    if (!out) throw std::runtime_error("cannot write " + tmp);
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::filesystem::remove(tmp, ec);
+    throw std::runtime_error("cannot rename " + tmp + " to " + path);
+  }
+}
+
+}  // namespace duet

@@ -1,0 +1,87 @@
+// Versioned JSON files with validation (DESIGN §2, §12).
+//
+// Every loader reports the first problem as an InputError naming the file,
+// the JSON pointer and what is wrong; the command-line tool prints it as one
+// line and exits with status 2.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+
+#include "core/instance.hpp"
+#include "core/scene.hpp"
+
+namespace duet {
+
+inline constexpr const char* kInstancesFormat = "duet.instances/1";
+inline constexpr const char* kResultsFormat = "duet.results/1";
+
+class InputError : public std::runtime_error {
+ public:
+  InputError(std::string file, std::string pointer, std::string message);
+  const std::string& file() const { return file_; }
+  const std::string& pointer() const { return pointer_; }
+  const std::string& message() const { return message_; }
+
+ private:
+  std::string file_, pointer_, message_;
+};
+
+/// A read position in a parsed document: typed accessors that throw
+/// InputError with this position's JSON pointer.
+class JsonCursor {
+ public:
+  JsonCursor(const nlohmann::json& value, std::string file, std::string pointer = "");
+
+  const nlohmann::json& value() const { return *value_; }
+  const std::string& pointer() const { return pointer_; }
+  const std::string& file() const { return file_; }
+  [[noreturn]] void fail(const std::string& message) const;
+
+  bool has(const std::string& key) const;
+  JsonCursor at(const std::string& key) const;  // requires an object with that key
+  JsonCursor at(std::size_t index) const;
+  std::size_t array_size() const;               // requires an array
+
+  double number() const;  // finite
+  double positive() const;
+  double non_negative() const;
+  std::int64_t integer(std::int64_t lo, std::int64_t hi) const;
+  std::uint64_t unsigned_integer() const;
+  bool boolean() const;
+  std::string string() const;
+
+ private:
+  const nlohmann::json* value_;
+  std::string file_;
+  std::string pointer_;
+};
+
+/// Parses a whole file; a syntax error or a missing file is an InputError.
+nlohmann::json read_json_file(const std::string& path);
+
+nlohmann::json scene_to_json(const Scene& scene);
+Scene scene_from_json(const JsonCursor& c);
+
+nlohmann::json instance_to_json(const Instance& instance);
+/// Validates geometry against the scene: radii, inside the shelf, no overlap, target id.
+Instance instance_from_json(const JsonCursor& c, const Scene& scene);
+
+nlohmann::json instances_to_json(const InstanceSet& set);
+InstanceSet instances_from_json(const JsonCursor& c);
+InstanceSet load_instances(const std::string& path);
+
+/// A scene by preset name, or from a JSON file (a scene object, or an
+/// instances file whose scene is taken).  Unknown names are InputErrors.
+Scene load_scene(const std::string& name_or_path);
+
+/// Writes text to path atomically: a temporary file beside it, then rename.
+void write_file_atomic(const std::string& path, const std::string& text);
+
+/// Canonical serialization used for every file Duet writes.
+std::string dump_pretty(const nlohmann::json& j);
+
+}  // namespace duet

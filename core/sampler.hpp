@@ -1,0 +1,36 @@
+// The portable seeded instance sampler (DESIGN §4).
+#pragma once
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+
+#include "core/instance.hpp"
+#include "core/scene.hpp"
+
+namespace duet {
+
+/// Thrown when the scene cannot hold the requested instance.
+class SamplingError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Seed of instance `index` of the set (seed, objects): independent of how
+/// many instances are drawn.
+std::uint64_t instance_stream_seed(std::uint64_t seed, int objects, int index);
+
+/// Draws instance `index` of the set (seed, objects) in the scene: objects
+/// uniformly in the shelf without overlap, the target among objects inside
+/// every robot's workspace; trivial and infeasible draws are redrawn from the
+/// same stream.  Positions and sizes are on a 0.1 mm lattice.
+Instance draw_instance(const Scene& scene, int objects, std::uint64_t seed, int index);
+
+/// `count` instances, instance i = draw_instance(scene, objects, seed, i).
+InstanceSet generate_instances(const Scene& scene, int objects, int count, std::uint64_t seed);
+
+/// Why an instance is unusable for the protocol ("" if usable): trivial
+/// (a robot reaches the target directly) or infeasible (no robot has a plan).
+std::string instance_defect(const Scene& scene, const Instance& instance);
+
+}  // namespace duet

@@ -1,0 +1,112 @@
+// The scene: shelf, robots, T-graph parameters and object ranges (DESIGN §3).
+//
+// A scene is a plain value; it loads from JSON (core/json_io.hpp) or from a
+// named preset.  Every instance file embeds the full scene it was drawn in.
+#pragma once
+
+#include <array>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/geometry.hpp"
+
+namespace duet {
+
+inline constexpr int kJoints = 7;  // a Franka Panda
+using JointVector = std::array<double, kJoints>;
+
+/// Interior box of the shelf: x in [-width/2, width/2], y in [0, depth],
+/// z in [0, height]; walls of the given thickness around it, front open.
+struct Shelf {
+  double width = 1.1;
+  double depth = 0.5;
+  double height = 0.85;
+  double wall = 0.02;
+  friend bool operator==(const Shelf&, const Shelf&) = default;
+};
+
+struct RobotSetup {
+  int id = 1;                    // robots are numbered 1..M (paper §III)
+  Vec3 base;                     // mounting point of link0
+  double base_yaw = 0.0;         // rotation of the base about z (pi/2: its x axis along +y)
+  JointVector standby{};         // standby configuration
+  Vec2 node;                     // robot node R_i of the T-graph (on the floor plane)
+  std::vector<Vec3> place_slots; // where relocated objects go, outside the shelf
+  friend bool operator==(const RobotSetup&, const RobotSetup&) = default;
+};
+
+/// Surrogate of the gripper for the T-graph (DESIGN §5): an edge is blocked by
+/// object k when the segment passes closer than r_k + gripper_radius + margin.
+struct TGraphParams {
+  double gripper_radius = 0.045;
+  double margin = 0.005;
+  friend bool operator==(const TGraphParams&, const TGraphParams&) = default;
+};
+
+/// Ranges the sampler draws objects from (DESIGN §4).
+struct ObjectRanges {
+  double radius_min = 0.025;
+  double radius_max = 0.035;
+  double height_min = 0.10;
+  double height_max = 0.20;
+  double gap = 0.01;  // least clearance between two objects' surfaces
+  friend bool operator==(const ObjectRanges&, const ObjectRanges&) = default;
+};
+
+/// Joint velocity and acceleration limits with their scaling (DESIGN §8).
+struct JointLimits {
+  JointVector velocity{};
+  JointVector acceleration{};
+  double velocity_scaling = 1.0;
+  double acceleration_scaling = 1.0;
+  friend bool operator==(const JointLimits&, const JointLimits&) = default;
+};
+
+struct GripperTimes {
+  double close_s = 0.5;
+  double open_s = 0.5;
+  friend bool operator==(const GripperTimes&, const GripperTimes&) = default;
+};
+
+/// The workspace test used by the sampler (DESIGN §4).  Until the motion
+/// model lands this is a planar reach model: a point is in robot i's workspace
+/// iff it is inside the shelf, within `reach` of the base (horizontally) and
+/// at least `wall_clearance` from the side walls, where the hand fits.
+struct WorkspaceModel {
+  std::string kind = "planar_reach";
+  double reach = 0.95;
+  double wall_clearance = 0.09;
+  friend bool operator==(const WorkspaceModel&, const WorkspaceModel&) = default;
+};
+
+struct Scene {
+  std::string name = "paper";
+  Shelf shelf;
+  std::vector<RobotSetup> robots;
+  TGraphParams tgraph;
+  ObjectRanges objects;
+  double grasp_height = 0.08;
+  JointLimits limits;
+  GripperTimes gripper;
+  WorkspaceModel workspace;
+  friend bool operator==(const Scene&, const Scene&) = default;
+
+  int robot_count() const { return static_cast<int>(robots.size()); }
+  /// Robot by id (1-based).
+  const RobotSetup& robot(int id) const { return robots.at(static_cast<std::size_t>(id - 1)); }
+};
+
+/// Names of the built-in presets.
+std::vector<std::string> scene_preset_names();
+/// A preset by name, or nullopt.
+std::optional<Scene> scene_preset(std::string_view name);
+
+/// Whether point p (floor plane) is in robot `robot_id`'s workspace.
+bool in_workspace(const Scene& scene, int robot_id, Vec2 p);
+
+/// Whether a cylinder of radius r at p lies inside the shelf interior.
+bool inside_shelf(const Shelf& shelf, Vec2 p, double r);
+
+}  // namespace duet

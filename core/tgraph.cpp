@@ -1,0 +1,195 @@
+#include "core/tgraph.hpp"
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace duet {
+namespace {
+
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+
+bool exact_blocked(Vec2 a, Vec2 b, Vec2 c, double threshold2) {
+  const Kernel::Point_2 pa(a.x, a.y), pb(b.x, b.y), pc(c.x, c.y);
+  const auto compare = Kernel().compare_squared_distance_2_object();
+  if (pa == pb)  // a zero-length edge is its endpoint
+    return compare(pa, pc, threshold2) == CGAL::SMALLER;
+  return compare(Kernel::Segment_2(pa, pb), pc, threshold2) == CGAL::SMALLER;
+}
+
+}  // namespace
+
+bool segment_blocked(Vec2 a, Vec2 b, Vec2 c, double threshold2) {
+  // Clear case 1: c is far outside the segment's bounding box.
+  const double reach = std::sqrt(threshold2) * (1.0 + 1e-9) + 1e-9;
+  if (c.x < std::min(a.x, b.x) - reach || c.x > std::max(a.x, b.x) + reach ||
+      c.y < std::min(a.y, b.y) - reach || c.y > std::max(a.y, b.y) + reach)
+    return false;
+  // Clear case 2: the double estimate is far from the threshold.  Its error is
+  // a few ulps of |ab|^2 + |ac|^2; the guard band is ~10^6 times that.
+  const double abx = b.x - a.x, aby = b.y - a.y, acx = c.x - a.x, acy = c.y - a.y;
+  const double ab2 = abx * abx + aby * aby;
+  const double ac2 = acx * acx + acy * acy;
+  double t = ab2 > 0.0 ? (acx * abx + acy * aby) / ab2 : 0.0;
+  t = std::clamp(t, 0.0, 1.0);
+  const double dx = acx - t * abx, dy = acy - t * aby;
+  const double d2 = dx * dx + dy * dy;
+  const double band = 1e-10 * (1.0 + ab2 + ac2 + threshold2);
+  if (d2 > threshold2 + band) return false;
+  if (d2 < threshold2 - band) return true;
+  return exact_blocked(a, b, c, threshold2);
+}
+
+Clutter::Clutter(const Instance& instance, const Scene& scene) : target_(instance.target) {
+  const double inflate = scene.tgraph.gripper_radius + scene.tgraph.margin;
+  for (const Object& o : instance.objects) {
+    centres_.push_back(o.centre());
+    const double t = o.r + inflate;  // (r_k + r_g + m), IEEE double as written
+    threshold2_.push_back(t * t);
+  }
+  for (const RobotSetup& r : scene.robots) robot_nodes_.push_back(r.node);
+}
+
+bool Clutter::edge_free(Vec2 a, int a_object, Vec2 b, int b_object,
+                        const ObjectSet& removed) const {
+  for (int k = 0; k < object_count(); ++k) {
+    if (k == a_object || k == b_object || removed.contains(k)) continue;
+    if (segment_blocked(a, b, centres_[static_cast<std::size_t>(k)],
+                        threshold2_[static_cast<std::size_t>(k)]))
+      return false;
+  }
+  return true;
+}
+
+bool Clutter::can_access(int robot, int object, const ObjectSet& removed,
+                         const ObjectSet& failed) const {
+  if (removed.contains(object) || failed.contains(object)) return false;
+  // Breadth-first over {R_i} and the free nodes; edges tested on demand.
+  std::vector<int> frontier{-1};  // -1 is the robot node
+  ObjectSet reached;
+  auto pos = [&](int n) { return n < 0 ? robot_node(robot) : centre(n); };
+  for (std::size_t head = 0; head < frontier.size(); ++head) {
+    const int u = frontier[head];
+    if (edge_free(pos(u), u, centre(object), object, removed)) return true;
+    for (int f = 0; f < object_count(); ++f) {
+      if (!removed.contains(f) || reached.contains(f)) continue;
+      if (edge_free(pos(u), u, centre(f), f, removed)) {
+        reached.insert(f);
+        frontier.push_back(f);
+      }
+    }
+  }
+  return false;
+}
+
+TGraph::TGraph(const Clutter& clutter, int robot, const ObjectSet& removed,
+               const ObjectSet& failed)
+    : robot_(robot) {
+  nodes_.push_back(TGraphNode{NodeKind::robot, -1, clutter.robot_node(robot)});
+  for (int o = 0; o < clutter.object_count(); ++o)
+    nodes_.push_back(TGraphNode{removed.contains(o) ? NodeKind::free : NodeKind::object, o,
+                                clutter.centre(o)});
+  const auto n = nodes_.size();
+  adjacency_.assign(n * n, 0);
+  auto isolated = [&](const TGraphNode& v) {
+    return v.kind == NodeKind::object && failed.contains(v.object);
+  };
+  for (std::size_t u = 0; u < n; ++u) {
+    if (isolated(nodes_[u])) continue;
+    for (std::size_t v = u + 1; v < n; ++v) {
+      if (isolated(nodes_[v])) continue;
+      if (clutter.edge_free(nodes_[u].position, nodes_[u].object, nodes_[v].position,
+                            nodes_[v].object, removed)) {
+        adjacency_[u * n + v] = 1;
+        adjacency_[v * n + u] = 1;
+      }
+    }
+  }
+}
+
+int TGraph::node_of(int object) const {
+  for (std::size_t i = 1; i < nodes_.size(); ++i)
+    if (nodes_[i].object == object) return static_cast<int>(i);
+  return -1;
+}
+
+bool TGraph::can_access(int object) const {
+  const int target_node = node_of(object);
+  if (target_node < 0 || nodes_[static_cast<std::size_t>(target_node)].kind != NodeKind::object)
+    return false;
+  const int n = static_cast<int>(nodes_.size());
+  std::vector<char> seen(static_cast<std::size_t>(n), 0);
+  std::vector<int> frontier{0};
+  seen[0] = 1;
+  for (std::size_t head = 0; head < frontier.size(); ++head) {
+    const int u = frontier[head];
+    if (adjacent(u, target_node)) return true;
+    for (int v = 1; v < n; ++v)
+      if (!seen[static_cast<std::size_t>(v)] &&
+          nodes_[static_cast<std::size_t>(v)].kind == NodeKind::free && adjacent(u, v)) {
+        seen[static_cast<std::size_t>(v)] = 1;
+        frontier.push_back(v);
+      }
+  }
+  return false;
+}
+
+std::optional<Plan> TGraph::plan(int target) const {
+  const int goal = node_of(target);
+  if (goal < 0 || nodes_[static_cast<std::size_t>(goal)].kind != NodeKind::object)
+    return std::nullopt;
+  // Dijkstra on labels (present objects, length, node-id sequence), compared
+  // lexicographically.  Extending two paths that end at the same node by the
+  // same edge keeps their order, so label-setting is exact.
+  struct Label {
+    int count = std::numeric_limits<int>::max();
+    double length = 0.0;
+    std::vector<int> sequence;  // object ids of the nodes after R_i
+    bool operator<(const Label& o) const {
+      if (count != o.count) return count < o.count;
+      if (length != o.length) return length < o.length;
+      return sequence < o.sequence;
+    }
+  };
+  const auto n = nodes_.size();
+  std::vector<Label> label(n);
+  std::vector<char> done(n, 0);
+  label[0].count = 0;
+  for (;;) {
+    std::size_t u = n;
+    for (std::size_t v = 0; v < n; ++v)
+      if (!done[v] && label[v].count != std::numeric_limits<int>::max() &&
+          (u == n || label[v] < label[u]))
+        u = v;
+    if (u == n) return std::nullopt;
+    if (static_cast<int>(u) == goal) break;
+    done[u] = 1;
+    for (std::size_t v = 1; v < n; ++v) {
+      if (done[v] || !adjacent(static_cast<int>(u), static_cast<int>(v))) continue;
+      Label cand;
+      cand.count = label[u].count + (nodes_[v].kind == NodeKind::object ? 1 : 0);
+      cand.length = label[u].length + distance(nodes_[u].position, nodes_[v].position);
+      cand.sequence = label[u].sequence;
+      cand.sequence.push_back(nodes_[v].object);
+      if (cand < label[v]) label[v] = std::move(cand);
+    }
+  }
+  Plan plan;
+  plan.robot = robot_;
+  plan.length = label[static_cast<std::size_t>(goal)].length;
+  for (int object : label[static_cast<std::size_t>(goal)].sequence) {
+    const int node = node_of(object);
+    if (nodes_[static_cast<std::size_t>(node)].kind == NodeKind::object)
+      plan.objects.push_back(object);
+  }
+  return plan;
+}
+
+std::optional<Plan> plan_for_robot(const Clutter& clutter, int robot, const ObjectSet& removed,
+                                   const ObjectSet& failed) {
+  return TGraph(clutter, robot, removed, failed).plan(clutter.target());
+}
+
+}  // namespace duet

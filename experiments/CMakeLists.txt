@@ -1,0 +1,22 @@
+# duet::experiments — the drivers (DESIGN §1): the duet tool and the benchmarks.
+add_library(duet_experiments build_info.cpp sweep.cpp reproduce.cpp show.cpp)
+add_library(duet::experiments ALIAS duet_experiments)
+set_target_properties(duet_experiments PROPERTIES EXPORT_NAME experiments)
+target_link_libraries(duet_experiments PUBLIC duet_planners CLI11::CLI11 Threads::Threads)
+target_compile_definitions(duet_experiments PRIVATE DUET_GIT_COMMIT="${DUET_GIT_COMMIT}" DUET_VERSION="${PROJECT_VERSION}")
+target_compile_options(duet_experiments PRIVATE ${DUET_WARNINGS})
+
+add_executable(duet duet/main.cpp)
+target_link_libraries(duet PRIVATE duet_experiments)
+target_compile_definitions(duet PRIVATE DUET_GIT_COMMIT="${DUET_GIT_COMMIT}" DUET_VERSION="${PROJECT_VERSION}")
+target_compile_options(duet PRIVATE ${DUET_WARNINGS})
+install(TARGETS duet_experiments EXPORT duetTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS duet RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY ./ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/duet/experiments FILES_MATCHING PATTERN "*.hpp")
+
+if(DUET_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_executable(duet_bench bench/bench_task_level.cpp)
+  target_link_libraries(duet_bench PRIVATE duet_planners benchmark::benchmark)
+  target_compile_options(duet_bench PRIVATE ${DUET_WARNINGS})
+endif()

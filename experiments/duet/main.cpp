@@ -1,0 +1,122 @@
+// duet: the command-line tool (DESIGN §12).
+//
+// Bad input — a malformed file, an unknown method or scene, a bad flag — gets
+// one line on stderr naming the file, the JSON pointer and what is wrong,
+// exit status 2, and no output file.
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <iostream>
+
+#include "core/json_io.hpp"
+#include "core/sampler.hpp"
+#include "experiments/reproduce.hpp"
+#include "experiments/show.hpp"
+#include "experiments/sweep.hpp"
+#include "planners/allocation/registry.hpp"
+
+namespace {
+
+constexpr int kBadInput = 2;
+
+int fail(const std::string& line) {
+  std::fprintf(stderr, "duet: error: %s\n", line.c_str());
+  return kBadInput;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace duet;
+  CLI::App app{"Duet: two-arm object retrieval in clutter (Ahn, Kim, Nam, ICRA 2022), reproducibly"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string(DUET_VERSION) + " (" + DUET_GIT_COMMIT + ")");
+
+  // generate
+  std::string scene_name = "paper", out;
+  int objects = 0, count = 0;
+  std::uint64_t seed = 1;
+  auto* generate = app.add_subcommand("generate", "draw a seeded instance set");
+  generate->add_option("--scene", scene_name, "scene preset or JSON file")->capture_default_str();
+  generate->add_option("--objects", objects, "objects per instance (N)")->required()->check(CLI::Range(2, kMaxObjects));
+  generate->add_option("--count", count, "number of instances")->required()->check(CLI::Range(1, 1000000));
+  generate->add_option("--seed", seed, "seed of the set")->required();
+  generate->add_option("--out", out, "instances file to write")->required();
+
+  // run
+  SweepOptions sweep;
+  std::string methods = "search,greedy,distance,random";
+  sweep.motion = "rrtconnect";
+  auto* run = app.add_subcommand("run", "run methods on an instance set into a results file");
+  run->add_option("--instances", sweep.instances_path, "instances file")->required();
+  run->add_option("--methods", methods, "comma-separated methods (" + allocator_names() + ")")->capture_default_str();
+  run->add_option("--motion", sweep.motion, "rrtconnect (default) or none (task level)")
+      ->check(CLI::IsMember({"rrtconnect", "none"}))->capture_default_str();
+  run->add_option("--workers", sweep.workers, "parallel runs")->check(CLI::Range(1, 256))->capture_default_str();
+  run->add_flag("--resume", sweep.resume, "continue an interrupted results file");
+  run->add_option("--time-limit", sweep.run.time_limit_s, "seconds per run")->check(CLI::PositiveNumber)->capture_default_str();
+  run->add_option("--max-replans", sweep.run.max_replans, "replans before a run fails")->check(CLI::Range(0, 100000))->capture_default_str();
+  run->add_flag("!--progress", sweep.progress, "no progress display");
+  run->add_option("--out", sweep.out, "results file (JSONL)")->required();
+
+  // show
+  ShowOptions show;
+  auto* show_cmd = app.add_subcommand("show", "draw an instance, its T-graphs, plans and an allocation as SVG");
+  show_cmd->add_option("--instances", show.instances_path, "instances file")->required();
+  show_cmd->add_option("--instance", show.instance, "instance id or index (default: the first)");
+  show_cmd->add_option("--method", show.method, "method whose allocation is drawn")->capture_default_str();
+  show_cmd->add_option("--out", show.out, "SVG file to write")->required();
+
+  // reproduce
+  ReproduceOptions reproduce;
+  reproduce.motion = "rrtconnect";
+  auto* repro = app.add_subcommand("reproduce", "the paper protocol end to end (DESIGN §10)");
+  repro->add_option("--out", reproduce.out, "output folder")->capture_default_str();
+  repro->add_option("--workers", reproduce.workers, "parallel runs")->check(CLI::Range(1, 256))->capture_default_str();
+  repro->add_option("--motion", reproduce.motion, "rrtconnect (default) or none (task level)")
+      ->check(CLI::IsMember({"rrtconnect", "none"}))->capture_default_str();
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::string what = e.what();
+    if (what.find('\n') != std::string::npos) what = what.substr(0, what.find('\n'));
+    return fail(what + " (see duet --help)");
+  }
+
+  try {
+    if (generate->parsed()) {
+      const Scene scene = load_scene(scene_name);
+      const InstanceSet set = generate_instances(scene, objects, count, seed);
+      write_file_atomic(out, dump_pretty(instances_to_json(set)));
+      std::fprintf(stderr, "duet: wrote %d instances of %d objects to %s\n", count, objects, out.c_str());
+    } else if (run->parsed()) {
+      sweep.methods = parse_methods(methods);
+      const SweepSummary s = run_sweep(sweep);
+      std::fprintf(stderr, "duet: %d runs in %s (%d resumed, %d run now, %d unsuccessful) in %.2f s\n", s.total,
+                   sweep.out.c_str(), s.resumed, s.ran, s.failures, s.wall_s);
+      if (s.errors > 0) return 1;
+    } else if (show_cmd->parsed()) {
+      if (!find_allocator(show.method))
+        throw InputError("--method", "", "unknown method \"" + show.method + "\" (known: " + allocator_names() + ")");
+      write_show_svg(show);
+      std::fprintf(stderr, "duet: wrote %s\n", show.out.c_str());
+    } else if (repro->parsed()) {
+      return run_reproduce(reproduce);
+    }
+  } catch (const InputError& e) {
+    return fail(e.what());
+  } catch (const SamplingError& e) {
+    return fail(e.what());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "duet: internal error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,260 @@
+#include "experiments/sweep.hpp"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include "core/json_io.hpp"
+#include "core/random.hpp"
+#include "experiments/build_info.hpp"
+#include "planners/allocation/registry.hpp"
+
+namespace duet {
+
+using nlohmann::json;
+
+std::vector<std::string> parse_methods(const std::string& list) {
+  std::vector<std::string> methods;
+  std::stringstream in(list);
+  std::string name;
+  while (std::getline(in, name, ',')) {
+    if (!find_allocator(name))
+      throw InputError("--methods", "", "unknown method \"" + name + "\" (known: " + allocator_names() + ")");
+    for (const auto& m : methods)
+      if (m == name) throw InputError("--methods", "", "method \"" + name + "\" given twice");
+    methods.push_back(name);
+  }
+  if (methods.empty()) throw InputError("--methods", "", "no method given (known: " + allocator_names() + ")");
+  return methods;
+}
+
+json results_header(const InstanceSet& set, const SweepOptions& options) {
+  json methods = json::array();
+  for (const std::string& name : options.methods) {
+    const AllocatorInfo* info = find_allocator(name);
+    methods.push_back({{"name", info->name}, {"label", info->label}, {"offline", info->offline}});
+  }
+  json seeds = json::array();
+  for (const Instance& inst : set.instances)
+    seeds.push_back({{"instance", inst.id}, {"seed", inst.seed}});
+  const std::string canonical = instances_to_json(set).dump();
+  json header = {{"scene", scene_to_json(set.scene)},
+                 {"instances", {{"file", options.instances_path},
+                                {"count", set.instances.size()},
+                                {"digest", hash_name(canonical)},
+                                {"generator", {{"seed", set.generator.seed}, {"objects", set.generator.objects},
+                                               {"count", set.generator.count}}}}},
+                 {"methods", methods},
+                 {"parameters", {{"motion", options.motion},
+                                 {"time_limit_s", options.run.time_limit_s},
+                                 {"max_replans", options.run.max_replans}}},
+                 {"seeds", {{"generator", set.generator.seed},
+                            {"instances", seeds},
+                            {"runs", "derive_seed(instance seed, fnv1a64(method))"}}}};
+  header.update(build_info());
+  header.update(host_info());
+  return header;
+}
+
+namespace {
+
+using RunKey = std::pair<std::string, std::string>;  // (instance id, method)
+
+json header_for_comparison(json header) {
+  header.erase("host");
+  header.erase("date");
+  return header;
+}
+
+// Reads a results file left by an earlier (possibly killed) sweep.
+std::map<RunKey, std::string> read_finished(const std::string& path, const json& expected_header) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, "", "cannot open the results file to resume");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  const std::string text = buffer.str();
+  std::map<RunKey, std::string> finished;
+  std::size_t pos = 0;
+  int line_no = 0;
+  while (pos < text.size()) {
+    const std::size_t end = text.find('\n', pos);
+    const bool complete = end != std::string::npos;
+    const std::string line = text.substr(pos, complete ? end - pos : std::string::npos);
+    pos = complete ? end + 1 : text.size();
+    ++line_no;
+    const std::string where = "/line/" + std::to_string(line_no);
+    json record;
+    try {
+      record = json::parse(line);
+    } catch (const json::exception&) {
+      if (!complete) {  // the line in flight when the sweep was killed
+        std::fprintf(stderr, "duet: %s: dropping the unfinished last line\n", path.c_str());
+        break;
+      }
+      throw InputError(path, where, "not a JSON record");
+    }
+    if (line_no == 1) {
+      if (!record.is_object() || record.value("format", "") != kResultsFormat || !record.contains("header"))
+        throw InputError(path, where, "not a duet.results/1 file");
+      if (header_for_comparison(record["header"]) != header_for_comparison(expected_header))
+        throw InputError(path, "/header", "was written for other inputs, parameters or build; "
+                                          "resume needs the same ones (or remove the file)");
+      continue;
+    }
+    if (!record.is_object() || !record.contains("instance") || !record.contains("method") ||
+        !record["instance"].is_string() || !record["method"].is_string())
+      throw InputError(path, where, "not a run record");
+    finished[{record["instance"].get<std::string>(), record["method"].get<std::string>()}] = line;
+  }
+  if (line_no == 0) throw InputError(path, "", "empty results file");
+  return finished;
+}
+
+class Progress {
+ public:
+  Progress(bool enabled, int total) : enabled_(enabled), tty_(isatty(2) != 0), total_(total) {}
+  void update(int done, int failures, bool final = false) {
+    if (!enabled_) return;
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    const int bucket = total_ > 0 ? done * 10 / total_ : 10;
+    if (!tty_ && !final && bucket == last_bucket_) return;
+    last_bucket_ = bucket;
+    const double eta = done > done0_ ? elapsed / (done - done0_) * (total_ - done) : 0.0;
+    std::fprintf(stderr, "%sruns %d/%d, %.1f s elapsed, ~%.0f s left, %d failed%s", tty_ ? "\r" : "", done, total_,
+                 elapsed, eta, failures, tty_ && !final ? "   " : "\n");
+    std::fflush(stderr);
+  }
+  void start_at(int done) { done0_ = done; }
+
+ private:
+  bool enabled_, tty_;
+  int total_, done0_ = 0, last_bucket_ = -1;
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+};
+
+}  // namespace
+
+SweepSummary run_sweep(const SweepOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  // Everything is validated before the results file is touched.
+  if (options.motion != "none")
+    throw InputError("--motion", "", "\"" + options.motion +
+                                         "\" is not available in this build yet; use --motion none (task level)");
+  if (options.workers < 1 || options.workers > 256) throw InputError("--workers", "", "expected 1 to 256");
+  for (const std::string& m : options.methods)
+    if (!find_allocator(m)) throw InputError("--methods", "", "unknown method \"" + m + "\"");
+  const InstanceSet set = load_instances(options.instances_path);
+  const json header = results_header(set, options);
+  const json header_record = {{"format", kResultsFormat}, {"header", header}};
+
+  std::error_code ec;
+  const bool exists = std::filesystem::exists(options.out, ec);
+  std::map<RunKey, std::string> finished;
+  if (options.resume && exists) {
+    finished = read_finished(options.out, header);
+  } else if (exists) {
+    throw InputError(options.out, "", "already exists; pass --resume to continue it, or remove it");
+  }
+
+  struct Job {
+    std::size_t instance;
+    std::size_t method;
+  };
+  std::vector<Job> jobs;
+  const std::size_t total = set.instances.size() * options.methods.size();
+  for (std::size_t i = 0; i < set.instances.size(); ++i)
+    for (std::size_t m = 0; m < options.methods.size(); ++m)
+      if (!finished.count({set.instances[i].id, options.methods[m]})) jobs.push_back({i, m});
+
+  SweepSummary summary;
+  summary.total = static_cast<int>(total);
+  summary.resumed = static_cast<int>(finished.size());
+
+  // Append as runs finish (a killed sweep loses only the runs in flight).
+  std::FILE* file = nullptr;
+  if (options.resume && exists) {
+    // Drop an unfinished last line before appending.
+    std::string kept = header_record.dump() + "\n";
+    for (const auto& [key, line] : finished) kept += line + "\n";
+    write_file_atomic(options.out, kept);
+    file = std::fopen(options.out.c_str(), "ab");
+  } else {
+    file = std::fopen(options.out.c_str(), "wb");
+    if (file) {
+      std::fputs((header_record.dump() + "\n").c_str(), file);
+      std::fflush(file);
+    }
+  }
+  if (!file) throw std::runtime_error("cannot write " + options.out);
+
+  std::mutex mutex;
+  std::atomic<std::size_t> next{0};
+  Progress progress(options.progress, summary.total);
+  progress.start_at(summary.resumed);
+  int done = summary.resumed, failures = 0, errors = 0;
+  for (const auto& [key, line] : finished)
+    if (!json::parse(line).value("success", false)) ++failures;
+  std::map<RunKey, std::string> results = finished;
+
+  auto worker = [&] {
+    for (std::size_t j = next++; j < jobs.size(); j = next++) {
+      const Instance& inst = set.instances[jobs[j].instance];
+      const std::string& method = options.methods[jobs[j].method];
+      json record;
+      bool error = false;
+      try {
+        record = run_record_to_json(run_pipeline(set.scene, inst, method, options.run));
+      } catch (const std::exception& e) {
+        RunRecord failed;
+        failed.instance = inst.id;
+        failed.objects = inst.object_count();
+        failed.method = method;
+        failed.failure = std::string("internal error: ") + e.what();
+        record = run_record_to_json(failed);
+        error = true;
+      }
+      const std::string line = record.dump();
+      std::lock_guard<std::mutex> lock(mutex);
+      std::fputs((line + "\n").c_str(), file);
+      std::fflush(file);
+      results[{inst.id, method}] = line;
+      ++done;
+      if (!record["success"].get<bool>()) ++failures;
+      if (error) {
+        ++errors;
+        std::fprintf(stderr, "\nduet: %s / %s: %s\n", inst.id.c_str(), method.c_str(),
+                     record["failure"].get<std::string>().c_str());
+      }
+      progress.update(done, failures);
+    }
+  };
+  const int threads = std::min<int>(options.workers, std::max<int>(1, static_cast<int>(jobs.size())));
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
+  worker();
+  for (std::thread& t : pool) t.join();
+  std::fclose(file);
+  progress.update(done, failures, true);
+
+  // Canonical order, atomically.
+  std::string text = header_record.dump() + "\n";
+  for (const Instance& inst : set.instances)
+    for (const std::string& method : options.methods) text += results.at({inst.id, method}) + "\n";
+  write_file_atomic(options.out, text);
+
+  summary.ran = static_cast<int>(jobs.size());
+  summary.failures = failures;
+  summary.errors = errors;
+  summary.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return summary;
+}
+
+}  // namespace duet

@@ -1,0 +1,47 @@
+// A sweep: every method on every instance of a file, into a results file
+// (DESIGN §10, §12): one JSONL line per finished run, flushed at once;
+// --resume skips finished runs; the completed file is rewritten atomically in
+// canonical order (instances in file order, methods in the order given).
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "core/instance.hpp"
+#include "planners/pipeline/pipeline.hpp"
+
+namespace duet {
+
+struct SweepOptions {
+  std::string instances_path;
+  std::vector<std::string> methods;
+  std::string motion = "none";  // "none" (task level) or "rrtconnect"
+  int workers = 1;
+  bool resume = false;
+  std::string out;
+  RunOptions run;
+  bool progress = true;  // progress on stderr
+};
+
+struct SweepSummary {
+  int total = 0;       // runs in the sweep
+  int resumed = 0;     // found finished in the file
+  int ran = 0;         // run now
+  int failures = 0;    // unsuccessful runs in the final file
+  int errors = 0;      // runs that raised an internal error
+  double wall_s = 0.0;
+};
+
+/// The header record of a results file for these inputs.
+nlohmann::json results_header(const InstanceSet& set, const SweepOptions& options);
+
+/// Runs the sweep.  Bad input throws InputError before any file is written.
+SweepSummary run_sweep(const SweepOptions& options);
+
+/// Splits "a,b,c" and checks every name against the registry (InputError on the flag).
+std::vector<std::string> parse_methods(const std::string& list);
+
+}  // namespace duet

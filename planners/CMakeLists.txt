@@ -1,0 +1,13 @@
+# duet::planners — the decisions (DESIGN §1): allocation, sequencing, pipeline.
+set(DUET_PLANNERS_SOURCES
+    allocation/common.cpp allocation/registry.cpp
+    allocation/search.cpp allocation/greedy.cpp allocation/distance.cpp allocation/random.cpp
+    sequencing/mmas.cpp
+    pipeline/run_record.cpp pipeline/pipeline.cpp)
+add_library(duet_planners ${DUET_PLANNERS_SOURCES})
+add_library(duet::planners ALIAS duet_planners)
+set_target_properties(duet_planners PROPERTIES EXPORT_NAME planners)
+target_link_libraries(duet_planners PUBLIC duet_core)
+target_compile_options(duet_planners PRIVATE ${DUET_WARNINGS})
+install(TARGETS duet_planners EXPORT duetTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY ./ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/duet/planners FILES_MATCHING PATTERN "*.hpp")

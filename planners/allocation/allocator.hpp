@@ -1,0 +1,50 @@
+// Multi-manipulator task allocation, MMTA (paper §IV-B, DESIGN §6).
+//
+// An allocator decides which robot relocates which object.  It sees the
+// state as a plain value and returns the next tasks; the pipeline executes
+// them and calls it again (online methods: one task per call) or after a
+// motion failure (every method).  One file per method in this folder, plus
+// one line in registry.cpp.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "core/object_set.hpp"
+#include "core/tgraph.hpp"
+
+namespace duet {
+
+/// A relocation task: `robot` picks `object` and places it outside the shelf.
+struct Task {
+  int object = 0;
+  int robot = 0;
+  friend bool operator==(const Task&, const Task&) = default;
+};
+
+/// What an allocator decides from.
+struct AllocationState {
+  const Clutter* clutter = nullptr;  // the instance as the T-graph sees it
+  ObjectSet removed;                 // S: objects already relocated
+  std::vector<ObjectSet> failed;     // F_i at failed[i - 1]: motion failures of robot i
+  int last_robot = 0;                // ℓ, the robot of the last executed task; 0 before any
+  int tasks_done = 0;                // executed tasks so far
+  bool replanning = false;           // a motion failure happened since the last decision
+
+  int robot_count() const { return static_cast<int>(failed.size()); }
+  const ObjectSet& failed_of(int robot) const { return failed[static_cast<std::size_t>(robot - 1)]; }
+};
+
+struct Decision {
+  std::vector<Task> tasks;       // the next tasks in order; empty: no robot has a plan
+  int plan_recomputations = 0;   // plan-in-use recomputations forced by access (not replans)
+};
+
+class Allocator {
+ public:
+  virtual ~Allocator() = default;
+  virtual Decision decide(const AllocationState& state) = 0;
+};
+
+}  // namespace duet

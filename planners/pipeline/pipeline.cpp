@@ -1,0 +1,73 @@
+#include "planners/pipeline/pipeline.hpp"
+
+#include <chrono>
+#include <stdexcept>
+
+#include "core/random.hpp"
+#include "core/tgraph.hpp"
+#include "planners/allocation/registry.hpp"
+
+namespace duet {
+
+std::uint64_t run_seed(const Instance& instance, const std::string& method) {
+  return derive_seed(instance.seed, hash_name(method));
+}
+
+RunRecord run_pipeline(const Scene& scene, const Instance& instance, const std::string& method,
+                       const RunOptions& options) {
+  const AllocatorInfo* info = find_allocator(method);
+  if (!info) throw std::invalid_argument("unknown method \"" + method + "\" (known: " + allocator_names() + ")");
+  const auto start = std::chrono::steady_clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+
+  RunRecord record;
+  record.instance = instance.id;
+  record.objects = instance.object_count();
+  record.method = method;
+
+  const Clutter clutter(instance, scene);
+  const std::unique_ptr<Allocator> allocator = info->create(run_seed(instance, method));
+  AllocationState state;
+  state.clutter = &clutter;
+  state.failed.assign(static_cast<std::size_t>(scene.robot_count()), ObjectSet{});
+  int attempts = 0;
+
+  while (record.failure.empty() && !record.success) {
+    if (elapsed() > options.time_limit_s) {
+      record.failure = "time limit";
+      break;
+    }
+    const Decision decision = allocator->decide(state);
+    record.plan_recomputations += decision.plan_recomputations;
+    state.replanning = false;
+    if (decision.tasks.empty()) {
+      record.failure = "no plan";
+      break;
+    }
+    for (const Task& task : decision.tasks) {
+      // An allocator may only choose what its robot can access (DESIGN §5).
+      if (!clutter.can_access(task.robot, task.object, state.removed, state.failed_of(task.robot)))
+        throw std::logic_error(method + " chose an inaccessible task");
+      if (options.feasible && !options.feasible(task, attempts++)) {
+        state.failed[static_cast<std::size_t>(task.robot - 1)].insert(task.object);
+        ++record.replans;
+        state.replanning = true;
+        if (record.replans > options.max_replans) record.failure = "replan limit";
+        break;
+      }
+      state.removed.insert(task.object);
+      state.last_robot = task.robot;
+      ++state.tasks_done;
+      record.sequence.push_back(task);
+      if (task.object == clutter.target()) {
+        record.success = true;
+        break;
+      }
+    }
+  }
+  record.schedule = sequence_actions(record.sequence);
+  record.tamp_time_s = elapsed();
+  return record;
+}
+
+}  // namespace duet

@@ -1,0 +1,34 @@
+// The pipeline of one run (DESIGN §2): ORP -> MMTA -> MMAS, with replanning.
+//
+// At task level (--motion none) every task is executable unless a failure
+// model says otherwise; the motion issue plugs real motion planning into the
+// same loop through the PickFeasibility hook.
+#pragma once
+
+#include <functional>
+#include <string>
+
+#include "core/instance.hpp"
+#include "core/scene.hpp"
+#include "planners/pipeline/run_record.hpp"
+
+namespace duet {
+
+/// Whether the motion of a task can be found; false counts as a motion
+/// failure of (robot, object) and triggers a replan (DESIGN §6).
+using PickFeasibility = std::function<bool(const Task& task, int attempt)>;
+
+struct RunOptions {
+  double time_limit_s = 200.0;  // the paper's limit (§V)
+  int max_replans = 20;         // the run fails when replans exceed this
+  PickFeasibility feasible;     // empty: every task is feasible (task level)
+};
+
+/// The seed of a run's own stream: from the instance seed and the method name.
+std::uint64_t run_seed(const Instance& instance, const std::string& method);
+
+/// Runs `method` on `instance`.  Throws std::invalid_argument for an unknown method.
+RunRecord run_pipeline(const Scene& scene, const Instance& instance, const std::string& method,
+                       const RunOptions& options = {});
+
+}  // namespace duet

@@ -1,0 +1,39 @@
+// The record of one run of one method on one instance (DESIGN §9, §12).
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "planners/allocation/allocator.hpp"
+#include "planners/sequencing/mmas.hpp"
+
+namespace duet {
+
+struct RunRecord {
+  std::string instance;
+  int objects = 0;                  // N
+  std::string method;
+  bool success = false;             // the target was retrieved within the limits
+  std::vector<Task> sequence;       // executed tasks, in order
+  int replans = 0;                  // motion failures that re-entered the allocator
+  int plan_recomputations = 0;      // plan-in-use recomputations forced by access
+  Schedule schedule;                // MMAS steps of the executed sequence
+  double tamp_time_s = 0.0;         // wall time of all planning in the run
+  std::optional<double> makespan_s; // absent at task level (--motion none)
+  std::string failure;              // "" on success
+
+  int relocated() const { return static_cast<int>(sequence.size()); }  // k, target included
+  int switches() const;             // tasks j >= 2 with x_j != x_{j-1}
+  std::optional<double> switching_rate() const;  // switches / (k - 1); none for k < 2
+};
+
+nlohmann::json run_record_to_json(const RunRecord& record);
+
+/// Removes every field named *_time_s, recursively: what may differ between
+/// two runs of the same inputs (DESIGN §10).
+nlohmann::json without_timing(nlohmann::json j);
+
+}  // namespace duet

@@ -1,0 +1,42 @@
+// Action sequencing, MMAS (paper §IV-C, DESIGN §7).
+//
+// Task j = (o_j, x_j) is four actions of robot x_j: pick, standby carrying,
+// place, standby empty.  Actions fill steps; all actions of a step start
+// together.  Each action goes into the earliest step after its robot's
+// previous action; a pick also waits until the previous task's object is out
+// of the clutter (the step after its carrying standby).  Two robots that
+// alternate thus overlap one's place with the other's pick (paper Fig. 3).
+#pragma once
+
+#include <string_view>
+#include <vector>
+
+#include "planners/allocation/allocator.hpp"
+
+namespace duet {
+
+enum class ActionKind { pick, standby_carrying, place, standby_empty };
+
+/// "pick", "standby", "place", "standby": the paper's primitives.
+std::string_view action_name(ActionKind kind);
+
+struct Action {
+  int robot = 0;
+  ActionKind kind = ActionKind::pick;
+  int object = 0;
+  int task = 0;  // index into the task sequence
+  friend bool operator==(const Action&, const Action&) = default;
+};
+
+/// The actions of one step, in robot id order.
+using Step = std::vector<Action>;
+
+struct Schedule {
+  std::vector<Step> steps;
+  friend bool operator==(const Schedule&, const Schedule&) = default;
+};
+
+/// Sequences the tasks' actions into steps.
+Schedule sequence_actions(const std::vector<Task>& tasks);
+
+}  // namespace duet
