@@ -5,7 +5,9 @@
 // exit status 2, and no output file.
 #include <CLI/CLI.hpp>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 
 #include "core/json_io.hpp"
@@ -24,6 +26,15 @@ int fail(const std::string& line) {
   return kBadInput;
 }
 
+std::uint64_t parse_seed(const std::string& text) {
+  const bool digits = !text.empty() && text.size() <= 20 && text.find_first_not_of("0123456789") == std::string::npos;
+  errno = 0;
+  const unsigned long long v = digits ? std::strtoull(text.c_str(), nullptr, 10) : 0;
+  if (!digits || errno == ERANGE)
+    throw duet::InputError("--seed", "", "expected an integer from 0 to 18446744073709551615, found \"" + text + "\"");
+  return v;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -35,12 +46,12 @@ int main(int argc, char** argv) {
   // generate
   std::string scene_name = "paper", out;
   int objects = 0, count = 0;
-  std::uint64_t seed = 1;
+  std::string seed_text;
   auto* generate = app.add_subcommand("generate", "draw a seeded instance set");
   generate->add_option("--scene", scene_name, "scene preset or JSON file")->capture_default_str();
   generate->add_option("--objects", objects, "objects per instance (N)")->required()->check(CLI::Range(2, kMaxObjects));
   generate->add_option("--count", count, "number of instances")->required()->check(CLI::Range(1, 1000000));
-  generate->add_option("--seed", seed, "seed of the set")->required();
+  generate->add_option("--seed", seed_text, "seed of the set (0 to 2^64-1)")->required();
   generate->add_option("--out", out, "instances file to write")->required();
 
   // run
@@ -76,6 +87,11 @@ int main(int argc, char** argv) {
   repro->add_option("--motion", reproduce.motion, "rrtconnect (default) or none (task level)")
       ->check(CLI::IsMember({"rrtconnect", "none"}))->capture_default_str();
 
+  // Name an unknown command plainly (CLI11 would only say one is required).
+  const std::string first = argc > 1 ? argv[1] : "";
+  if (!first.empty() && first[0] != '-' && first != "generate" && first != "run" && first != "show" &&
+      first != "reproduce")
+    return fail(std::string("unknown command \"") + argv[1] + "\" (known: generate, run, show, reproduce)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -92,6 +108,7 @@ int main(int argc, char** argv) {
 
   try {
     if (generate->parsed()) {
+      const std::uint64_t seed = parse_seed(seed_text);
       const Scene scene = load_scene(scene_name);
       const InstanceSet set = generate_instances(scene, objects, count, seed);
       write_file_atomic(out, dump_pretty(instances_to_json(set)));

@@ -49,12 +49,19 @@ json run_record_to_json(const RunRecord& r) {
   return j;
 }
 
+bool is_timing_key(const std::string& key) {
+  auto ends_with = [&](std::string_view suffix) {
+    return key.size() >= suffix.size() && key.compare(key.size() - suffix.size(), suffix.size(), suffix) == 0;
+  };
+  return ends_with("_time_s") || ends_with("_time_per_task_s");
+}
+
 json without_timing(json j) {
   if (j.is_object()) {
     json out = json::object();
     for (auto it = j.begin(); it != j.end(); ++it) {
       const std::string& key = it.key();
-      if (key.size() >= 7 && key.compare(key.size() - 7, 7, "_time_s") == 0) continue;
+      if (is_timing_key(key)) continue;
       out[key] = without_timing(it.value());
     }
     return out;

@@ -32,8 +32,11 @@ struct RunRecord {
 
 nlohmann::json run_record_to_json(const RunRecord& record);
 
-/// Removes every field named *_time_s, recursively: what may differ between
-/// two runs of the same inputs (DESIGN §10).
+/// Wall-clock fields: named *_time_s (DESIGN §10) or *_time_per_task_s.
+bool is_timing_key(const std::string& key);
+
+/// Removes every wall-clock field, recursively: what may differ between two
+/// runs of the same inputs (DESIGN §10).
 nlohmann::json without_timing(nlohmann::json j);
 
 }  // namespace duet

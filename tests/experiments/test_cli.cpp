@@ -1,0 +1,272 @@
+// The duet tool as a user runs it (DESIGN §10, §12): bad input gets one line,
+// exit status 2 and no output file; --resume after a kill and any number of
+// workers give the same records as one uninterrupted run.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "core/json_io.hpp"
+#include "planners/pipeline/run_record.hpp"
+
+namespace duet {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+struct Result {
+  int status = -1;
+  std::string out, err;
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("duet-cli-" + std::to_string(::getpid()) + "-" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  Result duet(const std::string& args) {
+    const std::string cmd = "cd '" + dir_.string() + "' && '" DUET_BINARY "' " + args + " >stdout.txt 2>stderr.txt";
+    const int raw = std::system(cmd.c_str());
+    Result r;
+    r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+    r.out = slurp(dir_ / "stdout.txt");
+    r.err = slurp(dir_ / "stderr.txt");
+    return r;
+  }
+  fs::path path(const std::string& name) const { return dir_ / name; }
+  void write(const std::string& name, const std::string& text) {
+    std::ofstream(path(name), std::ios::binary) << text;
+  }
+  // Exit 2, one line naming `words`, and no file `out` left behind.
+  void expect_bad(const std::string& args, const std::string& words, const std::string& out = "out.jsonl") {
+    const Result r = duet(args);
+    EXPECT_EQ(r.status, 2) << args << "\n" << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args << "\n" << r.err;
+    EXPECT_NE(r.err.find(words), std::string::npos) << args << "\n" << r.err;
+    EXPECT_FALSE(fs::exists(path(out))) << args;
+    EXPECT_FALSE(fs::exists(path(out + ".tmp"))) << args;
+  }
+  void generate(const std::string& name, int objects, int count, int seed = 1) {
+    ASSERT_EQ(duet("generate --scene paper --objects " + std::to_string(objects) + " --count " +
+                   std::to_string(count) + " --seed " + std::to_string(seed) + " --out " + name)
+                  .status,
+              0);
+  }
+  // The records of a results file with timing fields and host/date removed.
+  std::vector<std::string> comparable(const std::string& name) {
+    std::vector<std::string> lines;
+    std::istringstream in(slurp(path(name)));
+    std::string line;
+    while (std::getline(in, line)) {
+      json j = without_timing(json::parse(line));
+      if (j.contains("header")) {
+        j["header"].erase("host");
+        j["header"].erase("date");
+      }
+      lines.push_back(j.dump());
+    }
+    return lines;
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(Cli, GenerateWritesTheDesignKeys) {
+  generate("i.json", 12, 3);
+  const json j = json::parse(slurp(path("i.json")));
+  EXPECT_EQ(j["format"], "duet.instances/1");
+  EXPECT_EQ(j["scene"]["robots"][0]["id"], 1);
+  EXPECT_TRUE(j["scene"]["robots"][1]["node"].is_array());
+  EXPECT_TRUE(j["scene"]["tgraph"]["gripper_radius"].is_number());
+  EXPECT_TRUE(j["scene"]["tgraph"]["margin"].is_number());
+  EXPECT_EQ(j["generator"], (json{{"seed", 1}, {"objects", 12}, {"count", 3}}));
+  ASSERT_EQ(j["instances"].size(), 3u);
+  for (const char* key : {"id", "seed", "target", "objects"}) EXPECT_TRUE(j["instances"][0].contains(key)) << key;
+  for (const char* key : {"id", "x", "y", "r", "h"}) EXPECT_TRUE(j["instances"][0]["objects"][0].contains(key)) << key;
+}
+
+TEST_F(Cli, RunWritesTheDesignKeys) {
+  generate("i.json", 12, 2);
+  ASSERT_EQ(duet("run --instances i.json --motion none --out r.jsonl").status, 0);
+  std::istringstream in(slurp(path("r.jsonl")));
+  std::string line;
+  std::getline(in, line);
+  const json header = json::parse(line);
+  EXPECT_EQ(header["format"], "duet.results/1");
+  for (const char* key : {"scene", "parameters", "seeds", "commit", "compiler", "libraries", "methods", "host", "date"})
+    EXPECT_TRUE(header["header"].contains(key)) << key;
+  int runs = 0;
+  while (std::getline(in, line)) {
+    const json r = json::parse(line);
+    for (const char* key : {"instance", "objects", "method", "success", "sequence", "switches", "switching_rate",
+                            "relocated", "replans", "steps", "tamp_time_s", "tamp_time_per_task_s", "failure"})
+      EXPECT_TRUE(r.contains(key)) << key;
+    ++runs;
+  }
+  EXPECT_EQ(runs, 8);  // 2 instances x 4 methods, in canonical order
+}
+
+TEST_F(Cli, BadFlags) {
+  generate("i.json", 12, 2);
+  expect_bad("frobnicate", "frobnicate");
+  expect_bad("run --instances i.json --motion none", "--out");
+  expect_bad("run --instances i.json --motion none --methods search,bogus --out out.jsonl", "unknown method \"bogus\"");
+  expect_bad("run --instances i.json --motion none --methods '' --out out.jsonl", "no method");
+  expect_bad("run --instances i.json --motion warp --out out.jsonl", "--motion");
+  expect_bad("run --instances i.json --motion none --workers 0 --out out.jsonl", "--workers");
+  expect_bad("run --instances i.json --motion none --workers two --out out.jsonl", "--workers");
+  expect_bad("run --instances i.json --motion none --bogus --out out.jsonl", "--bogus");
+  expect_bad("generate --scene nowhere --objects 12 --count 2 --seed 1 --out out.jsonl", "unknown scene");
+  expect_bad("generate --objects abc --count 2 --seed 1 --out out.jsonl", "--objects");
+  expect_bad("generate --objects 1 --count 2 --seed 1 --out out.jsonl", "--objects");
+  expect_bad("generate --objects 12 --count 0 --seed 1 --out out.jsonl", "--count");
+  expect_bad("generate --objects 12 --count 2 --seed -4 --out out.jsonl", "--seed");
+  expect_bad("generate --objects 110 --count 1 --seed 1 --out out.jsonl", "could not draw");
+  expect_bad("show --instances i.json --method bogus --out out.jsonl", "unknown method");
+  expect_bad("show --instances i.json --instance 99 --out out.jsonl", "no instance");
+  expect_bad("run --instances missing.json --motion none --out out.jsonl", "missing.json");
+}
+
+TEST_F(Cli, BadInstanceFiles) {
+  generate("i.json", 12, 2);
+  const std::string good = slurp(path("i.json"));
+  const json doc = json::parse(good);
+  struct Case {
+    std::string name, text, words;
+  };
+  auto edit = [&](auto change) {
+    json j = doc;
+    change(j);
+    return j.dump(1);
+  };
+  const std::vector<Case> cases{
+      {"malformed", "{\"format\": \"duet.instances/1\", \"scene\": [}", "invalid JSON at line 1"},
+      {"truncated", good.substr(0, good.size() / 2), "invalid JSON"},
+      {"empty", "", "invalid JSON"},
+      {"nan", [&] { std::string t = good; t.replace(t.find("\"r\": ") + 5, 6, "NaN"); return t; }(), "invalid JSON"},
+      {"inf", [&] { std::string t = good; t.replace(t.find("\"r\": ") + 5, 6, "1e999"); return t; }(), "JSON"},
+      {"missing key", edit([](json& j) { j["instances"][0].erase("target"); }), "/instances/0: missing key \"target\""},
+      {"wrong type", edit([](json& j) { j["instances"][1]["objects"][2]["y"] = true; }),
+       "/instances/1/objects/2/y: expected a number"},
+      {"negative radius", edit([](json& j) { j["instances"][0]["objects"][3]["r"] = -0.02; }),
+       "/instances/0/objects/3/r: expected a positive number"},
+      {"overlap", edit([](json& j) { j["instances"][0]["objects"][1]["x"] = j["instances"][0]["objects"][0]["x"];
+                                     j["instances"][0]["objects"][1]["y"] = j["instances"][0]["objects"][0]["y"]; }),
+       "/instances/0/objects/1: object overlaps object 0"},
+      {"outside", edit([](json& j) { j["instances"][0]["objects"][4]["y"] = -0.2; }),
+       "/instances/0/objects/4: object is not inside the shelf"},
+      {"bad target", edit([](json& j) { j["instances"][1]["target"] = 40; }), "/instances/1/target: expected an integer"},
+      {"negative target", edit([](json& j) { j["instances"][1]["target"] = -1; }), "/instances/1/target"},
+      {"bad format", edit([](json& j) { j["format"] = "duet.results/1"; }), "/format"},
+      {"bad scene", edit([](json& j) { j["scene"]["robots"][0]["node"] = json::array({0.1}); }),
+       "/scene/robots/0/node: expected [x, y]"},
+      {"no instances", edit([](json& j) { j["instances"] = json::array(); }), "/instances: expected at least one"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    write("bad.json", c.text);
+    expect_bad("run --instances bad.json --motion none --out out.jsonl", c.words);
+    expect_bad("show --instances bad.json --out out.svg", "bad.json", "out.svg");
+  }
+  // The message names the file.
+  write("bad.json", cases[5].text);
+  EXPECT_NE(duet("run --instances bad.json --motion none --out out.jsonl").err.find("bad.json: /instances/0"),
+            std::string::npos);
+}
+
+TEST_F(Cli, ExistingResultsAreNotOverwritten) {
+  generate("i.json", 12, 2);
+  write("r.jsonl", "precious\n");
+  const Result r = duet("run --instances i.json --motion none --out r.jsonl");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("--resume"), std::string::npos);
+  EXPECT_EQ(slurp(path("r.jsonl")), "precious\n");
+}
+
+TEST_F(Cli, WorkersDoNotChangeResults) {
+  generate("i.json", 16, 12);
+  ASSERT_EQ(duet("run --instances i.json --motion none --workers 1 --out r1.jsonl").status, 0);
+  ASSERT_EQ(duet("run --instances i.json --motion none --workers 2 --out r2.jsonl").status, 0);
+  ASSERT_EQ(duet("run --instances i.json --motion none --workers 2 --out r3.jsonl").status, 0);
+  EXPECT_EQ(comparable("r1.jsonl"), comparable("r2.jsonl"));
+  EXPECT_EQ(comparable("r2.jsonl"), comparable("r3.jsonl"));
+  EXPECT_EQ(comparable("r1.jsonl").size(), 1u + 12 * 4);
+}
+
+TEST_F(Cli, ResumeAfterAKillGivesTheSameRecords) {
+  generate("i.json", 20, 10);
+  ASSERT_EQ(duet("run --instances i.json --motion none --out full.jsonl").status, 0);
+  const std::vector<std::string> full = comparable("full.jsonl");
+  // What a kill leaves: the header, the runs finished so far in the order
+  // workers finished them, and half of the line in flight.
+  std::istringstream in(slurp(path("full.jsonl")));
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  std::string killed = lines[0] + "\n";
+  for (std::size_t i : {7u, 3u, 1u, 2u, 12u, 30u, 5u}) killed += lines[i] + "\n";
+  killed += lines[9].substr(0, lines[9].size() / 2);
+  write("part.jsonl", killed);
+  const Result r = duet("run --instances i.json --motion none --resume --out part.jsonl");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("7 resumed"), std::string::npos) << r.err;
+  EXPECT_EQ(comparable("part.jsonl"), full);
+  // Resuming a finished file changes nothing.
+  ASSERT_EQ(duet("run --instances i.json --motion none --resume --out part.jsonl").status, 0);
+  EXPECT_EQ(comparable("part.jsonl"), full);
+}
+
+TEST_F(Cli, ResumeRefusesOtherInputs) {
+  generate("i.json", 12, 3);
+  generate("j.json", 12, 3, 2);
+  ASSERT_EQ(duet("run --instances i.json --motion none --out r.jsonl").status, 0);
+  const std::string before = slurp(path("r.jsonl"));
+  const Result r = duet("run --instances j.json --motion none --resume --out r.jsonl");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("r.jsonl: /header"), std::string::npos) << r.err;
+  EXPECT_EQ(slurp(path("r.jsonl")), before);
+  const Result m = duet("run --instances i.json --motion none --methods search --resume --out r.jsonl");
+  EXPECT_EQ(m.status, 2);
+}
+
+TEST_F(Cli, ShowDrawsAReadableSvg) {
+  generate("i.json", 16, 3);
+  ASSERT_EQ(duet("show --instances i.json --instance 1 --method greedy --out s.svg").status, 0);
+  const std::string svg = slurp(path("s.svg"));
+  EXPECT_EQ(svg.rfind("<svg", 0), 0u);
+  EXPECT_NE(svg.find("</svg>"), std::string::npos);
+  EXPECT_NE(svg.find("(target)"), std::string::npos);
+  EXPECT_NE(svg.find("Robot 1: T-graph"), std::string::npos);
+  EXPECT_NE(svg.find("Robot 2: T-graph"), std::string::npos);
+  EXPECT_NE(svg.find("GREEDY: X_R = ("), std::string::npos);
+  EXPECT_NE(svg.find("Action sequence (MMAS)"), std::string::npos);
+  const json inst = json::parse(slurp(path("i.json")))["instances"][1];
+  EXPECT_NE(svg.find(inst["id"].get<std::string>()), std::string::npos);
+}
+
+TEST_F(Cli, ReproduceAtTaskLevel) {
+  const Result r = duet("reproduce --motion none --out rep");
+  ASSERT_EQ(r.status, 0) << r.err;
+  for (int n : {12, 16, 20}) {
+    EXPECT_TRUE(fs::exists(path("rep/instances-n" + std::to_string(n) + ".json")));
+    EXPECT_EQ(comparable("rep/results-n" + std::to_string(n) + ".jsonl").size(), 1u + 30 * 4);
+  }
+  EXPECT_NE(r.out.find("| 20 | SEARCH |"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace duet

@@ -1,0 +1,82 @@
+// MMAS steps (DESIGN §7) for alternating, repeated and mixed robot sequences,
+// including the two examples of the paper's Fig. 2 / Fig. 3.
+#include <gtest/gtest.h>
+
+#include "planners/sequencing/mmas.hpp"
+
+namespace duet {
+namespace {
+
+using K = ActionKind;
+
+// A compact picture of a schedule: per step, "r<robot>:<kind><object>" joined.
+std::vector<std::string> picture(const Schedule& s) {
+  std::vector<std::string> out;
+  for (const Step& step : s.steps) {
+    std::string cell;
+    for (const Action& a : step) {
+      const char* k = a.kind == K::pick ? "pick" : a.kind == K::place ? "place" : a.kind == K::standby_carrying ? "hold" : "back";
+      if (!cell.empty()) cell += ' ';
+      cell += 'r';
+      cell += std::to_string(a.robot);
+      cell += ':';
+      cell += k;
+      cell += std::to_string(a.object);
+    }
+    out.push_back(cell);
+  }
+  return out;
+}
+
+TEST(Mmas, PaperFigure2aAlternating) {
+  // O_R = (o1, o3, ot), X_R = (r1, r2, r1); the target is object 9 here.
+  const Schedule s = sequence_actions({{1, 1}, {3, 2}, {9, 1}});
+  const std::vector<std::string> expected{
+      "r1:pick1", "r1:hold1", "r1:place1 r2:pick3", "r1:back1 r2:hold3",
+      "r1:pick9 r2:place3", "r1:hold9 r2:back3", "r1:place9", "r1:back9"};
+  EXPECT_EQ(picture(s), expected);
+}
+
+TEST(Mmas, PaperFigure2bMixed) {
+  // X_R = (r1, r2, r2): robot 2's second pick waits for its own standby.
+  const Schedule s = sequence_actions({{1, 1}, {3, 2}, {9, 2}});
+  const std::vector<std::string> expected{
+      "r1:pick1", "r1:hold1", "r1:place1 r2:pick3", "r1:back1 r2:hold3", "r2:place3", "r2:back3",
+      "r2:pick9", "r2:hold9", "r2:place9", "r2:back9"};
+  EXPECT_EQ(picture(s), expected);
+}
+
+TEST(Mmas, RepeatedRobotIsSequential) {
+  const Schedule s = sequence_actions({{0, 2}, {1, 2}, {2, 2}});
+  EXPECT_EQ(s.steps.size(), 12u);
+  for (const Step& step : s.steps) EXPECT_EQ(step.size(), 1u);
+}
+
+TEST(Mmas, AlternationSavesTwoStepsPerSwitch) {
+  // k tasks: 4k steps with no switch; each switch overlaps two steps.
+  for (int k = 1; k <= 8; ++k) {
+    std::vector<Task> alternating, same;
+    for (int j = 0; j < k; ++j) {
+      alternating.push_back({j, 1 + j % 2});
+      same.push_back({j, 1});
+    }
+    EXPECT_EQ(sequence_actions(alternating).steps.size(), static_cast<std::size_t>(2 * k + 2)) << k;
+    EXPECT_EQ(sequence_actions(same).steps.size(), static_cast<std::size_t>(4 * k)) << k;
+  }
+}
+
+TEST(Mmas, PickWaitsForThePreviousObjectToLeave) {
+  // r1 then r2: r2's pick is in the step after r1's carrying standby, not before.
+  const Schedule s = sequence_actions({{4, 1}, {5, 2}});
+  ASSERT_GE(s.steps.size(), 3u);
+  EXPECT_EQ(s.steps[0].size(), 1u);
+  EXPECT_EQ(s.steps[1].size(), 1u);
+  ASSERT_EQ(s.steps[2].size(), 2u);
+  EXPECT_EQ(s.steps[2][1].kind, K::pick);
+  EXPECT_EQ(s.steps[2][1].robot, 2);
+}
+
+TEST(Mmas, EmptySequenceHasNoSteps) { EXPECT_TRUE(sequence_actions({}).steps.empty()); }
+
+}  // namespace
+}  // namespace duet
