@@ -91,9 +91,9 @@ void draw_objects(std::ostringstream& svg, const Instance& inst, const Panel& p,
     svg << fmt("<circle cx='%.1f' cy='%.1f' r='%.1f' fill='%s' fill-opacity='%s' stroke='%s' stroke-width='%s'/>\n",
                p.px(o.x), p.py(o.y), p.len(o.r), fill.c_str(), who > 0 ? "0.55" : "1", target ? "#000" : "#555",
                target ? "3" : "1");
-    std::string label = std::to_string(o.id);
-    if (target) label += " (target)";
-    svg << fmt("<text x='%.1f' y='%.1f' class='oid'>", p.px(o.x), p.py(o.y) + 4) << label << "</text>\n";
+    svg << fmt("<text x='%.1f' y='%.1f' class='oid'>%d</text>\n", p.px(o.x), p.py(o.y) + 4, o.id);
+    if (target)
+      svg << fmt("<text x='%.1f' y='%.1f' class='target'>target</text>\n", p.px(o.x), p.py(o.y) + p.len(o.r) + 12);
     if (order[static_cast<std::size_t>(o.id)] > 0)
       svg << fmt("<text x='%.1f' y='%.1f' class='order' fill='%s'>#%d</text>\n", p.px(o.x) + p.len(o.r) + 2,
                  p.py(o.y) - p.len(o.r), robot_colour(who), order[static_cast<std::size_t>(o.id)]);
@@ -126,7 +126,7 @@ std::string render_show_svg(const Scene& scene, const Instance& inst, const RunR
   std::ostringstream svg;
   svg << fmt("<svg xmlns='http://www.w3.org/2000/svg' width='%.0f' height='%.0f' viewBox='0 0 %.0f %.0f' "
              "font-family='DejaVu Sans, Arial, sans-serif'>\n", width, height, width, height);
-  svg << "<style>.title{font-size:15px;font-weight:bold}.note{font-size:11px;fill:#666}.oid{font-size:10px;"
+  svg << "<style>.title{font-size:15px;font-weight:bold}.note{font-size:11px;fill:#666}.target{font-size:11px;font-weight:bold;text-anchor:middle}.oid{font-size:10px;"
          "text-anchor:middle}.order{font-size:12px;font-weight:bold}.robot{font-size:13px;font-weight:bold}"
          ".floor{fill:#fbf7ef;stroke:none}.wall{fill:#8c7b6b}.cell{font-size:10px;text-anchor:middle}</style>\n";
   svg << "<rect width='100%' height='100%' fill='white'/>\n";

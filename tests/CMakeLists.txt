@@ -11,3 +11,12 @@ target_compile_options(duet_tests PRIVATE ${DUET_WARNINGS})
 target_compile_definitions(duet_tests PRIVATE DUET_BINARY="$<TARGET_FILE:duet>")
 add_dependencies(duet_tests duet)
 gtest_discover_tests(duet_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+# find_package(duet) from an installed tree (not under sanitizers: the
+# consumer is built without their runtime).
+if(NOT DUET_SANITIZE)
+  add_test(NAME Install.FindPackageFromInstalledTree
+           COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR} -DSOURCE=${PROJECT_SOURCE_DIR}
+                   -DWORK=${CMAKE_CURRENT_BINARY_DIR}/install-check -P ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.cmake)
+  set_tests_properties(Install.FindPackageFromInstalledTree PROPERTIES TIMEOUT 600)
+endif()

@@ -249,7 +249,7 @@ TEST_F(Cli, ShowDrawsAReadableSvg) {
   const std::string svg = slurp(path("s.svg"));
   EXPECT_EQ(svg.rfind("<svg", 0), 0u);
   EXPECT_NE(svg.find("</svg>"), std::string::npos);
-  EXPECT_NE(svg.find("(target)"), std::string::npos);
+  EXPECT_NE(svg.find(">target</text>"), std::string::npos);
   EXPECT_NE(svg.find("Robot 1: T-graph"), std::string::npos);
   EXPECT_NE(svg.find("Robot 2: T-graph"), std::string::npos);
   EXPECT_NE(svg.find("GREEDY: X_R = ("), std::string::npos);
