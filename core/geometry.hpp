@@ -19,7 +19,13 @@ struct Vec3 {
   friend bool operator==(const Vec3&, const Vec3&) = default;
 };
 
-inline double distance(Vec2 a, Vec2 b) { return std::hypot(a.x - b.x, a.y - b.y); }
+// sqrt is correctly rounded in IEEE 754 (std::hypot is not, and differs
+// between maths libraries): plans and distance ties must match everywhere.
+inline double distance(Vec2 a, Vec2 b) {
+  const double dx = a.x - b.x;
+  const double dy = a.y - b.y;
+  return std::sqrt(dx * dx + dy * dy);
+}
 inline double squared_distance(Vec2 a, Vec2 b) {
   const double dx = a.x - b.x;
   const double dy = a.y - b.y;

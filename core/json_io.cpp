@@ -1,5 +1,6 @@
 #include "core/json_io.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -230,6 +231,12 @@ Scene scene_from_json(const JsonCursor& c) {
     ob.at("radius_max").fail("must not be below radius_min");
   if (s.objects.height_max < s.objects.height_min)
     ob.at("height_max").fail("must not be below height_min");
+  if (2.0 * s.objects.radius_max > std::min(s.shelf.width, s.shelf.depth))
+    ob.at("radius_max").fail("objects of this radius do not fit in the shelf");
+  if (s.objects.height_max > s.shelf.height) ob.at("height_max").fail("objects of this height do not fit in the shelf");
+  if (s.objects.gap > s.shelf.width) ob.at("gap").fail("larger than the shelf");
+  if (s.shelf.width > 100.0 || s.shelf.depth > 100.0 || s.shelf.height > 100.0)
+    shelf.fail("a shelf larger than 100 m is not a shelf");
   s.grasp_height = c.at("grasp_height").positive();
   const JsonCursor lim = c.at("limits");
   s.limits.velocity = read_joints(lim.at("velocity"), true);
@@ -307,8 +314,13 @@ InstanceSet instances_from_json(const JsonCursor& c) {
   const JsonCursor list = c.at("instances");
   const std::size_t count = list.array_size();
   if (count == 0) list.fail("expected at least one instance");
+  if (static_cast<std::size_t>(set.generator.count) != count)
+    gen.at("count").fail("says " + std::to_string(set.generator.count) + " instances, the file has " + std::to_string(count));
   for (std::size_t i = 0; i < count; ++i) {
     Instance inst = instance_from_json(list.at(i), set.scene);
+    if (set.generator.objects != 0 && inst.object_count() != set.generator.objects)
+      list.at(i).at("objects").fail("has " + std::to_string(inst.object_count()) + " objects, the generator says " +
+                                     std::to_string(set.generator.objects) + " (0 there allows any)");
     for (const Instance& other : set.instances)
       if (other.id == inst.id) list.at(i).at("id").fail("duplicate instance id \"" + inst.id + "\"");
     set.instances.push_back(std::move(inst));
@@ -339,18 +351,22 @@ std::string dump_pretty(const json& j) { return j.dump(1) + "\n"; }
 
 void write_file_atomic(const std::string& path, const std::string& text) {
   const std::string tmp = path + ".tmp";
+  std::error_code ec;
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot write " + tmp);
+    if (!out) throw InputError(path, "", "cannot be written (check the folder exists and is writable)");
     out << text;
     out.flush();
-    if (!out) throw std::runtime_error("cannot write " + tmp);
+    if (!out) {
+      out.close();
+      std::filesystem::remove(tmp, ec);
+      throw InputError(path, "", "writing failed");
+    }
   }
-  std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
   if (ec) {
     std::filesystem::remove(tmp, ec);
-    throw std::runtime_error("cannot rename " + tmp + " to " + path);
+    throw InputError(path, "", "cannot be replaced (rename from " + tmp + " failed)");
   }
 }
 

@@ -43,10 +43,10 @@ bool segment_blocked(Vec2 a, Vec2 b, Vec2 c, double threshold2) {
 }
 
 Clutter::Clutter(const Instance& instance, const Scene& scene) : target_(instance.target) {
-  const double inflate = scene.tgraph.gripper_radius + scene.tgraph.margin;
   for (const Object& o : instance.objects) {
     centres_.push_back(o.centre());
-    const double t = o.r + inflate;  // (r_k + r_g + m), IEEE double as written
+    // (r_k + r_g + m) in IEEE double as written, left to right (DESIGN §5).
+    const double t = o.r + scene.tgraph.gripper_radius + scene.tgraph.margin;
     threshold2_.push_back(t * t);
   }
   for (const RobotSetup& r : scene.robots) robot_nodes_.push_back(r.node);
@@ -142,7 +142,8 @@ std::optional<Plan> TGraph::plan(int target) const {
     return std::nullopt;
   // Dijkstra on labels (present objects, length, node-id sequence), compared
   // lexicographically.  Extending two paths that end at the same node by the
-  // same edge keeps their order, so label-setting is exact.
+  // same edge keeps their order (up to rounding of the length sums, which is
+  // deterministic), so label-setting finds the least label.
   struct Label {
     int count = std::numeric_limits<int>::max();
     double length = 0.0;

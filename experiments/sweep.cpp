@@ -47,7 +47,7 @@ json results_header(const InstanceSet& set, const SweepOptions& options) {
     seeds.push_back({{"instance", inst.id}, {"seed", inst.seed}});
   const std::string canonical = instances_to_json(set).dump();
   json header = {{"scene", scene_to_json(set.scene)},
-                 {"instances", {{"file", options.instances_path},
+                 {"instances", {{"file", std::filesystem::path(options.instances_path).lexically_normal().string()},
                                 {"count", set.instances.size()},
                                 {"digest", hash_name(canonical)},
                                 {"generator", {{"seed", set.generator.seed}, {"objects", set.generator.objects},
@@ -68,10 +68,18 @@ namespace {
 
 using RunKey = std::pair<std::string, std::string>;  // (instance id, method)
 
+// What must match for a resume: everything but when, where, and how the
+// instances file was spelled (its content digest must match).
 json header_for_comparison(json header) {
   header.erase("host");
   header.erase("date");
+  header["instances"].erase("file");
   return header;
+}
+
+bool internal_error(const std::string& line) {
+  const json r = json::parse(line);
+  return r["failure"].is_string() && r["failure"].get<std::string>().rfind("internal error", 0) == 0;
 }
 
 // Reads a results file left by an earlier (possibly killed) sweep.
@@ -110,11 +118,12 @@ std::map<RunKey, std::string> read_finished(const std::string& path, const json&
       continue;
     }
     if (!record.is_object() || !record.contains("instance") || !record.contains("method") ||
-        !record["instance"].is_string() || !record["method"].is_string())
+        !record["instance"].is_string() || !record["method"].is_string() || !record.contains("success") ||
+        !record["success"].is_boolean() || !record.contains("failure"))
       throw InputError(path, where, "not a run record");
+    if (internal_error(line)) continue;  // run again
     finished[{record["instance"].get<std::string>(), record["method"].get<std::string>()}] = line;
   }
-  if (line_no == 0) throw InputError(path, "", "empty results file");
   return finished;
 }
 
@@ -156,7 +165,13 @@ SweepSummary run_sweep(const SweepOptions& options) {
   const json header_record = {{"format", kResultsFormat}, {"header", header}};
 
   std::error_code ec;
-  const bool exists = std::filesystem::exists(options.out, ec);
+  // An empty file is what a sweep killed before its header leaves: start afresh.
+  const bool exists = std::filesystem::exists(options.out, ec) &&
+                      !(std::filesystem::is_regular_file(options.out, ec) && std::filesystem::file_size(options.out, ec) == 0);
+  const std::filesystem::path parent = std::filesystem::path(options.out).parent_path();
+  if (!parent.empty() && !std::filesystem::is_directory(parent, ec))
+    throw InputError(options.out, "", "its folder does not exist");
+  if (std::filesystem::is_directory(options.out, ec)) throw InputError(options.out, "", "is a folder, not a file");
   std::map<RunKey, std::string> finished;
   if (options.resume && exists) {
     finished = read_finished(options.out, header);
@@ -193,7 +208,7 @@ SweepSummary run_sweep(const SweepOptions& options) {
       std::fflush(file);
     }
   }
-  if (!file) throw std::runtime_error("cannot write " + options.out);
+  if (!file) throw InputError(options.out, "", "cannot be written");
 
   std::mutex mutex;
   std::atomic<std::size_t> next{0};

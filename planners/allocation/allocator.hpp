@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "core/object_set.hpp"
@@ -37,7 +38,8 @@ struct AllocationState {
 };
 
 struct Decision {
-  std::vector<Task> tasks;       // the next tasks in order; empty: no robot has a plan
+  std::vector<Task> tasks;       // the next tasks in order; empty: the run fails
+  std::string failure;           // why tasks is empty, if not "no plan"
   int plan_recomputations = 0;   // plan-in-use recomputations forced by access (not replans)
 };
 

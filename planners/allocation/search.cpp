@@ -8,7 +8,6 @@
 // generation order (FIFO); the goal test is applied when a node is chosen.
 #include <algorithm>
 #include <queue>
-#include <stdexcept>
 
 #include "planners/allocation/common.hpp"
 #include "planners/allocation/registry.hpp"
@@ -55,8 +54,11 @@ Decision SearchAllocator::decide(const AllocationState& state) {
       std::reverse(decision.tasks.begin(), decision.tasks.end());
       return decision;
     }
+    if (nodes.size() + 2 * static_cast<std::size_t>(state.robot_count()) > kNodeLimit) {
+      decision.failure = "search limit";
+      return decision;
+    }
     auto add = [&](Node child) {
-      if (nodes.size() >= kNodeLimit) throw std::runtime_error("SEARCH exceeded its node limit");
       nodes.push_back(std::move(child));
       frontier.push({nodes.back().cost, static_cast<int>(nodes.size() - 1)});
     };

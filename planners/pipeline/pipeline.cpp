@@ -41,7 +41,11 @@ RunRecord run_pipeline(const Scene& scene, const Instance& instance, const std::
     record.plan_recomputations += decision.plan_recomputations;
     state.replanning = false;
     if (decision.tasks.empty()) {
-      record.failure = "no plan";
+      record.failure = decision.failure.empty() ? "no plan" : decision.failure;
+      break;
+    }
+    if (elapsed() > options.time_limit_s) {
+      record.failure = "time limit";
       break;
     }
     for (const Task& task : decision.tasks) {
@@ -67,6 +71,10 @@ RunRecord run_pipeline(const Scene& scene, const Instance& instance, const std::
   }
   record.schedule = sequence_actions(record.sequence);
   record.tamp_time_s = elapsed();
+  if (record.success && record.tamp_time_s > options.time_limit_s) {  // retrieved, but too late
+    record.success = false;
+    record.failure = "time limit";
+  }
   return record;
 }
 

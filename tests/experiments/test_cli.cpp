@@ -140,6 +140,22 @@ TEST_F(Cli, BadFlags) {
   expect_bad("show --instances i.json --method bogus --out out.jsonl", "unknown method");
   expect_bad("show --instances i.json --instance 99 --out out.jsonl", "no instance");
   expect_bad("run --instances missing.json --motion none --out out.jsonl", "missing.json");
+  expect_bad("run --instances i.json --motion none --out nowhere/out.jsonl", "folder does not exist");
+  expect_bad("generate --objects 12 --count 2 --seed 1 --out nowhere/out.json", "nowhere/out.json");
+}
+
+TEST_F(Cli, EmptyResultsFileFromAnEarlyKillStartsAfresh) {
+  generate("i.json", 12, 2);
+  write("r.jsonl", "");
+  ASSERT_EQ(duet("run --instances i.json --motion none --resume --out r.jsonl").status, 0);
+  ASSERT_EQ(duet("run --instances i.json --motion none --out full.jsonl").status, 0);
+  EXPECT_EQ(comparable("r.jsonl"), comparable("full.jsonl"));
+}
+
+TEST_F(Cli, ResumeAcceptsAnotherSpellingOfTheSamePath) {
+  generate("i.json", 12, 2);
+  ASSERT_EQ(duet("run --instances ./i.json --motion none --out r.jsonl").status, 0);
+  EXPECT_EQ(duet("run --instances i.json --motion none --resume --out r.jsonl").status, 0);
 }
 
 TEST_F(Cli, BadInstanceFiles) {
@@ -176,6 +192,8 @@ TEST_F(Cli, BadInstanceFiles) {
       {"bad scene", edit([](json& j) { j["scene"]["robots"][0]["node"] = json::array({0.1}); }),
        "/scene/robots/0/node: expected [x, y]"},
       {"no instances", edit([](json& j) { j["instances"] = json::array(); }), "/instances: expected at least one"},
+      {"count mismatch", edit([](json& j) { j["generator"]["count"] = 5; }), "/generator/count: says 5 instances"},
+      {"huge radius", edit([](json& j) { j["scene"]["objects"]["radius_max"] = 1e30; }), "/scene/objects/radius_max"},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.name);
