@@ -133,8 +133,9 @@ class Progress {
   void update(int done, int failures, bool final = false) {
     if (!enabled_) return;
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-    const int bucket = total_ > 0 ? done * 10 / total_ : 10;
-    if (!tty_ && !final && bucket == last_bucket_) return;
+    // On a terminal: one line, redrawn.  In a log: a line per quarter.
+    const int bucket = total_ > 0 ? done * 4 / total_ : 4;
+    if (!tty_ && bucket == last_bucket_) return;
     last_bucket_ = bucket;
     const double eta = done > done0_ ? elapsed / (done - done0_) * (total_ - done) : 0.0;
     std::fprintf(stderr, "%sruns %d/%d, %.1f s elapsed, ~%.0f s left, %d failed%s", tty_ ? "\r" : "", done, total_,

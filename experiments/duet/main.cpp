@@ -67,7 +67,8 @@ int main(int argc, char** argv) {
   run->add_flag("--resume", sweep.resume, "continue an interrupted results file");
   run->add_option("--time-limit", sweep.run.time_limit_s, "seconds per run")->check(CLI::PositiveNumber)->capture_default_str();
   run->add_option("--max-replans", sweep.run.max_replans, "replans before a run fails")->check(CLI::Range(0, 100000))->capture_default_str();
-  run->add_flag("!--progress", sweep.progress, "no progress display");
+  bool no_progress = false;
+  run->add_flag("--no-progress", no_progress, "no progress display");
   run->add_option("--out", sweep.out, "results file (JSONL)")->required();
 
   // show
@@ -115,6 +116,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "duet: wrote %d instances of %d objects to %s\n", count, objects, out.c_str());
     } else if (run->parsed()) {
       sweep.methods = parse_methods(methods);
+      sweep.progress = !no_progress;
       const SweepSummary s = run_sweep(sweep);
       std::fprintf(stderr, "duet: %d runs in %s (%d resumed, %d run now, %d unsuccessful) in %.2f s\n", s.total,
                    sweep.out.c_str(), s.resumed, s.ran, s.failures, s.wall_s);
