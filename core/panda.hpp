@@ -1,0 +1,94 @@
+// The Franka Emika Panda (shared/reference/panda.md): kinematics from
+// Franka's modified-DH table, joint limits, and collision geometry as plain
+// values.  Forward kinematics is templated on the scalar so that Ceres can
+// differentiate it (planners/motion/ik).
+#pragma once
+
+#include <Eigen/Geometry>
+
+#include <array>
+#include <cmath>
+#include <vector>
+
+#include "core/scene.hpp"
+
+namespace duet::panda {
+
+/// Modified DH (Craig): frame i from frame i-1 is RotX(alpha) TransX(a) RotZ(q_i) TransZ(d).
+struct DhRow {
+  double a, d, alpha;
+};
+inline constexpr std::array<DhRow, 7> kDh{{{0.0, 0.333, 0.0},
+                                           {0.0, 0.0, -M_PI / 2},
+                                           {0.0, 0.316, M_PI / 2},
+                                           {0.0825, 0.0, M_PI / 2},
+                                           {-0.0825, 0.384, -M_PI / 2},
+                                           {0.0, 0.0, M_PI / 2},
+                                           {0.088, 0.0, M_PI / 2}}};
+inline constexpr double kFlangeD = 0.107;     // flange along frame 7's z
+inline constexpr double kHandYaw = -M_PI / 4; // hand frame: flange turned about z
+inline constexpr double kTcpZ = 0.1034;       // tool centre point along the hand's z
+inline constexpr double kMaxOpening = 0.08;   // fingers open along the hand's y
+
+// Joint position limits (Franka datasheet).
+inline constexpr JointVector kLower{-2.8973, -1.7628, -2.8973, -3.0718, -2.8973, -0.0175, -2.8973};
+inline constexpr JointVector kUpper{2.8973, 1.7628, 2.8973, -0.0698, 2.8973, 3.7525, 2.8973};
+
+bool within_limits(const JointVector& q);
+
+template <class T>
+using Transform = Eigen::Transform<T, 3, Eigen::Isometry>;
+
+/// Frames of one arm in its base frame: [0] = link0 (identity), [1..7] = DH
+/// frames 1..7, [8] = flange, [9] = hand, [10] = tool centre point.
+template <class T>
+std::array<Transform<T>, 11> link_frames(const T* q) {
+  std::array<Transform<T>, 11> f;
+  f[0] = Transform<T>::Identity();
+  for (int i = 0; i < 7; ++i) {
+    const DhRow& row = kDh[static_cast<std::size_t>(i)];
+    Transform<T> step = Transform<T>::Identity();
+    step.rotate(Eigen::AngleAxis<T>(T(row.alpha), Eigen::Matrix<T, 3, 1>::UnitX()));
+    step.translate(Eigen::Matrix<T, 3, 1>(T(row.a), T(0), T(0)));
+    step.rotate(Eigen::AngleAxis<T>(q[i], Eigen::Matrix<T, 3, 1>::UnitZ()));
+    step.translate(Eigen::Matrix<T, 3, 1>(T(0), T(0), T(row.d)));
+    f[static_cast<std::size_t>(i) + 1] = f[static_cast<std::size_t>(i)] * step;
+  }
+  f[8] = f[7] * Eigen::Translation<T, 3>(T(0), T(0), T(kFlangeD));
+  f[9] = f[8] * Eigen::AngleAxis<T>(T(kHandYaw), Eigen::Matrix<T, 3, 1>::UnitZ());
+  f[10] = f[9] * Eigen::Translation<T, 3>(T(0), T(0), T(kTcpZ));
+  return f;
+}
+
+/// The tool centre point's pose in the base frame.
+template <class T>
+Transform<T> tcp_pose(const T* q) {
+  return link_frames(q)[10];
+}
+
+/// The base frame in the world: the mounting point, turned by yaw about z.
+Eigen::Isometry3d base_in_world(const RobotSetup& robot);
+
+/// A collision capsule: a segment swept by a radius, in the frame of `link`
+/// (an index into link_frames).
+struct Capsule {
+  int link;
+  Eigen::Vector3d a, b;
+  double radius;
+};
+
+/// A collision box, centred at `centre` in the frame of `link`, axis-aligned there.
+struct Box {
+  int link;
+  Eigen::Vector3d centre, size;
+};
+
+/// franka_ros's self-collision capsules (panda.md), link0..link7 and the hand.
+const std::vector<Capsule>& capsules();
+/// The open fingers as boxes in the hand frame.
+const std::vector<Box>& finger_boxes();
+/// Whether links i and j (link_frames indices) are adjacent: such pairs are
+/// not checked for self-collision.
+bool adjacent_links(int i, int j);
+
+}  // namespace duet::panda
