@@ -57,10 +57,18 @@ const std::vector<Box>& finger_boxes() {
   return list;
 }
 
+namespace {
+int body(int link) { return link == kHand ? 8 : link; }  // the hand sits on the flange
+}  // namespace
+
 bool adjacent_links(int i, int j) {
-  auto body = [](int link) { return link == kHand ? 8 : link; };  // the hand sits on the flange
-  const int a = body(i), b = body(j);
-  return a == b || a - b == 1 || b - a == 1;
+  const int d = body(i) - body(j);
+  return d >= -1 && d <= 1;
+}
+
+bool self_collision_pair(int i, int j) {
+  const int d = body(i) - body(j);
+  return d >= 3 || d <= -3;
 }
 
 }  // namespace duet::panda

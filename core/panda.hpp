@@ -87,8 +87,11 @@ struct Box {
 const std::vector<Capsule>& capsules();
 /// The open fingers as boxes in the hand frame.
 const std::vector<Box>& finger_boxes();
-/// Whether links i and j (link_frames indices) are adjacent: such pairs are
-/// not checked for self-collision.
+/// Whether links i and j (link_frames indices) are adjacent (the hand counts
+/// as the body after link 7).
 bool adjacent_links(int i, int j);
+/// Whether the pieces of links i and j are checked for self-collision:
+/// bodies at least three apart (0..7, hand = 8).
+bool self_collision_pair(int i, int j);
 
 }  // namespace duet::panda

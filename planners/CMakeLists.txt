@@ -3,11 +3,12 @@ set(DUET_PLANNERS_SOURCES
     allocation/common.cpp allocation/registry.cpp
     allocation/search.cpp allocation/greedy.cpp allocation/distance.cpp allocation/random.cpp
     sequencing/mmas.cpp
-    pipeline/run_record.cpp pipeline/pipeline.cpp)
+    pipeline/run_record.cpp pipeline/pipeline.cpp
+    motion/collision_world.cpp)
 add_library(duet_planners ${DUET_PLANNERS_SOURCES})
 add_library(duet::planners ALIAS duet_planners)
 set_target_properties(duet_planners PROPERTIES EXPORT_NAME planners)
-target_link_libraries(duet_planners PUBLIC duet_core)
+target_link_libraries(duet_planners PUBLIC duet_core PRIVATE fcl Ceres::ceres duet_ompl)
 target_compile_options(duet_planners PRIVATE ${DUET_WARNINGS})
 install(TARGETS duet_planners EXPORT duetTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY ./ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/duet/planners FILES_MATCHING PATTERN "*.hpp")

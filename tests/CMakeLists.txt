@@ -1,12 +1,12 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 set(DUET_TEST_SOURCES
-    core/test_random.cpp core/test_tgraph.cpp core/test_sampler.cpp core/test_json_io.cpp
+    core/test_random.cpp core/test_panda.cpp core/test_tgraph.cpp core/test_sampler.cpp core/test_json_io.cpp
     planners/test_search.cpp planners/test_allocation_invariants.cpp planners/test_mmas.cpp
-    planners/test_pipeline.cpp
+    planners/test_pipeline.cpp planners/motion/test_collision_world.cpp
     experiments/test_cli.cpp)
 add_executable(duet_tests ${DUET_TEST_SOURCES})
-target_link_libraries(duet_tests PRIVATE duet_experiments GTest::gtest_main)
+target_link_libraries(duet_tests PRIVATE duet_experiments Ceres::ceres GTest::gtest_main)
 target_compile_options(duet_tests PRIVATE ${DUET_WARNINGS})
 target_compile_definitions(duet_tests PRIVATE DUET_BINARY="$<TARGET_FILE:duet>")
 add_dependencies(duet_tests duet)

@@ -71,8 +71,13 @@ TEST(PandaModel, LimitsAndGeometry) {
   EXPECT_EQ(finger_boxes().size(), 2u);
   EXPECT_TRUE(adjacent_links(3, 4));
   EXPECT_TRUE(adjacent_links(9, 8));
-  EXPECT_TRUE(adjacent_links(9, 7) == false);
+  EXPECT_TRUE(adjacent_links(9, 7));  // the hand sits on the flange of link 7
+  EXPECT_FALSE(adjacent_links(9, 6));
   EXPECT_FALSE(adjacent_links(1, 5));
+  EXPECT_TRUE(self_collision_pair(1, 5));
+  EXPECT_FALSE(self_collision_pair(1, 3));
+  EXPECT_TRUE(self_collision_pair(9, 4));
+  EXPECT_FALSE(self_collision_pair(9, 6));
 }
 
 TEST(PandaModel, BaseInWorldFacesIntoTheShelf) {

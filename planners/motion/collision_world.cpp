@@ -1,0 +1,340 @@
+#include "planners/motion/collision_world.hpp"
+
+#include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
+#include <fcl/geometry/shape/box.h>
+#include <fcl/geometry/shape/capsule.h>
+#include <fcl/geometry/shape/cylinder.h>
+#include <fcl/narrowphase/collision.h>
+
+#include <array>
+
+#include "core/panda.hpp"
+
+namespace duet {
+namespace {
+
+using Object3 = fcl::CollisionObjectd;
+using GeometryPtr = std::shared_ptr<fcl::CollisionGeometryd>;
+
+enum class Kind { shelf, object, link, hand };
+
+struct Tag {
+  Kind kind = Kind::shelf;
+  int robot = 0;   // for link/hand
+  int object = -1; // for object
+};
+
+// A body piece of an arm: geometry, its pose in its link frame, and its tags.
+struct Piece {
+  int link = 0;                 // index into panda::link_frames
+  Eigen::Isometry3d local;      // piece pose in the link frame
+  std::unique_ptr<Object3> env; // inflated, for the environment and the other arm
+  std::unique_ptr<Object3> raw; // uninflated, for self-collision
+  Tag tag;
+};
+
+Eigen::Isometry3d capsule_local(const panda::Capsule& c) {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.translation() = (c.a + c.b) / 2;
+  const Eigen::Vector3d axis = (c.b - c.a).normalized();
+  t.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), axis).toRotationMatrix();
+  return t;
+}
+
+std::string describe(const Tag& t, int link) {
+  switch (t.kind) {
+    case Kind::shelf: return "shelf";
+    case Kind::object: return "object " + std::to_string(t.object) + (t.robot ? " (carried)" : "");
+    case Kind::link: return "robot " + std::to_string(t.robot) + " link " + std::to_string(link);
+    case Kind::hand: return "robot " + std::to_string(t.robot) + " hand";
+  }
+  return "?";
+}
+
+struct Query {
+  int exempt_robot = 0;
+  const Tag* a = nullptr;
+  const Tag* b = nullptr;
+  int exempt_object = -1;
+  bool hit = false;
+  fcl::CollisionRequestd request;
+};
+
+bool exempt(const Tag& a, const Tag& b, const Query& q) {
+  auto pair = [&](const Tag& arm, const Tag& obj) {
+    if (obj.kind != Kind::object) return false;
+    // A carried object touches its own hand and fingers.
+    if (arm.kind == Kind::hand && obj.robot == arm.robot && obj.robot != 0) return true;
+    // The approach of a pick: the hand and fingers may enclose the target.
+    return arm.kind == Kind::hand && arm.robot == q.exempt_robot && obj.object == q.exempt_object;
+  };
+  return pair(a, b) || pair(b, a);
+}
+
+bool collide_callback(Object3* o1, Object3* o2, void* data) {
+  auto* q = static_cast<Query*>(data);
+  const Tag& a = *static_cast<const Tag*>(o1->getUserData());
+  const Tag& b = *static_cast<const Tag*>(o2->getUserData());
+  if (exempt(a, b, *q)) return false;
+  fcl::CollisionResultd result;
+  if (fcl::collide(o1, o2, q->request, result) > 0) {
+    q->hit = true;
+    q->a = &a;
+    q->b = &b;
+    return true;  // stop
+  }
+  return false;
+}
+
+}  // namespace
+
+struct CollisionWorld::Impl {
+  Scene scene;
+  Instance instance;
+  CollisionMargins margins;
+  std::vector<std::unique_ptr<Object3>> shelf;
+  std::vector<std::unique_ptr<Object3>> objects;  // by id
+  std::vector<Tag> object_tags;
+  std::vector<Eigen::Isometry3d> object_pose;      // world pose of each cylinder's centre
+  std::vector<char> in_manager;
+  std::vector<int> carried;                        // per robot: object id or -1
+  std::vector<Eigen::Isometry3d> grasp;            // per robot: object pose in the TCP frame
+  std::unique_ptr<fcl::DynamicAABBTreeCollisionManagerd> env;
+  std::vector<std::vector<Piece>> arms;            // per robot
+  std::vector<Eigen::Isometry3d> bases;
+  std::vector<std::pair<int, int>> self_pairs;     // piece indices checked for self-collision
+  std::vector<Tag> shelf_tags;
+
+  Eigen::Isometry3d tcp(int robot, const JointVector& q) const {
+    return bases[static_cast<std::size_t>(robot - 1)] * panda::tcp_pose(q.data());
+  }
+};
+
+CollisionWorld::CollisionWorld(const Scene& scene, const Instance& instance, CollisionMargins margins)
+    : impl_(std::make_unique<Impl>()) {
+  Impl& w = *impl_;
+  w.scene = scene;
+  w.instance = instance;
+  w.margins = margins;
+  w.env = std::make_unique<fcl::DynamicAABBTreeCollisionManagerd>();
+
+  // The shelf: floor, ceiling, side walls and back wall around the interior box.
+  const Shelf& s = scene.shelf;
+  const double t = s.wall, half = s.width / 2;
+  struct Slab {
+    Eigen::Vector3d centre, size;
+  };
+  const Slab slabs[] = {
+      {{0, s.depth / 2 + t / 2, -t / 2}, {s.width + 2 * t, s.depth + t, t}},               // floor
+      {{0, s.depth / 2 + t / 2, s.height + t / 2}, {s.width + 2 * t, s.depth + t, t}},     // ceiling
+      {{-half - t / 2, s.depth / 2 + t / 2, s.height / 2}, {t, s.depth + t, s.height}},    // left wall
+      {{half + t / 2, s.depth / 2 + t / 2, s.height / 2}, {t, s.depth + t, s.height}},     // right wall
+      {{0, s.depth + t / 2, s.height / 2}, {s.width, t, s.height}},                       // back wall
+  };
+  w.shelf_tags.assign(std::size(slabs), Tag{Kind::shelf, 0, -1});
+  for (std::size_t i = 0; i < std::size(slabs); ++i) {
+    auto geometry = std::make_shared<fcl::Boxd>(slabs[i].size);
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    pose.translation() = slabs[i].centre;
+    auto obj = std::make_unique<Object3>(geometry, pose);
+    obj->computeAABB();
+    obj->setUserData(&w.shelf_tags[i]);
+    w.env->registerObject(obj.get());
+    w.shelf.push_back(std::move(obj));
+  }
+  // The objects, upright cylinders standing on the shelf floor.
+  const auto n = static_cast<std::size_t>(instance.object_count());
+  w.object_tags.resize(n);
+  w.object_pose.resize(n);
+  w.in_manager.assign(n, 1);
+  for (const Object& o : instance.objects) {
+    const auto i = static_cast<std::size_t>(o.id);
+    w.object_tags[i] = Tag{Kind::object, 0, o.id};
+    w.object_pose[i] = Eigen::Isometry3d::Identity();
+    w.object_pose[i].translation() = Eigen::Vector3d(o.x, o.y, o.h / 2);
+    auto obj = std::make_unique<Object3>(std::make_shared<fcl::Cylinderd>(o.r, o.h), w.object_pose[i]);
+    obj->computeAABB();
+    obj->setUserData(&w.object_tags[i]);
+    w.env->registerObject(obj.get());
+    w.objects.push_back(std::move(obj));
+  }
+  w.env->setup();
+
+  // The arms.
+  for (const RobotSetup& r : scene.robots) {
+    w.bases.push_back(panda::base_in_world(r));
+    w.carried.push_back(-1);
+    w.grasp.push_back(Eigen::Isometry3d::Identity());
+    std::vector<Piece> pieces;
+    for (const panda::Capsule& c : panda::capsules()) {
+      Piece p;
+      p.link = c.link;
+      p.local = capsule_local(c);
+      const double length = (c.b - c.a).norm();
+      const bool hand = c.link == 9;
+      const double margin = hand ? margins.hand : margins.links;
+      p.tag = Tag{hand ? Kind::hand : Kind::link, r.id, -1};
+      p.env = std::make_unique<Object3>(std::make_shared<fcl::Capsuled>(c.radius + margin, length));
+      p.raw = std::make_unique<Object3>(std::make_shared<fcl::Capsuled>(c.radius, length));
+      pieces.push_back(std::move(p));
+    }
+    for (const panda::Box& b : panda::finger_boxes()) {
+      Piece p;
+      p.link = b.link;
+      p.local = Eigen::Isometry3d::Identity();
+      p.local.translation() = b.centre;
+      p.tag = Tag{Kind::hand, r.id, -1};
+      const Eigen::Vector3d grown = b.size + Eigen::Vector3d::Constant(2 * margins.hand);
+      p.env = std::make_unique<Object3>(std::make_shared<fcl::Boxd>(grown));
+      p.raw = std::make_unique<Object3>(std::make_shared<fcl::Boxd>(b.size));
+      pieces.push_back(std::move(p));
+    }
+    w.arms.push_back(std::move(pieces));
+  }
+  for (auto& pieces : w.arms)
+    for (Piece& p : pieces) {
+      p.env->setUserData(&p.tag);
+      p.raw->setUserData(&p.tag);
+    }
+  // Self-collision pairs: bodies at least three links apart.  As in MoveIt's
+  // Panda SRDF, nearer pairs are not checked: the coarse capsules of links one
+  // or two apart overlap at poses the real arm reaches (link 1 / link 3 at q2
+  // beyond 1.3 rad, for one).
+  const std::vector<Piece>& first = w.arms.front();
+  for (std::size_t i = 0; i < first.size(); ++i)
+    for (std::size_t j = i + 1; j < first.size(); ++j)
+      if (panda::self_collision_pair(first[i].link, first[j].link))
+        w.self_pairs.push_back({static_cast<int>(i), static_cast<int>(j)});
+}
+
+CollisionWorld::~CollisionWorld() = default;
+
+const Scene& CollisionWorld::scene() const { return impl_->scene; }
+const Instance& CollisionWorld::instance() const { return impl_->instance; }
+
+void CollisionWorld::remove_objects(const ObjectSet& objects) {
+  Impl& w = *impl_;
+  bool changed = false;
+  for (std::size_t i = 0; i < w.objects.size(); ++i)
+    if (objects.contains(static_cast<int>(i)) && w.in_manager[i]) {
+      w.env->unregisterObject(w.objects[i].get());
+      w.in_manager[i] = 0;
+      changed = true;
+    }
+  if (changed) w.env->update();
+}
+
+void CollisionWorld::grasp(int robot, int object, const JointVector& q) {
+  Impl& w = *impl_;
+  const auto r = static_cast<std::size_t>(robot - 1);
+  const auto i = static_cast<std::size_t>(object);
+  w.grasp[r] = w.tcp(robot, q).inverse() * w.object_pose[i];
+  w.carried[r] = object;
+  w.object_tags[i].robot = robot;
+  if (w.in_manager[i]) {
+    w.env->unregisterObject(w.objects[i].get());
+    w.in_manager[i] = 0;
+    w.env->update();
+  }
+}
+
+void CollisionWorld::release(int robot, const JointVector& q) {
+  Impl& w = *impl_;
+  const auto r = static_cast<std::size_t>(robot - 1);
+  const int object = w.carried[r];
+  if (object < 0) return;
+  const auto i = static_cast<std::size_t>(object);
+  w.object_pose[i] = w.tcp(robot, q) * w.grasp[r];
+  w.objects[i]->setTransform(w.object_pose[i]);
+  w.objects[i]->computeAABB();  // FCL 0.7: setTransform does not update the box
+  w.object_tags[i].robot = 0;
+  w.carried[r] = -1;
+  w.env->registerObject(w.objects[i].get());
+  w.in_manager[i] = 1;
+  w.env->update();
+}
+
+Eigen::Isometry3d CollisionWorld::object_pose(int object) const {
+  return impl_->object_pose[static_cast<std::size_t>(object)];
+}
+
+int CollisionWorld::carried_by(int robot) const { return impl_->carried[static_cast<std::size_t>(robot - 1)]; }
+
+Eigen::Isometry3d CollisionWorld::tcp_in_world(int robot, const JointVector& q) const { return impl_->tcp(robot, q); }
+
+bool CollisionWorld::valid(std::span<const ArmPose> arms, int exempt_robot, int exempt_object) const {
+  return first_contact(arms, exempt_robot, exempt_object).empty();
+}
+
+std::string CollisionWorld::first_contact(std::span<const ArmPose> arms, int exempt_robot, int exempt_object) const {
+  const Impl& w = *impl_;
+  Query query;
+  query.exempt_robot = exempt_robot;
+  query.exempt_object = exempt_object;
+  // Place every piece of every arm (and its carried object) in the world.
+  std::vector<Object3*> carried;
+  for (const ArmPose& arm : arms) {
+    const auto r = static_cast<std::size_t>(arm.robot - 1);
+    const auto frames = panda::link_frames(arm.q.data());
+    for (const Piece& p : w.arms[r]) {
+      const Eigen::Isometry3d pose = w.bases[r] * frames[static_cast<std::size_t>(p.link)] * p.local;
+      p.env->setTransform(pose);
+      p.env->computeAABB();
+      p.raw->setTransform(pose);
+      p.raw->computeAABB();
+    }
+    const int object = w.carried[r];
+    if (object >= 0) {
+      Object3* obj = w.objects[static_cast<std::size_t>(object)].get();
+      obj->setTransform(w.bases[r] * frames[10] * w.grasp[r]);
+      obj->computeAABB();
+      carried.push_back(obj);
+    }
+  }
+  // Self-collision: raw capsules of non-adjacent links.
+  for (const ArmPose& arm : arms) {
+    const auto& pieces = w.arms[static_cast<std::size_t>(arm.robot - 1)];
+    for (const auto& [i, j] : w.self_pairs) {
+      const Object3* a = pieces[static_cast<std::size_t>(i)].raw.get();
+      const Object3* b = pieces[static_cast<std::size_t>(j)].raw.get();
+      if (!a->getAABB().overlap(b->getAABB())) continue;
+      fcl::CollisionResultd result;
+      if (fcl::collide(a, b, query.request, result) > 0)
+        return describe(pieces[static_cast<std::size_t>(i)].tag, pieces[static_cast<std::size_t>(i)].link) + " / " +
+               describe(pieces[static_cast<std::size_t>(j)].tag, pieces[static_cast<std::size_t>(j)].link);
+    }
+  }
+  // Arm against arm (and carried objects against the other arm).
+  for (std::size_t x = 0; x < arms.size(); ++x)
+    for (std::size_t y = x + 1; y < arms.size(); ++y) {
+      const auto& px = w.arms[static_cast<std::size_t>(arms[x].robot - 1)];
+      const auto& py = w.arms[static_cast<std::size_t>(arms[y].robot - 1)];
+      for (const Piece& a : px)
+        for (const Piece& b : py) {
+          if (!a.env->getAABB().overlap(b.env->getAABB())) continue;
+          fcl::CollisionResultd result;
+          if (fcl::collide(a.env.get(), b.env.get(), query.request, result) > 0)
+            return describe(a.tag, a.link) + " / " + describe(b.tag, b.link);
+        }
+    }
+  // Everything against the environment, and carried objects against the arms.
+  for (const ArmPose& arm : arms)
+    for (const Piece& p : w.arms[static_cast<std::size_t>(arm.robot - 1)]) {
+      w.env->collide(p.env.get(), &query, collide_callback);
+      if (query.hit) return describe(p.tag, p.link) + " / " + describe(query.a == &p.tag ? *query.b : *query.a, 0);
+      for (Object3* obj : carried) {
+        if (!p.env->getAABB().overlap(obj->getAABB())) continue;
+        if (exempt(p.tag, *static_cast<const Tag*>(obj->getUserData()), query)) continue;
+        fcl::CollisionResultd result;
+        if (fcl::collide(p.env.get(), obj, query.request, result) > 0)
+          return describe(p.tag, p.link) + " / " + describe(*static_cast<const Tag*>(obj->getUserData()), 0);
+      }
+    }
+  for (Object3* obj : carried) {
+    w.env->collide(obj, &query, collide_callback);
+    if (query.hit) return describe(*query.a, 0) + " / " + describe(*query.b, 0);
+  }
+  return "";
+}
+
+}  // namespace duet

@@ -1,0 +1,140 @@
+// The FCL collision world (DESIGN §8): shelf, objects, the other arm,
+// self-collision, carried objects and the pick exemption.
+#include <gtest/gtest.h>
+
+#include "core/panda.hpp"
+#include "core/random.hpp"
+#include "planners/motion/collision_world.hpp"
+
+namespace duet {
+namespace {
+
+const JointVector kReady{0, -M_PI / 4, 0, -3 * M_PI / 4, 0, M_PI / 2, M_PI / 4};
+
+Instance one_object(double x, double y, double r = 0.03, double h = 0.15) {
+  Instance inst;
+  inst.id = "one";
+  inst.objects.push_back(Object{0, x, y, r, h});
+  return inst;
+}
+
+JointVector random_q(RandomStream& rng) {
+  JointVector q{};
+  for (std::size_t i = 0; i < q.size(); ++i) q[i] = panda::kLower[i] + rng.uniform01() * (panda::kUpper[i] - panda::kLower[i]);
+  return q;
+}
+
+TEST(CollisionWorld, ReadyPoseIsFreeOfSelfCollision) {
+  const Scene scene = *scene_preset("paper");
+  // Far from the shelf: put the robot 3 m back.
+  Scene far = scene;
+  far.robots[0].base = Vec3{0, -3, 0};
+  far.robots[1].base = Vec3{3, -3, 0};
+  CollisionWorld world(far, one_object(0.3, 0.3));
+  const ArmPose arm{1, kReady};
+  EXPECT_TRUE(world.valid(std::span(&arm, 1)));
+}
+
+TEST(CollisionWorld, SelfCollisionHappensForSomeConfigurations) {
+  Scene far = *scene_preset("paper");
+  far.robots[0].base = Vec3{0, -3, 0};
+  far.robots[1].base = Vec3{3, -3, 0};
+  CollisionWorld world(far, one_object(0.3, 0.3));
+  RandomStream rng(1);
+  int invalid = 0;
+  const int samples = 2000;
+  for (int k = 0; k < samples; ++k) {
+    const ArmPose arm{1, random_q(rng)};
+    invalid += world.valid(std::span(&arm, 1)) ? 0 : 1;
+  }
+  // Folded arms collide with themselves (or the floor under the far base); most poses do not.
+  EXPECT_GT(invalid, samples / 50);
+  EXPECT_LT(invalid, samples * 9 / 10);
+}
+
+// Robot 1 a metre in front of the shelf (no floor under its hand), its base
+// lowered so that the ready pose puts the TCP (pointing down) 5 cm above z = 0.
+Scene hand_scene() {
+  Scene s = *scene_preset("paper");
+  s.robots[0].base = Vec3{-0.3, -1.0, 0.05 - 0.4869};
+  s.robots[1].base = Vec3{3.0, -1.0, 0.0};
+  return s;
+}
+
+TEST(CollisionWorld, HandAroundAnObjectCollidesUnlessExempt) {
+  const Scene s = hand_scene();
+  CollisionWorld probe(s, one_object(0.3, 0.3));
+  const Eigen::Vector3d tcp = probe.tcp_in_world(1, kReady).translation();
+  ASSERT_NEAR(tcp.z(), 0.05, 1e-3);
+  // A short cylinder between the fingers, its top 1 cm above the TCP.
+  CollisionWorld world(s, one_object(tcp.x(), tcp.y(), 0.02, 0.06));
+  const ArmPose arm{1, kReady};
+  EXPECT_NE(world.first_contact(std::span(&arm, 1)).find("robot 1 hand / object 0"), std::string::npos)
+      << world.first_contact(std::span(&arm, 1));
+  EXPECT_EQ(world.first_contact(std::span(&arm, 1), 1, 0), "");  // the approach of a pick of object 0
+  EXPECT_FALSE(world.valid(std::span(&arm, 1), 2, 0));          // another robot's exemption does not help
+  ObjectSet gone;
+  gone.insert(0);
+  world.remove_objects(gone);
+  EXPECT_TRUE(world.valid(std::span(&arm, 1)));
+}
+
+TEST(CollisionWorld, ArmsCollideWithEachOther) {
+  Scene s = *scene_preset("paper");
+  for (auto& r : s.robots) r.base.y = -2.0;  // away from the shelf
+  CollisionWorld world(s, one_object(0.3, 0.3));
+  // Both arms stretched towards each other along x (robot 1 from x = -0.3, robot 2 from +0.3).
+  JointVector reach{0, M_PI / 2 - 0.2, 0, -0.1, 0, M_PI / 2, 0};
+  JointVector r1 = reach, r2 = reach;
+  r1[0] = -M_PI / 2;  // base x is +y in the world: turning -90 deg points it to +x
+  r2[0] = M_PI / 2;
+  const ArmPose apart[] = {{1, kReady}, {2, kReady}};
+  EXPECT_TRUE(world.valid(apart));
+  const ArmPose meeting[] = {{1, r1}, {2, r2}};
+  const ArmPose alone1[] = {{1, r1}};
+  const ArmPose alone2[] = {{2, r2}};
+  EXPECT_EQ(world.first_contact(alone1), "");
+  EXPECT_EQ(world.first_contact(alone2), "");
+  EXPECT_FALSE(world.valid(meeting));
+}
+
+TEST(CollisionWorld, CarriedObjectsMoveWithTheHandAndStayWhereReleased) {
+  const Scene s = hand_scene();
+  CollisionWorld probe(s, one_object(0.3, 0.3));
+  const Eigen::Vector3d tcp = probe.tcp_in_world(1, kReady).translation();
+  CollisionWorld world(s, one_object(tcp.x(), tcp.y(), 0.03, 0.1));  // centred on the TCP
+  const ArmPose at_grasp{1, kReady};
+  EXPECT_FALSE(world.valid(std::span(&at_grasp, 1)));
+  world.grasp(1, 0, kReady);
+  EXPECT_EQ(world.carried_by(1), 0);
+  EXPECT_EQ(world.first_contact(std::span(&at_grasp, 1)), "");  // only its own hand touches it
+  // Swing the arm by q1: the object moves along.
+  JointVector turned = kReady;
+  turned[0] = 1.0;
+  const ArmPose moved{1, turned};
+  EXPECT_EQ(world.first_contact(std::span(&moved, 1)), "");
+  world.release(1, turned);
+  EXPECT_EQ(world.carried_by(1), -1);
+  EXPECT_GT((world.object_pose(0).translation() - tcp).norm(), 0.1);
+  // Released, it is an obstacle where it was left, and the old spot is free.
+  EXPECT_NE(world.first_contact(std::span(&moved, 1)).find("object 0"), std::string::npos);
+  EXPECT_TRUE(world.valid(std::span(&at_grasp, 1)));
+}
+
+TEST(CollisionWorld, ShelfWallsAreObstacles) {
+  const Scene scene = *scene_preset("paper");
+  CollisionWorld world(scene, one_object(0.4, 0.4));
+  // Arm 1 straight up: its upper links pass the shelf's floor plane? The base is
+  // 0.40 m below and 0.25 m in front of the shelf; an upright arm stays outside it.
+  const JointVector up{0, 0, 0, -0.0698, 0, M_PI / 2, 0};
+  const ArmPose a{1, up};
+  EXPECT_TRUE(world.valid(std::span(&a, 1)));
+  // Leaning forward (q2 = 1.2) the arm drives into the shelf front at floor height.
+  JointVector lean = up;
+  lean[1] = 1.2;
+  const ArmPose b{1, lean};
+  EXPECT_FALSE(world.valid(std::span(&b, 1)));
+}
+
+}  // namespace
+}  // namespace duet
