@@ -188,6 +188,7 @@ json scene_to_json(const Scene& s) {
                    {"height_min", s.objects.height_min}, {"height_max", s.objects.height_max},
                    {"gap", s.objects.gap}}},
       {"grasp_height", s.grasp_height},
+      {"standby_height", s.standby_height},
       {"limits", {{"velocity", joints(s.limits.velocity)},
                   {"acceleration", joints(s.limits.acceleration)},
                   {"velocity_scaling", s.limits.velocity_scaling},
@@ -238,6 +239,7 @@ Scene scene_from_json(const JsonCursor& c) {
   if (s.shelf.width > 100.0 || s.shelf.depth > 100.0 || s.shelf.height > 100.0)
     shelf.fail("a shelf larger than 100 m is not a shelf");
   s.grasp_height = c.at("grasp_height").positive();
+  s.standby_height = c.at("standby_height").positive();
   const JsonCursor lim = c.at("limits");
   s.limits.velocity = read_joints(lim.at("velocity"), true);
   s.limits.acceleration = read_joints(lim.at("acceleration"), true);

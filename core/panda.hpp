@@ -41,22 +41,35 @@ using Transform = Eigen::Transform<T, 3, Eigen::Isometry>;
 
 /// Frames of one arm in its base frame: [0] = link0 (identity), [1..7] = DH
 /// frames 1..7, [8] = flange, [9] = hand, [10] = tool centre point.
+/// Written out (no angle-axis algebra) so that Ceres' jets stay cheap.
 template <class T>
 std::array<Transform<T>, 11> link_frames(const T* q) {
+  using std::cos;
+  using std::sin;
   std::array<Transform<T>, 11> f;
   f[0] = Transform<T>::Identity();
   for (int i = 0; i < 7; ++i) {
     const DhRow& row = kDh[static_cast<std::size_t>(i)];
-    Transform<T> step = Transform<T>::Identity();
-    step.rotate(Eigen::AngleAxis<T>(T(row.alpha), Eigen::Matrix<T, 3, 1>::UnitX()));
-    step.translate(Eigen::Matrix<T, 3, 1>(T(row.a), T(0), T(0)));
-    step.rotate(Eigen::AngleAxis<T>(q[i], Eigen::Matrix<T, 3, 1>::UnitZ()));
-    step.translate(Eigen::Matrix<T, 3, 1>(T(0), T(0), T(row.d)));
-    f[static_cast<std::size_t>(i) + 1] = f[static_cast<std::size_t>(i)] * step;
+    const double ca = std::cos(row.alpha), sa = std::sin(row.alpha);
+    const T c = cos(q[i]), s = sin(q[i]);
+    // RotX(alpha) TransX(a) RotZ(q) TransZ(d), Craig's convention.
+    Eigen::Matrix<T, 3, 3> r;
+    r << c, -s, T(0), s * ca, c * ca, T(-sa), s * sa, c * sa, T(ca);
+    const Eigen::Matrix<T, 3, 1> p(T(row.a), T(-sa * row.d), T(ca * row.d));
+    const Transform<T>& prev = f[static_cast<std::size_t>(i)];
+    Transform<T>& next = f[static_cast<std::size_t>(i) + 1];
+    next.linear() = prev.linear() * r;
+    next.translation() = prev.translation() + prev.linear() * p;
+    next.makeAffine();
   }
-  f[8] = f[7] * Eigen::Translation<T, 3>(T(0), T(0), T(kFlangeD));
-  f[9] = f[8] * Eigen::AngleAxis<T>(T(kHandYaw), Eigen::Matrix<T, 3, 1>::UnitZ());
-  f[10] = f[9] * Eigen::Translation<T, 3>(T(0), T(0), T(kTcpZ));
+  f[8] = f[7];
+  f[8].translation() = f[7].translation() + f[7].linear().col(2) * T(kFlangeD);
+  const double ch = std::cos(kHandYaw), sh = std::sin(kHandYaw);
+  f[9] = f[8];
+  f[9].linear().col(0) = f[8].linear().col(0) * T(ch) + f[8].linear().col(1) * T(sh);
+  f[9].linear().col(1) = f[8].linear().col(1) * T(ch) - f[8].linear().col(0) * T(sh);
+  f[10] = f[9];
+  f[10].translation() = f[9].translation() + f[9].linear().col(2) * T(kTcpZ);
   return f;
 }
 

@@ -87,7 +87,8 @@ struct Scene {
   std::vector<RobotSetup> robots;
   TGraphParams tgraph;
   ObjectRanges objects;
-  double grasp_height = 0.08;
+  double grasp_height = 0.08;    // TCP height of grasps above the object's base
+  double standby_height = 0.08;  // TCP height of the standby pose above the shelf floor
   JointLimits limits;
   GripperTimes gripper;
   WorkspaceModel workspace;
