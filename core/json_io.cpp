@@ -166,6 +166,18 @@ JointVector read_joints(const JsonCursor& c, bool positive) {
 
 }  // namespace
 
+json workspace_to_json(const WorkspaceModel& w) {
+  if (w.kind == "planar_reach") return {{"kind", w.kind}, {"reach", w.reach}, {"wall_clearance", w.wall_clearance}};
+  json robots = json::array();
+  for (const std::string& flags : w.reachable) {
+    json rows = json::array();
+    for (int iy = 0; iy < w.ny; ++iy) rows.push_back(flags.substr(static_cast<std::size_t>(iy * w.nx), static_cast<std::size_t>(w.nx)));
+    robots.push_back(rows);
+  }
+  return {{"kind", w.kind}, {"origin", vec2(w.origin)}, {"spacing", w.spacing}, {"nx", w.nx}, {"ny", w.ny},
+          {"reachable", robots}};
+}
+
 json scene_to_json(const Scene& s) {
   json robots = json::array();
   for (const RobotSetup& r : s.robots) {
@@ -194,8 +206,7 @@ json scene_to_json(const Scene& s) {
                   {"velocity_scaling", s.limits.velocity_scaling},
                   {"acceleration_scaling", s.limits.acceleration_scaling}}},
       {"gripper", {{"close_s", s.gripper.close_s}, {"open_s", s.gripper.open_s}}},
-      {"workspace", {{"kind", s.workspace.kind}, {"reach", s.workspace.reach},
-                     {"wall_clearance", s.workspace.wall_clearance}}},
+      {"workspace", workspace_to_json(s.workspace)},
   };
 }
 
@@ -250,10 +261,34 @@ Scene scene_from_json(const JsonCursor& c) {
   const JsonCursor gr = c.at("gripper");
   s.gripper = GripperTimes{gr.at("close_s").non_negative(), gr.at("open_s").non_negative()};
   const JsonCursor ws = c.at("workspace");
+  s.workspace = WorkspaceModel{};
   s.workspace.kind = ws.at("kind").string();
-  if (s.workspace.kind != "planar_reach") ws.at("kind").fail("unknown workspace model (known: planar_reach)");
-  s.workspace.reach = ws.at("reach").positive();
-  s.workspace.wall_clearance = ws.at("wall_clearance").non_negative();
+  if (s.workspace.kind == "planar_reach") {
+    s.workspace.reach = ws.at("reach").positive();
+    s.workspace.wall_clearance = ws.at("wall_clearance").non_negative();
+  } else if (s.workspace.kind == "reach_grid") {
+    s.workspace.origin = read_vec2(ws.at("origin"));
+    s.workspace.spacing = ws.at("spacing").positive();
+    s.workspace.nx = static_cast<int>(ws.at("nx").integer(2, 10000));
+    s.workspace.ny = static_cast<int>(ws.at("ny").integer(2, 10000));
+    const JsonCursor grids = ws.at("reachable");
+    if (grids.array_size() != s.robots.size()) grids.fail("expected one grid per robot");
+    for (std::size_t r = 0; r < s.robots.size(); ++r) {
+      const JsonCursor rows = grids.at(r);
+      if (rows.array_size() != static_cast<std::size_t>(s.workspace.ny))
+        rows.fail("expected " + std::to_string(s.workspace.ny) + " rows");
+      std::string flags;
+      for (std::size_t iy = 0; iy < rows.array_size(); ++iy) {
+        const std::string row = rows.at(iy).string();
+        if (row.size() != static_cast<std::size_t>(s.workspace.nx) || row.find_first_not_of("#.") != std::string::npos)
+          rows.at(iy).fail("expected " + std::to_string(s.workspace.nx) + " characters, each '#' or '.'");
+        flags += row;
+      }
+      s.workspace.reachable.push_back(flags);
+    }
+  } else {
+    ws.at("kind").fail("unknown workspace model (known: reach_grid, planar_reach)");
+  }
   return s;
 }
 

@@ -63,6 +63,7 @@ class JsonCursor {
 /// Parses a whole file; a syntax error or a missing file is an InputError.
 nlohmann::json read_json_file(const std::string& path);
 
+nlohmann::json workspace_to_json(const WorkspaceModel& workspace);
 nlohmann::json scene_to_json(const Scene& scene);
 Scene scene_from_json(const JsonCursor& c);
 

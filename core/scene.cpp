@@ -8,9 +8,38 @@ namespace {
 // Franka datasheet limits (shared/reference/panda.md, "Joint limits").
 constexpr JointVector kPandaVelocity{2.1750, 2.1750, 2.1750, 2.1750, 2.6100, 2.6100, 2.6100};
 constexpr JointVector kPandaAcceleration{15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0};
-// Franka's "ready" pose; the calibrated standby of the motion issue replaces it.
-constexpr JointVector kReady{0.0, -0.785398163397448, 0.0, -2.356194490192345,
-                             0.0, 1.570796326794897, 0.785398163397448};
+// The calibrated standby of both arms (the same in each base frame): IK of a
+// horizontal TCP above the robot node at the standby height, seeded from
+// Franka's "ready" pose (planners/motion/reachability, calibrate_scene).
+constexpr JointVector kStandby{-0.15068182836782626, -1.4092608093099721, 0.36332349279991893, -2.9215322810547821, 1.3833273456059076, 3.0561911189516855, 2.8973};
+
+// The reach grid of the calibrated scene: 5 cm spacing over the shelf floor,
+// '#' where a horizontal grasp from the robot node has a collision-free IK
+// solution (tests/planners/motion/test_reachability.cpp recomputes it).
+const char* const kReach1[] = {
+      ".#####################.",
+      ".#####################.",
+      ".#####################.",
+      ".####################..",
+      ".###################...",
+      ".###################...",
+      ".##################....",
+      "..################.....",
+      "..##############.......",
+      "..#############........",
+      "......................."};
+const char* const kReach2[] = {
+      ".#####################.",
+      ".#####################.",
+      ".#####################.",
+      "..####################.",
+      "..####################.",
+      "...###################.",
+      "....##################.",
+      ".....################..",
+      "......###############..",
+      ".........############..",
+      "......................."};
 
 Scene paper_scene() {
   Scene s;
@@ -23,14 +52,25 @@ Scene paper_scene() {
     const double side = id == 1 ? -1.0 : 1.0;
     RobotSetup r;
     r.id = id;
-    r.base = Vec3{side * 0.30, -0.25, -0.40};
+    r.base = Vec3{side * 0.30, -0.35, -0.40};
     r.base_yaw = 1.570796326794897;  // the base's x axis points into the shelf (+y)
-    r.standby = kReady;
+    r.standby = kStandby;
     r.node = Vec2{side * 0.30, -0.05};
     // Slots on a table beside each robot, outside the shelf, on its own side.
     for (int k = 0; k < 4; ++k)
       r.place_slots.push_back(Vec3{side * (0.75 + 0.1 * (k / 2)), -0.35 + 0.15 * (k % 2), 0.0});
     s.robots.push_back(r);
+  }
+  s.standby_height = 0.20;
+  s.workspace.kind = "reach_grid";
+  s.workspace.origin = Vec2{-0.55, 0.0};
+  s.workspace.spacing = 0.05;
+  s.workspace.nx = 23;
+  s.workspace.ny = 11;
+  for (const auto* grid : {kReach1, kReach2}) {
+    std::string flags;
+    for (int iy = 0; iy < s.workspace.ny; ++iy) flags += grid[iy];
+    s.workspace.reachable.push_back(flags);
   }
   s.limits = JointLimits{kPandaVelocity, kPandaAcceleration, 1.0, 1.0};
   return s;
@@ -50,12 +90,23 @@ bool inside_shelf(const Shelf& shelf, Vec2 p, double r) {
   return p.x - r >= -half && p.x + r <= half && p.y - r >= 0.0 && p.y + r <= shelf.depth;
 }
 
+bool WorkspaceModel::grid_reachable(int robot, int ix, int iy) const {
+  if (ix < 0 || iy < 0 || ix >= nx || iy >= ny || robot < 1 || robot > static_cast<int>(reachable.size())) return false;
+  return reachable[static_cast<std::size_t>(robot - 1)][static_cast<std::size_t>(iy * nx + ix)] == '#';
+}
+
 bool in_workspace(const Scene& scene, int robot_id, Vec2 p) {
   const RobotSetup& robot = scene.robot(robot_id);
   const WorkspaceModel& w = scene.workspace;
+  if (!inside_shelf(scene.shelf, p, 0.0)) return false;
+  if (w.kind == "reach_grid") {
+    const double gx = (p.x - w.origin.x) / w.spacing, gy = (p.y - w.origin.y) / w.spacing;
+    const int ix = static_cast<int>(std::floor(gx)), iy = static_cast<int>(std::floor(gy));
+    return w.grid_reachable(robot_id, ix, iy) && w.grid_reachable(robot_id, ix + 1, iy) &&
+           w.grid_reachable(robot_id, ix, iy + 1) && w.grid_reachable(robot_id, ix + 1, iy + 1);
+  }
   const double half = scene.shelf.width / 2.0;
   if (p.x < -half + w.wall_clearance || p.x > half - w.wall_clearance) return false;
-  if (p.y < 0.0 || p.y > scene.shelf.depth) return false;
   const double dx = p.x - robot.base.x;
   const double dy = p.y - robot.base.y;
   return dx * dx + dy * dy <= w.reach * w.reach;

@@ -70,15 +70,24 @@ struct GripperTimes {
   friend bool operator==(const GripperTimes&, const GripperTimes&) = default;
 };
 
-/// The workspace test used by the sampler (DESIGN §4).  Until the motion
-/// model lands this is a planar reach model: a point is in robot i's workspace
-/// iff it is inside the shelf, within `reach` of the base (horizontally) and
-/// at least `wall_clearance` from the side walls, where the hand fits.
+/// The workspace test used by the sampler (DESIGN §4), one of two kinds:
+/// - "reach_grid": a grid over the shelf floor whose points are marked where
+///   a horizontal grasp from the robot node has a collision-free IK solution
+///   (computed by planners/motion/reachability); a point is in the workspace
+///   iff the four grid points around it are all marked.
+/// - "planar_reach": within `reach` of the base (horizontally) and at least
+///   `wall_clearance` from the side walls — a rough model for scenes that
+///   have no grid.
 struct WorkspaceModel {
-  std::string kind = "planar_reach";
+  std::string kind = "reach_grid";
   double reach = 0.95;
   double wall_clearance = 0.09;
+  Vec2 origin;                        // grid point (0, 0)
+  double spacing = 0.05;
+  int nx = 0, ny = 0;                 // grid points along x and y
+  std::vector<std::string> reachable; // per robot: ny rows of nx '#' or '.', row 0 at origin.y
   friend bool operator==(const WorkspaceModel&, const WorkspaceModel&) = default;
+  bool grid_reachable(int robot, int ix, int iy) const;
 };
 
 struct Scene {

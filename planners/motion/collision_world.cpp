@@ -6,6 +6,7 @@
 #include <fcl/geometry/shape/cylinder.h>
 #include <fcl/narrowphase/collision.h>
 
+#include <algorithm>
 #include <array>
 
 #include "core/panda.hpp"
@@ -28,6 +29,10 @@ struct Tag {
 struct Piece {
   int link = 0;                 // index into panda::link_frames
   Eigen::Isometry3d local;      // piece pose in the link frame
+  bool capsule = false;         // capsules also keep their segment for the closed-form test
+  Eigen::Vector3d a, b;         // segment in the link frame
+  double radius = 0.0, radius_env = 0.0;
+  mutable Eigen::Vector3d wa, wb;  // segment in the world, set by each check
   std::unique_ptr<Object3> env; // inflated, for the environment and the other arm
   std::unique_ptr<Object3> raw; // uninflated, for self-collision
   Tag tag;
@@ -59,6 +64,43 @@ struct Query {
   bool hit = false;
   fcl::CollisionRequestd request;
 };
+
+// Squared distance between segments p0p1 and q0q1 (Ericson, Real-Time
+// Collision Detection, 5.1.9).  Capsule pairs use this closed form instead of
+// FCL's GJK path, which costs about 40 times more per pair.
+double segment_distance2(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const Eigen::Vector3d& q0,
+                         const Eigen::Vector3d& q1) {
+  const Eigen::Vector3d d1 = p1 - p0, d2 = q1 - q0, r = p0 - q0;
+  const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
+  double s = 0.0, t = 0.0;
+  constexpr double eps = 1e-18;
+  if (a <= eps && e <= eps) return r.squaredNorm();
+  if (a <= eps) {
+    t = std::clamp(f / e, 0.0, 1.0);
+  } else {
+    const double c = d1.dot(r);
+    if (e <= eps) {
+      s = std::clamp(-c / a, 0.0, 1.0);
+    } else {
+      const double b = d1.dot(d2), denom = a * e - b * b;
+      s = denom > eps ? std::clamp((b * f - c * e) / denom, 0.0, 1.0) : 0.0;
+      t = (b * s + f) / e;
+      if (t < 0.0) {
+        t = 0.0;
+        s = std::clamp(-c / a, 0.0, 1.0);
+      } else if (t > 1.0) {
+        t = 1.0;
+        s = std::clamp((b - c) / a, 0.0, 1.0);
+      }
+    }
+  }
+  return (p0 + d1 * s - (q0 + d2 * t)).squaredNorm();
+}
+
+bool capsules_touch(const Piece& x, double rx, const Piece& y, double ry) {
+  const double r = rx + ry;
+  return segment_distance2(x.wa, x.wb, y.wa, y.wb) < r * r;
+}
 
 bool exempt(const Tag& a, const Tag& b, const Query& q) {
   auto pair = [&](const Tag& arm, const Tag& obj) {
@@ -173,6 +215,11 @@ CollisionWorld::CollisionWorld(const Scene& scene, const Instance& instance, Col
       const double length = (c.b - c.a).norm();
       const bool hand = c.link == 9;
       const double margin = hand ? margins.hand : margins.links;
+      p.capsule = true;
+      p.a = c.a;
+      p.b = c.b;
+      p.radius = c.radius;
+      p.radius_env = c.radius + margin;
       p.tag = Tag{hand ? Kind::hand : Kind::link, r.id, -1};
       p.env = std::make_unique<Object3>(std::make_shared<fcl::Capsuled>(c.radius + margin, length));
       p.raw = std::make_unique<Object3>(std::make_shared<fcl::Capsuled>(c.radius, length));
@@ -277,11 +324,17 @@ std::string CollisionWorld::first_contact(std::span<const ArmPose> arms, int exe
     const auto r = static_cast<std::size_t>(arm.robot - 1);
     const auto frames = panda::link_frames(arm.q.data());
     for (const Piece& p : w.arms[r]) {
-      const Eigen::Isometry3d pose = w.bases[r] * frames[static_cast<std::size_t>(p.link)] * p.local;
+      const Eigen::Isometry3d link = w.bases[r] * frames[static_cast<std::size_t>(p.link)];
+      const Eigen::Isometry3d pose = link * p.local;
       p.env->setTransform(pose);
       p.env->computeAABB();
-      p.raw->setTransform(pose);
-      p.raw->computeAABB();
+      if (p.capsule) {
+        p.wa = link * p.a;
+        p.wb = link * p.b;
+      } else {
+        p.raw->setTransform(pose);
+        p.raw->computeAABB();
+      }
     }
     const int object = w.carried[r];
     if (object >= 0) {
@@ -295,11 +348,18 @@ std::string CollisionWorld::first_contact(std::span<const ArmPose> arms, int exe
   for (const ArmPose& arm : arms) {
     const auto& pieces = w.arms[static_cast<std::size_t>(arm.robot - 1)];
     for (const auto& [i, j] : w.self_pairs) {
-      const Object3* a = pieces[static_cast<std::size_t>(i)].raw.get();
-      const Object3* b = pieces[static_cast<std::size_t>(j)].raw.get();
-      if (!a->getAABB().overlap(b->getAABB())) continue;
-      fcl::CollisionResultd result;
-      if (fcl::collide(a, b, query.request, result) > 0)
+      const Piece& pi = pieces[static_cast<std::size_t>(i)];
+      const Piece& pj = pieces[static_cast<std::size_t>(j)];
+      bool touch = false;
+      if (pi.capsule && pj.capsule) {
+        touch = capsules_touch(pi, pi.radius, pj, pj.radius);
+      } else {
+        const Object3* a = pi.capsule ? pi.env.get() : pi.raw.get();  // a capsule against a finger box
+        const Object3* b = pj.capsule ? pj.env.get() : pj.raw.get();
+        fcl::CollisionResultd result;
+        touch = a->getAABB().overlap(b->getAABB()) && fcl::collide(a, b, query.request, result) > 0;
+      }
+      if (touch)
         return describe(pieces[static_cast<std::size_t>(i)].tag, pieces[static_cast<std::size_t>(i)].link) + " / " +
                describe(pieces[static_cast<std::size_t>(j)].tag, pieces[static_cast<std::size_t>(j)].link);
     }
@@ -313,7 +373,9 @@ std::string CollisionWorld::first_contact(std::span<const ArmPose> arms, int exe
         for (const Piece& b : py) {
           if (!a.env->getAABB().overlap(b.env->getAABB())) continue;
           fcl::CollisionResultd result;
-          if (fcl::collide(a.env.get(), b.env.get(), query.request, result) > 0)
+          const bool touch = a.capsule && b.capsule ? capsules_touch(a, a.radius_env, b, b.radius_env)
+                                                    : fcl::collide(a.env.get(), b.env.get(), query.request, result) > 0;
+          if (touch)
             return describe(a.tag, a.link) + " / " + describe(b.tag, b.link);
         }
     }

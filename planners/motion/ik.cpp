@@ -52,6 +52,10 @@ std::optional<JointVector> IkSolver::solve_from(int robot, const Eigen::Isometry
   const Eigen::Isometry3d target = bases_[static_cast<std::size_t>(robot - 1)].inverse() * tcp_world;
   JointVector q = seed;
   for (std::size_t i = 0; i < q.size(); ++i) q[i] = std::clamp(q[i], panda::kLower[i], panda::kUpper[i]);
+  // A seed that already reaches the pose is kept as it is: no needless motion.
+  if (const auto [p0, a0] = error(robot, tcp_world, q);
+      q == seed && p0 <= options_.position_tolerance && a0 <= options_.angle_tolerance)
+    return q;
   ceres::Problem problem;
   auto* cost = new ceres::AutoDiffCostFunction<PoseResidual, 12, 7>(new PoseResidual{target.translation(), target.linear()});
   problem.AddResidualBlock(cost, nullptr, q.data());

@@ -78,10 +78,22 @@ struct Checker {
     }
     const int count = std::max(1, static_cast<int>(std::ceil(bound / step)));
     std::vector<double> v(n);
-    for (int i = 1; i <= count; ++i) {
+    auto check = [&](int i) {
       const double t = static_cast<double>(i) / count;
       for (std::size_t j = 0; j < n; ++j) v[j] = a[j] + t * (b[j] - a[j]);
-      if (!valid(v.data())) return false;
+      return valid(v.data());
+    };
+    // The end first, then bisection order (as OMPL's DiscreteMotionValidator):
+    // a collision is usually found after a few checks, not at the end of a sweep.
+    if (!check(count)) return false;
+    std::vector<std::pair<int, int>> intervals{{0, count}};
+    for (std::size_t head = 0; head < intervals.size(); ++head) {
+      const auto [lo, hi] = intervals[head];
+      if (hi - lo < 2) continue;
+      const int mid = lo + (hi - lo) / 2;
+      if (!check(mid)) return false;
+      intervals.push_back({lo, mid});
+      intervals.push_back({mid, hi});
     }
     return true;
   }
@@ -202,15 +214,20 @@ MotionResult MotionPlanner::plan(const MotionQuery& query) const {
     const double* v = st->as<ob::RealVectorStateSpace::StateType>()->values;
     waypoints.emplace_back(v, v + dim);
   }
-  // Shortcutting with the query's own stream: join two random waypoints
-  // directly when the segment between them is free.
-  RandomStream rng(derive_seed(query.seed, 2));
-  for (int attempt = 0; attempt < options_.shortcut_attempts && waypoints.size() > 2; ++attempt) {
-    const auto i = rng.uniform_index(waypoints.size() - 2);
-    const auto j = i + 2 + rng.uniform_index(waypoints.size() - i - 2);
-    if (checker.segment(waypoints[i].data(), waypoints[j].data(), options_.resolution_m))
-      waypoints.erase(waypoints.begin() + static_cast<std::ptrdiff_t>(i) + 1, waypoints.begin() + static_cast<std::ptrdiff_t>(j));
+  // Shortcutting, greedy and deterministic: from each kept waypoint, jump to
+  // the farthest later one that is directly reachable.  RRTConnect paths have
+  // few waypoints, so this tries every useful shortcut at most once.
+  std::vector<std::vector<double>> shortened{waypoints.front()};
+  for (std::size_t i = 0; i + 1 < waypoints.size();) {
+    std::size_t j = waypoints.size() - 1;
+    int tries = 0;
+    while (j > i + 1 && (tries++ >= options_.shortcut_attempts ||
+                         !checker.segment(waypoints[i].data(), waypoints[j].data(), options_.resolution_m)))
+      --j;
+    shortened.push_back(waypoints[j]);
+    i = j;
   }
+  waypoints = std::move(shortened);
   result.success = true;
   result.path.waypoints = std::move(waypoints);
   return result;

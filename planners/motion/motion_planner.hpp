@@ -4,8 +4,8 @@
 //
 // Determinism: each query samples from its own seeded stream (our sampler,
 // not OMPL's global generator), nearest neighbours are searched linearly (no
-// random pivots), the budget is an iteration count, and shortcutting uses the
-// query's stream too.  Same query and seed, same path, on any thread.
+// random pivots), the budget is an iteration count, and shortcutting is
+// greedy.  Same query and seed, same path, on any thread.
 #pragma once
 
 #include <cstdint>
@@ -20,8 +20,8 @@ struct MotionPlannerOptions {
   int max_iterations = 4000;      // RRTConnect iterations (the deterministic budget)
   double time_limit_s = 10.0;     // wall-clock ceiling, a safety net only
   double resolution_m = 0.01;     // no robot point moves more than this between checks
-  int shortcut_attempts = 60;     // random shortcuts tried on a found path
-  double range = 0.0;             // RRTConnect's extension length in joint space; 0: OMPL's default
+  int shortcut_attempts = 8;      // shortcuts tried from each kept waypoint (farthest first)
+  double range = 1.0;             // RRTConnect's extension length (rad, joint-space L2); 0: OMPL's default
 };
 
 struct MotionQuery {

@@ -36,7 +36,7 @@ TEST(Sampler, PinnedFirstInstance) {
   const Instance inst = draw_instance(paper(), 12, 1, 0);
   EXPECT_EQ(inst.id, "n12-s1-0000");
   EXPECT_EQ(inst.seed, instance_stream_seed(1, 12, 0));
-  EXPECT_EQ(hash_name(instance_to_json(inst).dump()), 1860092967843964192ULL) << instance_to_json(inst).dump();
+  EXPECT_EQ(hash_name(instance_to_json(inst).dump()), 6570230513590344944ULL) << instance_to_json(inst).dump();
 }
 
 class SamplerProperties : public ::testing::TestWithParam<int> {};

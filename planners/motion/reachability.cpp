@@ -1,0 +1,71 @@
+#include "planners/motion/reachability.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "planners/motion/collision_world.hpp"
+#include "planners/motion/grasps.hpp"
+
+namespace duet {
+namespace {
+
+Instance empty_shelf() {
+  Instance inst;
+  inst.id = "empty";
+  return inst;
+}
+
+// Arms at standby, with robot `robot` at q.
+std::vector<ArmPose> arms_with(const Scene& scene, int robot, const JointVector& q) {
+  std::vector<ArmPose> arms;
+  for (const RobotSetup& r : scene.robots) arms.push_back(ArmPose{r.id, r.id == robot ? q : r.standby});
+  return arms;
+}
+
+}  // namespace
+
+bool grasp_reachable(const Scene& scene, const IkSolver& ik, int robot, Vec2 p) {
+  const CollisionWorld world(scene, empty_shelf());
+  const Object probe{0, p.x, p.y, 0.03, 0.1};
+  const auto check = [&](const JointVector& q) { return world.valid(arms_with(scene, robot, q)); };
+  for (const Eigen::Isometry3d& pose : grasp_candidates(scene, probe, scene.robot(robot).node))
+    if (ik.solve(robot, pose, scene.robot(robot).standby, check)) return true;
+  return false;
+}
+
+std::optional<JointVector> calibrate_standby(const Scene& scene, const IkSolver& ik, int robot) {
+  const CollisionWorld world(scene, empty_shelf());
+  const auto check = [&](const JointVector& q) { return world.valid(arms_with(scene, robot, q)); };
+  return ik.solve(robot, standby_pose(scene, robot), scene.robot(robot).standby, check);
+}
+
+Scene calibrate_scene(Scene scene, double spacing) {
+  {
+    const IkSolver ik(scene);
+    for (RobotSetup& r : scene.robots) {
+      const auto q = calibrate_standby(scene, ik, r.id);
+      if (!q) throw std::runtime_error("robot " + std::to_string(r.id) + " has no collision-free standby configuration");
+      r.standby = *q;
+    }
+  }
+  const IkSolver ik(scene);
+  WorkspaceModel& w = scene.workspace;
+  w.kind = "reach_grid";
+  w.spacing = spacing;
+  w.origin = Vec2{-scene.shelf.width / 2, 0.0};
+  w.nx = static_cast<int>(std::floor(scene.shelf.width / spacing + 1e-9)) + 1;
+  w.ny = static_cast<int>(std::floor(scene.shelf.depth / spacing + 1e-9)) + 1;
+  w.reachable.clear();
+  for (const RobotSetup& r : scene.robots) {
+    std::string flags;
+    for (int iy = 0; iy < w.ny; ++iy)
+      for (int ix = 0; ix < w.nx; ++ix) {
+        const Vec2 p{w.origin.x + ix * spacing, w.origin.y + iy * spacing};
+        flags += grasp_reachable(scene, ik, r.id, p) ? '#' : '.';
+      }
+    w.reachable.push_back(flags);
+  }
+  return scene;
+}
+
+}  // namespace duet

@@ -1,0 +1,29 @@
+// Scene calibration (DESIGN §3, §4): standby configurations from IK, and the
+// reach grid the sampler draws targets from — the grid points where a
+// horizontal grasp approaching from the robot node has a collision-free IK
+// solution in the empty shelf (the other arm at standby).  Deterministic:
+// fixed IK seeds, no clocks.
+#pragma once
+
+#include <optional>
+
+#include "core/scene.hpp"
+#include "planners/motion/ik.hpp"
+
+namespace duet {
+
+/// Whether robot `robot` has a collision-free horizontal grasp at floor point p
+/// (approach from its robot node, the scene's yaw perturbations), other arms
+/// at their standby configurations, nothing in the shelf.
+bool grasp_reachable(const Scene& scene, const IkSolver& ik, int robot, Vec2 p);
+
+/// The standby configuration of a robot: IK of its standby pose, seeded from
+/// the scene's current standby, collision-free with the other arms' standby.
+std::optional<JointVector> calibrate_standby(const Scene& scene, const IkSolver& ik, int robot);
+
+/// The scene with calibrated standby configurations and a reach grid of the
+/// given spacing over the shelf floor.  Throws std::runtime_error if a robot
+/// has no standby solution.
+Scene calibrate_scene(Scene scene, double spacing = 0.05);
+
+}  // namespace duet

@@ -1,0 +1,61 @@
+// Scene calibration (DESIGN §3-§4): the paper preset's standby and reach grid
+// are what calibrate_scene computes, and every point the sampler may choose
+// as a target is reachable by both arms.
+#include <gtest/gtest.h>
+
+#include "core/random.hpp"
+#include "planners/motion/collision_world.hpp"
+#include "planners/motion/grasps.hpp"
+#include "planners/motion/reachability.hpp"
+
+namespace duet {
+namespace {
+
+TEST(Reachability, PresetIsCalibrated) {
+  const Scene preset = *scene_preset("paper");
+  const Scene again = calibrate_scene(preset);
+  for (int r = 1; r <= 2; ++r)
+    for (std::size_t j = 0; j < 7; ++j) EXPECT_NEAR(again.robot(r).standby[j], preset.robot(r).standby[j], 1e-9);
+  EXPECT_EQ(again.workspace, preset.workspace);
+}
+
+TEST(Reachability, StandbyIsTheStandbyPose) {
+  const Scene scene = *scene_preset("paper");
+  const IkSolver ik(scene);
+  for (int r = 1; r <= 2; ++r) {
+    const auto [position, angle] = ik.error(r, standby_pose(scene, r), scene.robot(r).standby);
+    EXPECT_LT(position, 1e-3);
+    EXPECT_LT(angle, 0.01);
+  }
+  Instance empty;
+  empty.id = "empty";
+  const CollisionWorld world(scene, empty);
+  const ArmPose both[] = {{1, scene.robot(1).standby}, {2, scene.robot(2).standby}};
+  EXPECT_EQ(world.first_contact(both), "");
+}
+
+TEST(Reachability, TargetRegionIsReachableByBothArms) {
+  // Random points the sampler could pick as a target: both arms have a
+  // collision-free horizontal grasp there.
+  const Scene scene = *scene_preset("paper");
+  const IkSolver ik(scene);
+  RandomStream rng(2024);
+  int checked = 0;
+  while (checked < 40) {
+    const Vec2 p{(rng.uniform01() - 0.5) * scene.shelf.width, rng.uniform01() * scene.shelf.depth};
+    if (!in_workspace(scene, 1, p) || !in_workspace(scene, 2, p)) continue;
+    EXPECT_TRUE(grasp_reachable(scene, ik, 1, p)) << p.x << ", " << p.y;
+    EXPECT_TRUE(grasp_reachable(scene, ik, 2, p)) << p.x << ", " << p.y;
+    ++checked;
+  }
+  // The region is most of the shelf floor.
+  int inside = 0;
+  for (int k = 0; k < 2000; ++k) {
+    const Vec2 p{(rng.uniform01() - 0.5) * scene.shelf.width, rng.uniform01() * scene.shelf.depth};
+    inside += in_workspace(scene, 1, p) && in_workspace(scene, 2, p);
+  }
+  EXPECT_GT(inside, 1000);
+}
+
+}  // namespace
+}  // namespace duet
