@@ -1,0 +1,174 @@
+// Motion microbenchmarks against DESIGN §11: one collision check of both
+// arms in an N = 20 shelf, IK for one grasp pose, and RRTConnect queries for
+// one arm (7 DOF) and both arms (14 DOF) on problems drawn from seeded
+// instances (median, 95th percentile and success rate as counters).
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+
+#include "core/random.hpp"
+#include "core/sampler.hpp"
+#include "core/tgraph.hpp"
+#include "planners/motion/grasps.hpp"
+#include "planners/motion/ik.hpp"
+#include "planners/motion/motion_planner.hpp"
+
+namespace {
+
+using namespace duet;
+using Clock = std::chrono::steady_clock;
+
+const Scene& scene() {
+  static const Scene s = *scene_preset("paper");
+  return s;
+}
+
+// Standby -> grasp of each robot's first plan object on 20 seeded N = 20 instances.
+struct Pick {
+  Instance instance;
+  int robot, object;
+  JointVector grasp;
+};
+
+const std::vector<Pick>& picks() {
+  static const std::vector<Pick> list = [] {
+    std::vector<Pick> out;
+    const IkSolver ik(scene());
+    for (const Instance& inst : generate_instances(scene(), 20, 20, 2022).instances) {
+      const CollisionWorld world(scene(), inst);
+      const Clutter clutter(inst, scene());
+      for (int r = 1; r <= 2; ++r) {
+        const auto plan = plan_for_robot(clutter, r, {}, {});
+        if (!plan) continue;
+        const int o = plan->objects.front();
+        const auto check = [&](const JointVector& q) {
+          const ArmPose arms[] = {{r, q}, {3 - r, scene().robot(3 - r).standby}};
+          return world.valid(arms, r, o);
+        };
+        for (const auto& pose : grasp_candidates(scene(), inst.objects[static_cast<std::size_t>(o)], scene().robot(r).node))
+          if (auto q = ik.solve(r, pose, scene().robot(r).standby, check)) {
+            out.push_back({inst, r, o, *q});
+            break;
+          }
+      }
+    }
+    return out;
+  }();
+  return list;
+}
+
+void BM_CollisionCheckBothArms(benchmark::State& state) {
+  const Instance inst = draw_instance(scene(), 20, 2022, 0);
+  const CollisionWorld world(scene(), inst);
+  // Collision-free two-arm configurations around standby and the grasps (full checks).
+  RandomStream rng(1);
+  std::vector<std::array<ArmPose, 2>> configs;
+  while (configs.size() < 500) {
+    std::array<ArmPose, 2> p{ArmPose{1, scene().robot(1).standby}, ArmPose{2, scene().robot(2).standby}};
+    for (ArmPose& a : p)
+      for (double& v : a.q) v += (rng.uniform01() - 0.5) * 0.8;
+    if (world.valid(p)) configs.push_back(p);
+  }
+  std::size_t i = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(world.valid(configs[i++ % configs.size()]));
+}
+BENCHMARK(BM_CollisionCheckBothArms)->Unit(benchmark::kMicrosecond);
+
+void BM_IkGraspPose(benchmark::State& state) {
+  // Collision-free IK of the first grasp candidate that has one, per pick problem.
+  const IkSolver ik(scene());
+  const auto& list = picks();
+  std::vector<double> ms;
+  for (auto _ : state) {
+    for (const Pick& p : list) {
+      const CollisionWorld world(scene(), p.instance);
+      const auto check = [&](const JointVector& q) {
+        const ArmPose arms[] = {{p.robot, q}, {3 - p.robot, scene().robot(3 - p.robot).standby}};
+        return world.valid(arms, p.robot, p.object);
+      };
+      const auto t0 = Clock::now();
+      for (const auto& pose : grasp_candidates(scene(), p.instance.objects[static_cast<std::size_t>(p.object)], scene().robot(p.robot).node))
+        if (ik.solve(p.robot, pose, scene().robot(p.robot).standby, check)) break;
+      ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    }
+  }
+  std::sort(ms.begin(), ms.end());
+  state.counters["median_ms"] = ms[ms.size() / 2];
+  state.counters["p95_ms"] = ms[ms.size() * 95 / 100];
+}
+BENCHMARK(BM_IkGraspPose)->Iterations(1)->Unit(benchmark::kMillisecond);
+
+void report(benchmark::State& state, std::vector<double> ms, int solved, int total) {
+  std::sort(ms.begin(), ms.end());
+  state.counters["queries"] = total;
+  state.counters["success_rate"] = total ? static_cast<double>(solved) / total : 0.0;
+  state.counters["median_ms"] = ms.empty() ? 0 : ms[ms.size() / 2];
+  state.counters["p95_ms"] = ms.empty() ? 0 : ms[std::min(ms.size() - 1, ms.size() * 95 / 100)];
+}
+
+void BM_RRTConnectOneArm(benchmark::State& state) {
+  std::vector<double> ms;
+  int solved = 0, total = 0;
+  for (auto _ : state) {
+    for (const Pick& p : picks()) {
+      const CollisionWorld world(scene(), p.instance);
+      const MotionPlanner planner(world);
+      MotionQuery q;
+      q.robots = {p.robot};
+      q.start = {scene().robot(p.robot).standby};
+      q.goal = {p.grasp};
+      q.fixed = {ArmPose{3 - p.robot, scene().robot(3 - p.robot).standby}};
+      q.exempt_robot = p.robot;
+      q.exempt_object = p.object;
+      q.seed = 1;
+      const auto t0 = Clock::now();
+      const MotionResult r = planner.plan(q);
+      ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+      solved += r.success;
+      ++total;
+    }
+  }
+  report(state, ms, solved, total);
+}
+BENCHMARK(BM_RRTConnectOneArm)->Iterations(1)->Unit(benchmark::kMillisecond);
+
+void BM_RRTConnectTwoArms(benchmark::State& state) {
+  // Robot 1 goes to its grasp while robot 2 goes to a place-like pose above its slot table.
+  std::vector<double> ms;
+  int solved = 0, total = 0;
+  const IkSolver ik(scene());
+  for (auto _ : state) {
+    for (const Pick& p : picks()) {
+      if (p.robot != 1) continue;
+      const CollisionWorld world(scene(), p.instance);
+      const auto place = place_candidates(scene(), 2, scene().robot(2).place_slots.front());
+      const auto check = [&](const JointVector& q) {
+        const ArmPose arms[] = {{1, p.grasp}, {2, q}};
+        return world.valid(arms, 1, p.object);
+      };
+      std::optional<JointVector> q2;
+      for (const auto& pose : place)
+        if ((q2 = ik.solve(2, pose, scene().robot(2).standby, check))) break;
+      if (!q2) continue;
+      const MotionPlanner planner(world);
+      MotionQuery q;
+      q.robots = {1, 2};
+      q.start = {scene().robot(1).standby, scene().robot(2).standby};
+      q.goal = {p.grasp, *q2};
+      q.exempt_robot = 1;
+      q.exempt_object = p.object;
+      q.seed = 2;
+      const auto t0 = Clock::now();
+      const MotionResult r = planner.plan(q);
+      ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+      solved += r.success;
+      ++total;
+      if (!r.success) state.SetLabel(r.failure);
+    }
+  }
+  report(state, ms, solved, total);
+}
+BENCHMARK(BM_RRTConnectTwoArms)->Iterations(1)->Unit(benchmark::kMillisecond);
+
+}  // namespace
