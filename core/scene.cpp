@@ -56,9 +56,11 @@ Scene paper_scene() {
     r.base_yaw = 1.570796326794897;  // the base's x axis points into the shelf (+y)
     r.standby = kStandby;
     r.node = Vec2{side * 0.30, -0.05};
-    // Slots on a table beside each robot, outside the shelf, on its own side.
-    for (int k = 0; k < 4; ++k)
-      r.place_slots.push_back(Vec3{side * (0.75 + 0.1 * (k / 2)), -0.35 + 0.15 * (k % 2), 0.0});
+    // Twelve slots on a table beside each robot (top at the shelf floor's
+    // height), outside the shelf, on its own side, 10 cm apart, nearest first.
+    const double xs[] = {0.70, 0.80, 0.90}, ys[] = {-0.15, -0.25, -0.35, -0.45};
+    for (double y : ys)
+      for (double x : xs) r.place_slots.push_back(Vec3{side * x, y, 0.0});
     s.robots.push_back(r);
   }
   s.standby_height = 0.20;

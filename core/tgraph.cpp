@@ -65,14 +65,19 @@ bool Clutter::edge_free(Vec2 a, int a_object, Vec2 b, int b_object,
 
 bool Clutter::can_access(int robot, int object, const ObjectSet& removed,
                          const ObjectSet& failed) const {
-  if (removed.contains(object) || failed.contains(object)) return false;
+  return approach_from(robot, object, removed, failed).has_value();
+}
+
+std::optional<Vec2> Clutter::approach_from(int robot, int object, const ObjectSet& removed,
+                                           const ObjectSet& failed) const {
+  if (removed.contains(object) || failed.contains(object)) return std::nullopt;
   // Breadth-first over {R_i} and the free nodes; edges tested on demand.
   std::vector<int> frontier{-1};  // -1 is the robot node
   ObjectSet reached;
   auto pos = [&](int n) { return n < 0 ? robot_node(robot) : centre(n); };
   for (std::size_t head = 0; head < frontier.size(); ++head) {
     const int u = frontier[head];
-    if (edge_free(pos(u), u, centre(object), object, removed)) return true;
+    if (edge_free(pos(u), u, centre(object), object, removed)) return pos(u);
     for (int f = 0; f < object_count(); ++f) {
       if (!removed.contains(f) || reached.contains(f)) continue;
       if (edge_free(pos(u), u, centre(f), f, removed)) {
@@ -81,7 +86,7 @@ bool Clutter::can_access(int robot, int object, const ObjectSet& removed,
       }
     }
   }
-  return false;
+  return std::nullopt;
 }
 
 TGraph::TGraph(const Clutter& clutter, int robot, const ObjectSet& removed,

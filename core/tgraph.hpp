@@ -39,6 +39,10 @@ class Clutter {
 
   /// Access (DESIGN §5): robot can reach present object o through free nodes only.
   bool can_access(int robot, int object, const ObjectSet& removed, const ObjectSet& failed) const;
+  /// The node the end-effector comes from when it accesses o: the robot node
+  /// or the freed location last on a fewest-hops path (breadth-first, object
+  /// ids ascending); nullopt without access.  The grasp approaches along it.
+  std::optional<Vec2> approach_from(int robot, int object, const ObjectSet& removed, const ObjectSet& failed) const;
 
  private:
   std::vector<Vec2> centres_;

@@ -67,9 +67,6 @@ std::string summary_table(const std::string& dir, const std::vector<std::string>
 }  // namespace
 
 int run_reproduce(const ReproduceOptions& options) {
-  if (options.motion != "none")
-    throw InputError("--motion", "", "\"" + options.motion +
-                                         "\" is not available in this build yet; use --motion none (task level)");
   std::filesystem::create_directories(options.out);
   const Scene scene = *scene_preset("paper");
   std::vector<std::string> methods;

@@ -155,9 +155,8 @@ class Progress {
 SweepSummary run_sweep(const SweepOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   // Everything is validated before the results file is touched.
-  if (options.motion != "none")
-    throw InputError("--motion", "", "\"" + options.motion +
-                                         "\" is not available in this build yet; use --motion none (task level)");
+  if (options.motion != "none" && options.motion != "rrtconnect")
+    throw InputError("--motion", "", "unknown motion planner \"" + options.motion + "\" (known: rrtconnect, none)");
   if (options.workers < 1 || options.workers > 256) throw InputError("--workers", "", "expected 1 to 256");
   for (const std::string& m : options.methods)
     if (!find_allocator(m)) throw InputError("--methods", "", "unknown method \"" + m + "\"");
@@ -227,7 +226,9 @@ SweepSummary run_sweep(const SweepOptions& options) {
       json record;
       bool error = false;
       try {
-        record = run_record_to_json(run_pipeline(set.scene, inst, method, options.run));
+        RunOptions run = options.run;
+        run.motion = options.motion == "rrtconnect";
+        record = run_record_to_json(run_pipeline(set.scene, inst, method, run));
       } catch (const std::exception& e) {
         RunRecord failed;
         failed.instance = inst.id;

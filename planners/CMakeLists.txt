@@ -3,7 +3,7 @@ set(DUET_PLANNERS_SOURCES
     allocation/common.cpp allocation/registry.cpp
     allocation/search.cpp allocation/greedy.cpp allocation/distance.cpp allocation/random.cpp
     sequencing/mmas.cpp
-    pipeline/run_record.cpp pipeline/pipeline.cpp
+    pipeline/run_record.cpp pipeline/pipeline.cpp pipeline/motion_run.cpp
     motion/collision_world.cpp motion/ik.cpp motion/grasps.cpp motion/motion_planner.cpp motion/reachability.cpp)
 add_library(duet_planners ${DUET_PLANNERS_SOURCES})
 add_library(duet::planners ALIAS duet_planners)

@@ -119,8 +119,7 @@ void BM_RRTConnectOneArm(benchmark::State& state) {
       q.start = {scene().robot(p.robot).standby};
       q.goal = {p.grasp};
       q.fixed = {ArmPose{3 - p.robot, scene().robot(3 - p.robot).standby}};
-      q.exempt_robot = p.robot;
-      q.exempt_object = p.object;
+      q.exempt = {Exemption{p.robot, p.object}};
       q.seed = 1;
       const auto t0 = Clock::now();
       const MotionResult r = planner.plan(q);
@@ -156,8 +155,7 @@ void BM_RRTConnectTwoArms(benchmark::State& state) {
       q.robots = {1, 2};
       q.start = {scene().robot(1).standby, scene().robot(2).standby};
       q.goal = {p.grasp, *q2};
-      q.exempt_robot = 1;
-      q.exempt_object = p.object;
+      q.exempt = {Exemption{1, p.object}};
       q.seed = 2;
       const auto t0 = Clock::now();
       const MotionResult r = planner.plan(q);

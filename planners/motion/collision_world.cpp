@@ -15,6 +15,7 @@ namespace duet {
 namespace {
 
 using Object3 = fcl::CollisionObjectd;
+constexpr double kLift = 0.003;  // m: how far a grasp lifts an object off its support
 using GeometryPtr = std::shared_ptr<fcl::CollisionGeometryd>;
 
 enum class Kind { shelf, object, link, hand };
@@ -57,10 +58,9 @@ std::string describe(const Tag& t, int link) {
 }
 
 struct Query {
-  int exempt_robot = 0;
+  std::span<const Exemption> exempt;
   const Tag* a = nullptr;
   const Tag* b = nullptr;
-  int exempt_object = -1;
   bool hit = false;
   fcl::CollisionRequestd request;
 };
@@ -102,13 +102,16 @@ bool capsules_touch(const Piece& x, double rx, const Piece& y, double ry) {
   return segment_distance2(x.wa, x.wb, y.wa, y.wb) < r * r;
 }
 
-bool exempt(const Tag& a, const Tag& b, const Query& q) {
+bool allowed_contact(const Tag& a, const Tag& b, const Query& q) {
   auto pair = [&](const Tag& arm, const Tag& obj) {
     if (obj.kind != Kind::object) return false;
     // A carried object touches its own hand and fingers.
     if (arm.kind == Kind::hand && obj.robot == arm.robot && obj.robot != 0) return true;
     // The approach of a pick: the hand and fingers may enclose the target.
-    return arm.kind == Kind::hand && arm.robot == q.exempt_robot && obj.object == q.exempt_object;
+    if (arm.kind != Kind::hand) return false;
+    for (const Exemption& e : q.exempt)
+      if (arm.robot == e.robot && obj.object == e.object) return true;
+    return false;
   };
   return pair(a, b) || pair(b, a);
 }
@@ -117,7 +120,7 @@ bool collide_callback(Object3* o1, Object3* o2, void* data) {
   auto* q = static_cast<Query*>(data);
   const Tag& a = *static_cast<const Tag*>(o1->getUserData());
   const Tag& b = *static_cast<const Tag*>(o2->getUserData());
-  if (exempt(a, b, *q)) return false;
+  if (allowed_contact(a, b, *q)) return false;
   fcl::CollisionResultd result;
   if (fcl::collide(o1, o2, q->request, result) > 0) {
     q->hit = true;
@@ -275,7 +278,10 @@ void CollisionWorld::grasp(int robot, int object, const JointVector& q) {
   Impl& w = *impl_;
   const auto r = static_cast<std::size_t>(robot - 1);
   const auto i = static_cast<std::size_t>(object);
-  w.grasp[r] = w.tcp(robot, q).inverse() * w.object_pose[i];
+  // Grasping lifts the object clear of its support (it stood on the shelf floor).
+  Eigen::Isometry3d lifted = w.object_pose[i];
+  lifted.translation().z() += kLift;
+  w.grasp[r] = w.tcp(robot, q).inverse() * lifted;
   w.carried[r] = object;
   w.object_tags[i].robot = robot;
   if (w.in_manager[i]) {
@@ -309,15 +315,14 @@ int CollisionWorld::carried_by(int robot) const { return impl_->carried[static_c
 
 Eigen::Isometry3d CollisionWorld::tcp_in_world(int robot, const JointVector& q) const { return impl_->tcp(robot, q); }
 
-bool CollisionWorld::valid(std::span<const ArmPose> arms, int exempt_robot, int exempt_object) const {
-  return first_contact(arms, exempt_robot, exempt_object).empty();
+bool CollisionWorld::valid(std::span<const ArmPose> arms, std::span<const Exemption> exempt) const {
+  return first_contact(arms, exempt).empty();
 }
 
-std::string CollisionWorld::first_contact(std::span<const ArmPose> arms, int exempt_robot, int exempt_object) const {
+std::string CollisionWorld::first_contact(std::span<const ArmPose> arms, std::span<const Exemption> exempt) const {
   const Impl& w = *impl_;
   Query query;
-  query.exempt_robot = exempt_robot;
-  query.exempt_object = exempt_object;
+  query.exempt = exempt;
   // Place every piece of every arm (and its carried object) in the world.
   std::vector<Object3*> carried;
   for (const ArmPose& arm : arms) {
@@ -386,7 +391,7 @@ std::string CollisionWorld::first_contact(std::span<const ArmPose> arms, int exe
       if (query.hit) return describe(p.tag, p.link) + " / " + describe(query.a == &p.tag ? *query.b : *query.a, 0);
       for (Object3* obj : carried) {
         if (!p.env->getAABB().overlap(obj->getAABB())) continue;
-        if (exempt(p.tag, *static_cast<const Tag*>(obj->getUserData()), query)) continue;
+        if (allowed_contact(p.tag, *static_cast<const Tag*>(obj->getUserData()), query)) continue;
         fcl::CollisionResultd result;
         if (fcl::collide(p.env.get(), obj, query.request, result) > 0)
           return describe(p.tag, p.link) + " / " + describe(*static_cast<const Tag*>(obj->getUserData()), 0);

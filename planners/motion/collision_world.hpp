@@ -28,6 +28,13 @@ struct ArmPose {
   JointVector q{};
 };
 
+/// A contact that is allowed: the hand and fingers of `robot` may touch
+/// `object` (the approach of a pick, the retreat after a place).
+struct Exemption {
+  int robot = 0;
+  int object = -1;
+};
+
 /// Safety margins (metres) added to the collision geometry.
 struct CollisionMargins {
   double links = 0.01;  // arm capsules, against the environment and the other arm
@@ -57,10 +64,18 @@ class CollisionWorld {
   /// Whether the arms are free of self, arm–arm and environment collisions.
   /// `exempt_object` >= 0 lets the hand and fingers of `exempt_robot` touch
   /// that object (the approach of a pick, DESIGN §8).
-  bool valid(std::span<const ArmPose> arms, int exempt_robot = 0, int exempt_object = -1) const;
+  bool valid(std::span<const ArmPose> arms, std::span<const Exemption> exempt = {}) const;
+  bool valid(std::span<const ArmPose> arms, int exempt_robot, int exempt_object) const {
+    const Exemption e{exempt_robot, exempt_object};
+    return valid(arms, std::span(&e, 1));
+  }
   /// As valid(), but names the first contact found ("" if none): for
   /// diagnostics and tests, e.g. "robot 1 link 3 / robot 1 hand".
-  std::string first_contact(std::span<const ArmPose> arms, int exempt_robot = 0, int exempt_object = -1) const;
+  std::string first_contact(std::span<const ArmPose> arms, std::span<const Exemption> exempt = {}) const;
+  std::string first_contact(std::span<const ArmPose> arms, int exempt_robot, int exempt_object) const {
+    const Exemption e{exempt_robot, exempt_object};
+    return first_contact(arms, std::span(&e, 1));
+  }
 
   /// World pose of the tool centre point of `robot` at q.
   Eigen::Isometry3d tcp_in_world(int robot, const JointVector& q) const;

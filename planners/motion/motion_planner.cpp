@@ -65,7 +65,7 @@ struct Checker {
   bool valid(const double* v) const {
     for (std::size_t k = 0; k < query.robots.size(); ++k)
       for (std::size_t j = 0; j < 7; ++j) arms[k].q[j] = v[7 * k + j];
-    return world.valid(arms, query.exempt_robot, query.exempt_object);
+    return world.valid(arms, query.exempt);
   }
   // Checks from a (excluded) to b (included) so that no point moves more than `step`.
   bool segment(const double* a, const double* b, double step) const {

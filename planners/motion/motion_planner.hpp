@@ -28,8 +28,7 @@ struct MotionQuery {
   std::vector<int> robots;               // the moving robots, in id order
   std::vector<JointVector> start, goal;  // per moving robot
   std::vector<ArmPose> fixed;            // arms that stay where they are
-  int exempt_robot = 0;                  // pick approach: its hand may touch exempt_object
-  int exempt_object = -1;
+  std::vector<Exemption> exempt;         // allowed hand contacts (pick approach, place retreat)
   std::uint64_t seed = 0;
 };
 

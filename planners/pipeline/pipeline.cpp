@@ -6,6 +6,7 @@
 #include "core/random.hpp"
 #include "core/tgraph.hpp"
 #include "planners/allocation/registry.hpp"
+#include "planners/pipeline/motion_run.hpp"
 
 namespace duet {
 
@@ -15,6 +16,7 @@ std::uint64_t run_seed(const Instance& instance, const std::string& method) {
 
 RunRecord run_pipeline(const Scene& scene, const Instance& instance, const std::string& method,
                        const RunOptions& options) {
+  if (options.motion) return run_with_motion(scene, instance, method, options);
   const AllocatorInfo* info = find_allocator(method);
   if (!info) throw std::invalid_argument("unknown method \"" + method + "\" (known: " + allocator_names() + ")");
   const auto start = std::chrono::steady_clock::now();

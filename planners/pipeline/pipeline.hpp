@@ -10,6 +10,7 @@
 
 #include "core/instance.hpp"
 #include "core/scene.hpp"
+#include "planners/motion/motion_planner.hpp"
 #include "planners/pipeline/run_record.hpp"
 
 namespace duet {
@@ -21,7 +22,10 @@ using PickFeasibility = std::function<bool(const Task& task, int attempt)>;
 struct RunOptions {
   double time_limit_s = 200.0;  // the paper's limit (§V)
   int max_replans = 20;         // the run fails when replans exceed this
-  PickFeasibility feasible;     // empty: every task is feasible (task level)
+  bool motion = false;          // plan real motion (IK, RRTConnect) for every step
+  MotionPlannerOptions planner; // with motion
+  bool keep_motions = false;    // keep each step's joint path in the record (trajectory export)
+  PickFeasibility feasible;     // task level: empty means every task is feasible
 };
 
 /// The seed of a run's own stream: from the instance seed and the method name.

@@ -46,6 +46,7 @@ json run_record_to_json(const RunRecord& r) {
             {"tamp_time_per_task_s", k > 0 ? json(r.tamp_time_s / k) : json(nullptr)},
             {"failure", r.failure.empty() ? json(nullptr) : json(r.failure)}};
   if (r.makespan_s) j["makespan_s"] = *r.makespan_s;
+  if (r.motion) j["motion_queries"] = r.motion_queries;
   return j;
 }
 

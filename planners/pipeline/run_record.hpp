@@ -12,6 +12,14 @@
 
 namespace duet {
 
+/// The motion of one executed step, for the trajectory export.
+struct StepMotion {
+  std::vector<Action> actions;
+  std::vector<int> present;            // objects in the shelf when the step starts
+  std::vector<int> carrying;           // per robot (index robot-1): object in the hand, or -1
+  std::vector<std::vector<double>> samples;  // waypoints: the 7 joints of every robot, robot order
+};
+
 struct RunRecord {
   std::string instance;
   int objects = 0;                  // N
@@ -24,6 +32,9 @@ struct RunRecord {
   double tamp_time_s = 0.0;         // wall time of all planning in the run
   std::optional<double> makespan_s; // absent at task level (--motion none)
   std::string failure;              // "" on success
+  bool motion = false;              // planned with motion
+  int motion_queries = 0;           // RRTConnect queries (with motion)
+  std::vector<StepMotion> motions;  // with RunOptions::keep_motions
 
   int relocated() const { return static_cast<int>(sequence.size()); }  // k, target included
   int switches() const;             // tasks j >= 2 with x_j != x_{j-1}

@@ -39,4 +39,31 @@ struct Schedule {
 /// Sequences the tasks' actions into steps.
 Schedule sequence_actions(const std::vector<Task>& tasks);
 
+/// MMAS built task by task, for execution with motion: steps before
+/// `floor` have been executed, so tasks added later never use them (after a
+/// failed pick, the replacement task starts at the failed step at the
+/// earliest).  With floor 0 throughout it equals sequence_actions().
+class Sequencer {
+ public:
+  void add(const Task& task);
+  /// Drops the last task's actions (its pick could not be planned).
+  void remove_last();
+  /// Steps [0, step) are executed: no later task's action may go there.
+  void set_floor(int step) { floor_ = step; }
+  int floor() const { return floor_; }
+
+  const std::vector<Task>& tasks() const { return tasks_; }
+  const Schedule& schedule() const { return schedule_; }
+  /// Steps that no future task can change: those before the step after the
+  /// last task's carrying standby (a new pick cannot come earlier).
+  int final_steps() const;
+
+ private:
+  void place(std::size_t task_index, int floor);
+  std::vector<Task> tasks_;
+  std::vector<int> floors_;  // the floor each task was added with
+  Schedule schedule_;
+  int floor_ = 0;
+};
+
 }  // namespace duet

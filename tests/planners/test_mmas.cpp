@@ -80,3 +80,56 @@ TEST(Mmas, EmptySequenceHasNoSteps) { EXPECT_TRUE(sequence_actions({}).steps.emp
 
 }  // namespace
 }  // namespace duet
+
+namespace duet {
+namespace {
+
+TEST(Sequencer, MatchesSequenceActionsWithoutFloors) {
+  const std::vector<Task> tasks{{1, 1}, {3, 2}, {9, 1}, {4, 1}, {6, 2}};
+  Sequencer s;
+  for (const Task& t : tasks) s.add(t);
+  EXPECT_EQ(s.schedule(), sequence_actions(tasks));
+}
+
+TEST(Sequencer, RemovingTheLastTaskRestoresThePrefix) {
+  Sequencer s;
+  s.add({1, 1});
+  s.add({3, 2});
+  const Schedule before = s.schedule();
+  s.add({9, 1});
+  s.remove_last();
+  EXPECT_EQ(s.schedule(), before);
+}
+
+TEST(Sequencer, FloorKeepsNewActionsOutOfExecutedSteps) {
+  // r1 did task 0; r2's pick at step 2 failed; steps 0-1 are executed and step
+  // 2 holds r1's place.  A replacement task for r2 may start at step 2, no earlier.
+  Sequencer s;
+  s.add({1, 1});
+  s.add({3, 2});
+  s.set_floor(2);
+  s.remove_last();
+  s.add({5, 2});
+  const Schedule& sched = s.schedule();
+  ASSERT_GE(sched.steps.size(), 3u);
+  EXPECT_EQ(sched.steps[2].size(), 2u);  // r1 place + r2 pick
+  // Raising the floor past the carrying standby delays the pick.
+  Sequencer t;
+  t.add({1, 1});
+  t.set_floor(4);
+  t.add({3, 2});
+  for (int k = 0; k < 4; ++k)
+    for (const Action& a : t.schedule().steps[static_cast<std::size_t>(k)]) EXPECT_NE(a.robot, 2);
+}
+
+TEST(Sequencer, FinalStepsEndAfterTheLastCarryingStandby) {
+  Sequencer s;
+  EXPECT_EQ(s.final_steps(), 0);
+  s.add({1, 1});
+  EXPECT_EQ(s.final_steps(), 2);  // pick at 0, carrying standby at 1
+  s.add({3, 2});
+  EXPECT_EQ(s.final_steps(), 4);  // r2 picks at 2, carries at 3
+}
+
+}  // namespace
+}  // namespace duet

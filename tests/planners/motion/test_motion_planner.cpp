@@ -57,8 +57,7 @@ MotionQuery pick_query(const Scene& scene, const PickProblem& p, std::uint64_t s
   q.start = {scene.robot(p.robot).standby};
   q.goal = {p.grasp};
   q.fixed = {ArmPose{3 - p.robot, scene.robot(3 - p.robot).standby}};
-  q.exempt_robot = p.robot;
-  q.exempt_object = p.object;
+  q.exempt = {Exemption{p.robot, p.object}};
   q.seed = seed;
   return q;
 }
@@ -112,12 +111,11 @@ TEST(MotionPlanner, TwoArmPathsKeepTheArmsApart) {
     q.start = {scene.robot(1).standby, scene.robot(2).standby};
     q.goal = {a.grasp, b.grasp};
     q.seed = 11;
-    // Exemption covers one robot's target; both grasps must otherwise be clear.
-    q.exempt_robot = 1;
-    q.exempt_object = a.object;
+    // Each robot's hand may touch its own target.
+    q.exempt = {Exemption{1, a.object}, Exemption{2, b.object}};
     ++tried;
     const MotionResult r = planner.plan(q);
-    if (!r.success) continue;  // e.g. robot 2's hand touches its own target: not exempt here
+    if (!r.success) continue;
     ++solved;
     expect_dense_valid(planner, q, r);
   }
@@ -160,7 +158,7 @@ TEST(MotionPlanner, StartOrGoalInCollisionIsReported) {
   const CollisionWorld world(scene, p.instance);
   const MotionPlanner planner(world);
   MotionQuery q = pick_query(scene, p, 1);
-  q.exempt_object = -1;  // without the pick exemption the grasp touches the target
+  q.exempt.clear();  // without the pick exemption the grasp touches the target
   const MotionResult r = planner.plan(q);
   EXPECT_FALSE(r.success);
   EXPECT_EQ(r.failure, "goal in collision");

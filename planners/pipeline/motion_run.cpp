@@ -1,0 +1,263 @@
+#include "planners/pipeline/motion_run.hpp"
+
+#include <chrono>
+#include <optional>
+
+#include "core/random.hpp"
+#include "core/tgraph.hpp"
+#include "planners/allocation/registry.hpp"
+#include "planners/motion/collision_world.hpp"
+#include "planners/motion/grasps.hpp"
+#include "planners/motion/ik.hpp"
+#include "planners/motion/motion_planner.hpp"
+#include "planners/sequencing/mmas.hpp"
+
+namespace duet {
+namespace {
+
+// What happened when a step was planned.
+struct StepOutcome {
+  enum Kind { done, pick_failed, failed } kind = done;
+  Task task;           // the pick that failed
+  int task_index = -1;
+  std::string reason;  // for `failed`
+};
+
+class MotionRun {
+ public:
+  MotionRun(const Scene& scene, const Instance& instance, const RunOptions& options, std::uint64_t seed)
+      : scene_(scene),
+        instance_(instance),
+        options_(options),
+        clutter_(instance, scene),
+        world_(scene, instance),
+        ik_(scene),
+        planner_(world_, options.planner),
+        seeds_(derive_seed(seed, hash_name("motion"))) {
+    for (const RobotSetup& r : scene.robots) {
+      config_.push_back(r.standby);
+      next_slot_.push_back(0);
+    }
+  }
+
+  // Plans and executes step `s` of the schedule.
+  StepOutcome execute(const Sequencer& seq, int s, const AllocationState& state, RunRecord& record) {
+    const Step& step = seq.schedule().steps[static_cast<std::size_t>(s)];
+    MotionQuery query;
+    std::optional<Task> pick;
+    int pick_task = -1;
+    std::vector<JointVector> goals;
+    std::vector<std::pair<int, std::size_t>> placed;  // (robot, slot index) of place actions
+    for (const Action& a : step) {
+      query.robots.push_back(a.robot);
+      query.start.push_back(config_[static_cast<std::size_t>(a.robot - 1)]);
+      if (a.kind == ActionKind::pick) {
+        pick = Task{a.object, a.robot};
+        pick_task = a.task;
+      }
+    }
+    for (const RobotSetup& r : scene_.robots) {
+      bool moving = false;
+      for (int m : query.robots) moving = moving || m == r.id;
+      if (!moving) query.fixed.push_back(ArmPose{r.id, config_[static_cast<std::size_t>(r.id - 1)]});
+    }
+    // Allowed hand contacts: the pick's target, and the object a robot has
+    // just released (the retreat of a standby after a place).
+    if (pick) query.exempt.push_back(Exemption{pick->robot, pick->object});
+    for (const Action& a : step)
+      if (a.kind == ActionKind::standby_empty) query.exempt.push_back(Exemption{a.robot, a.object});
+    // Goals, one action at a time, each checked against the arms already placed.
+    std::vector<ArmPose> placed_arms = query.fixed;
+    for (const Action& a : step) {
+      std::optional<JointVector> goal;
+      const auto check = [&](const JointVector& q) {
+        std::vector<ArmPose> arms = placed_arms;
+        arms.push_back(ArmPose{a.robot, q});
+        return world_.valid(arms, query.exempt);
+      };
+      const JointVector& current = config_[static_cast<std::size_t>(a.robot - 1)];
+      switch (a.kind) {
+        case ActionKind::pick: {
+          const auto from = clutter_.approach_from(a.robot, a.object, state.removed, state.failed_of(a.robot));
+          const Object& o = instance_.objects[static_cast<std::size_t>(a.object)];
+          for (const Eigen::Isometry3d& pose : grasp_candidates(scene_, o, from.value_or(scene_.robot(a.robot).node)))
+            if ((goal = ik_.solve(a.robot, pose, current, check))) break;
+          if (!goal) return StepOutcome{StepOutcome::pick_failed, *pick, pick_task, ""};
+          break;
+        }
+        case ActionKind::standby_carrying:
+        case ActionKind::standby_empty:
+          goal = scene_.robot(a.robot).standby;
+          break;
+        case ActionKind::place: {
+          const auto& slots = scene_.robot(a.robot).place_slots;
+          for (std::size_t k = next_slot_[static_cast<std::size_t>(a.robot - 1)]; k < slots.size() && !goal; ++k)
+            for (const Eigen::Isometry3d& pose : place_candidates(scene_, a.robot, slots[k]))
+              if ((goal = ik_.solve(a.robot, pose, current, check))) {
+                placed.push_back({a.robot, k});
+                break;
+              }
+          if (!goal) return StepOutcome{StepOutcome::failed, {}, -1, "no place slot reachable for robot " + std::to_string(a.robot)};
+          break;
+        }
+      }
+      goals.push_back(*goal);
+      placed_arms.push_back(ArmPose{a.robot, *goal});
+    }
+    query.goal = goals;
+    query.seed = derive_seed(seeds_, static_cast<std::uint64_t>(record.motion_queries));
+    ++record.motion_queries;
+    const MotionResult result = planner_.plan(query);
+    if (!result.success) {
+      if (pick) return StepOutcome{StepOutcome::pick_failed, *pick, pick_task, ""};
+      return StepOutcome{StepOutcome::failed, {}, -1, "no motion for step " + std::to_string(s) + " (" + result.failure + ")"};
+    }
+    if (options_.keep_motions) record.motions.push_back(describe(step, result));
+    // Execute: the arms are at their goals; grasps and releases take effect.
+    for (std::size_t k = 0; k < step.size(); ++k) {
+      const Action& a = step[k];
+      config_[static_cast<std::size_t>(a.robot - 1)] = goals[k];
+      if (a.kind == ActionKind::pick) world_.grasp(a.robot, a.object, goals[k]);
+      if (a.kind == ActionKind::place) world_.release(a.robot, goals[k]);
+    }
+    for (const auto& [robot, slot] : placed) next_slot_[static_cast<std::size_t>(robot - 1)] = slot + 1;
+    return StepOutcome{};
+  }
+
+ private:
+  StepMotion describe(const Step& step, const MotionResult& result) const {
+    StepMotion m;
+    m.actions = step;
+    for (int o = 0; o < instance_.object_count(); ++o) {
+      bool out = present_removed_.contains(o);
+      for (const RobotSetup& r : scene_.robots) out = out || world_.carried_by(r.id) == o;
+      if (!out) m.present.push_back(o);
+    }
+    for (const RobotSetup& r : scene_.robots) m.carrying.push_back(world_.carried_by(r.id));
+    // Samples hold every robot's joints: the moving ones from the path, the others fixed.
+    for (const auto& w : result.path.waypoints) {
+      std::vector<double> sample;
+      for (const RobotSetup& r : scene_.robots) {
+        std::size_t moving = result.path.robots.size();
+        for (std::size_t k = 0; k < result.path.robots.size(); ++k)
+          if (result.path.robots[k] == r.id) moving = k;
+        for (std::size_t j = 0; j < 7; ++j)
+          sample.push_back(moving < result.path.robots.size() ? w[7 * moving + j] : config_[static_cast<std::size_t>(r.id - 1)][j]);
+      }
+      m.samples.push_back(std::move(sample));
+    }
+    return m;
+  }
+
+ public:
+  ObjectSet present_removed_;  // objects that left the shelf (placed outside or retrieved)
+
+ private:
+  const Scene& scene_;
+  const Instance& instance_;
+  const RunOptions& options_;
+  Clutter clutter_;
+  CollisionWorld world_;
+  IkSolver ik_;
+  MotionPlanner planner_;
+  std::uint64_t seeds_;
+  std::vector<JointVector> config_;
+  std::vector<std::size_t> next_slot_;
+};
+
+}  // namespace
+
+RunRecord run_with_motion(const Scene& scene, const Instance& instance, const std::string& method,
+                          const RunOptions& options) {
+  const AllocatorInfo* info = find_allocator(method);
+  if (!info) throw std::invalid_argument("unknown method \"" + method + "\" (known: " + allocator_names() + ")");
+  const auto start = std::chrono::steady_clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+
+  RunRecord record;
+  record.instance = instance.id;
+  record.objects = instance.object_count();
+  record.method = method;
+  record.motion = true;
+  const std::uint64_t seed = run_seed(instance, method);
+  const Clutter clutter(instance, scene);
+  const std::unique_ptr<Allocator> allocator = info->create(seed);
+  MotionRun run(scene, instance, options, seed);
+  AllocationState state;
+  state.clutter = &clutter;
+  state.failed.assign(static_cast<std::size_t>(scene.robot_count()), ObjectSet{});
+  Sequencer seq;
+  int executed = 0;  // steps planned and executed
+  bool retrieved = false;
+
+  while (record.failure.empty()) {
+    if (elapsed() > options.time_limit_s) {
+      record.failure = "time limit";
+      break;
+    }
+    const bool target_decided = !seq.tasks().empty() && seq.tasks().back().object == clutter.target();
+    if (!target_decided) {
+      const Decision decision = allocator->decide(state);
+      record.plan_recomputations += decision.plan_recomputations;
+      state.replanning = false;
+      if (decision.tasks.empty()) {
+        record.failure = decision.failure.empty() ? "no plan" : decision.failure;
+        break;
+      }
+      for (const Task& t : decision.tasks) seq.add(t);
+    }
+    const bool all_decided = seq.tasks().back().object == clutter.target();
+    const int upto = all_decided ? static_cast<int>(seq.schedule().steps.size()) : seq.final_steps();
+    bool replan = false;
+    while (executed < upto && record.failure.empty()) {
+      if (elapsed() > options.time_limit_s) {
+        record.failure = "time limit";
+        break;
+      }
+      const StepOutcome out = run.execute(seq, executed, state, record);
+      if (out.kind == StepOutcome::failed) {
+        record.failure = out.reason;
+        break;
+      }
+      if (out.kind == StepOutcome::pick_failed) {
+        state.failed[static_cast<std::size_t>(out.task.robot - 1)].insert(out.task.object);
+        ++record.replans;
+        state.replanning = true;
+        while (static_cast<int>(seq.tasks().size()) > out.task_index) seq.remove_last();
+        if (record.replans > options.max_replans) record.failure = "replan limit";
+        replan = true;
+        break;
+      }
+      // The carrying standby takes the object out of the clutter (DESIGN §7).
+      for (const Action& a : seq.schedule().steps[static_cast<std::size_t>(executed)]) {
+        if (a.kind != ActionKind::standby_carrying) continue;
+        state.removed.insert(a.object);
+        run.present_removed_.insert(a.object);
+        state.last_robot = a.robot;
+        ++state.tasks_done;
+        record.sequence.push_back(Task{a.object, a.robot});
+        if (a.object == clutter.target()) retrieved = true;
+      }
+      ++executed;
+      seq.set_floor(executed);
+    }
+    if (!record.failure.empty()) break;
+    if (replan) continue;
+    if (all_decided && executed == static_cast<int>(seq.schedule().steps.size())) {
+      record.success = retrieved;
+      if (!retrieved) record.failure = "target not retrieved";
+      break;
+    }
+  }
+  // The record's schedule is what was executed.
+  record.schedule.steps.assign(seq.schedule().steps.begin(),
+                               seq.schedule().steps.begin() + std::min<std::ptrdiff_t>(executed, static_cast<std::ptrdiff_t>(seq.schedule().steps.size())));
+  record.tamp_time_s = elapsed();
+  if (record.success && record.tamp_time_s > options.time_limit_s) {
+    record.success = false;
+    record.failure = "time limit";
+  }
+  return record;
+}
+
+}  // namespace duet
