@@ -152,6 +152,33 @@ class Progress {
 
 }  // namespace
 
+json trajectory_to_json(const RunRecord& r, int robot_count) {
+  json steps = json::array();
+  for (std::size_t s = 0; s < r.motions.size(); ++s) {
+    const StepMotion& m = r.motions[s];
+    json actions = json::array(), moving = json::array(), carrying = json::object();
+    for (const Action& a : m.actions) {
+      actions.push_back({{"robot", a.robot}, {"action", action_name(a.kind)}, {"object", a.object}});
+      moving.push_back(a.robot);
+    }
+    for (int robot = 1; robot <= robot_count; ++robot) {
+      const int c = m.carrying[static_cast<std::size_t>(robot - 1)];
+      carrying[std::to_string(robot)] = c >= 0 ? json(c) : json(nullptr);
+    }
+    json samples = json::array();
+    for (std::size_t k = 0; k < m.samples.size(); ++k) {
+      json row = json::array({static_cast<double>(k)});  // untimed: the waypoint index
+      for (double v : m.samples[k]) row.push_back(v);
+      samples.push_back(row);
+    }
+    steps.push_back({{"step", s}, {"actions", actions}, {"moving", moving}, {"objects_present", m.present},
+                     {"carrying", carrying}, {"samples", samples}});
+  }
+  return {{"format", "duet.trajectory/1"}, {"instance", r.instance}, {"method", r.method}, {"success", r.success},
+          {"timed", false}, {"sample", "[t, robot 1 q1..q7, robot 2 q1..q7]; untimed: t is the waypoint index"},
+          {"steps", steps}};
+}
+
 SweepSummary run_sweep(const SweepOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   // Everything is validated before the results file is touched.
@@ -172,6 +199,12 @@ SweepSummary run_sweep(const SweepOptions& options) {
   if (!parent.empty() && !std::filesystem::is_directory(parent, ec))
     throw InputError(options.out, "", "its folder does not exist");
   if (std::filesystem::is_directory(options.out, ec)) throw InputError(options.out, "", "is a folder, not a file");
+  if (!options.trajectories.empty()) {
+    if (options.motion == "none") throw InputError("--trajectories", "", "needs motion (not --motion none)");
+    std::filesystem::create_directories(options.trajectories, ec);
+    if (!std::filesystem::is_directory(options.trajectories, ec))
+      throw InputError(options.trajectories, "", "cannot be created as a folder");
+  }
   std::map<RunKey, std::string> finished;
   if (options.resume && exists) {
     finished = read_finished(options.out, header);
@@ -228,7 +261,12 @@ SweepSummary run_sweep(const SweepOptions& options) {
       try {
         RunOptions run = options.run;
         run.motion = options.motion == "rrtconnect";
-        record = run_record_to_json(run_pipeline(set.scene, inst, method, run));
+        run.keep_motions = !options.trajectories.empty();
+        const RunRecord result = run_pipeline(set.scene, inst, method, run);
+        record = run_record_to_json(result);
+        if (run.keep_motions)
+          write_file_atomic(options.trajectories + "/" + inst.id + "__" + method + ".json",
+                            trajectory_to_json(result, set.scene.robot_count()).dump() + "\n");
       } catch (const std::exception& e) {
         RunRecord failed;
         failed.instance = inst.id;

@@ -24,7 +24,11 @@ struct SweepOptions {
   std::string out;
   RunOptions run;
   bool progress = true;  // progress on stderr
+  std::string trajectories;  // folder for one trajectory file per run ("" = none)
 };
+
+/// The trajectory export of one run (format duet.trajectory/1, see README).
+nlohmann::json trajectory_to_json(const RunRecord& record, int robot_count);
 
 struct SweepSummary {
   int total = 0;       // runs in the sweep

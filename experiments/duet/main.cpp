@@ -69,6 +69,7 @@ int main(int argc, char** argv) {
   run->add_option("--max-replans", sweep.run.max_replans, "replans before a run fails")->check(CLI::Range(0, 100000))->capture_default_str();
   bool no_progress = false;
   run->add_flag("--no-progress", no_progress, "no progress display");
+  run->add_option("--trajectories", sweep.trajectories, "folder for one trajectory file per run");
   run->add_option("--out", sweep.out, "results file (JSONL)")->required();
 
   // show

@@ -61,6 +61,8 @@ class MotionRun {
       for (int m : query.robots) moving = moving || m == r.id;
       if (!moving) query.fixed.push_back(ArmPose{r.id, config_[static_cast<std::size_t>(r.id - 1)]});
     }
+    if (pick && options_.feasible && !options_.feasible(*pick, injected_++))
+      return StepOutcome{StepOutcome::pick_failed, *pick, pick_task, ""};
     // Allowed hand contacts: the pick's target, and the object a robot has
     // just released (the retreat of a standby after a place).
     if (pick) query.exempt.push_back(Exemption{pick->robot, pick->object});
@@ -112,6 +114,11 @@ class MotionRun {
       if (pick) return StepOutcome{StepOutcome::pick_failed, *pick, pick_task, ""};
       return StepOutcome{StepOutcome::failed, {}, -1, "no motion for step " + std::to_string(s) + " (" + result.failure + ")"};
     }
+    if (options_.verify_motions)
+      for (std::size_t i = 0; i + 1 < result.path.waypoints.size(); ++i)
+        if (!planner_.segment_valid(query, result.path.waypoints[i], result.path.waypoints[i + 1],
+                                    options_.planner.resolution_m / 4))
+          ++record.verification_failures;
     if (options_.keep_motions) record.motions.push_back(describe(step, result));
     // Execute: the arms are at their goals; grasps and releases take effect.
     for (std::size_t k = 0; k < step.size(); ++k) {
@@ -163,6 +170,7 @@ class MotionRun {
   std::uint64_t seeds_;
   std::vector<JointVector> config_;
   std::vector<std::size_t> next_slot_;
+  int injected_ = 0;
 };
 
 }  // namespace

@@ -15,8 +15,9 @@
 
 namespace duet {
 
-/// Whether the motion of a task can be found; false counts as a motion
-/// failure of (robot, object) and triggers a replan (DESIGN §6).
+/// Injected motion failures: whether the pick of a task can be planned;
+/// false counts as a motion failure of (robot, object) and triggers a replan
+/// (DESIGN §6).  With motion it is asked before the pick's own planning.
 using PickFeasibility = std::function<bool(const Task& task, int attempt)>;
 
 struct RunOptions {
@@ -25,6 +26,7 @@ struct RunOptions {
   bool motion = false;          // plan real motion (IK, RRTConnect) for every step
   MotionPlannerOptions planner; // with motion
   bool keep_motions = false;    // keep each step's joint path in the record (trajectory export)
+  bool verify_motions = false;  // re-check every planned path 4x finer (tests)
   PickFeasibility feasible;     // task level: empty means every task is feasible
 };
 

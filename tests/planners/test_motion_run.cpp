@@ -1,0 +1,114 @@
+// Runs with motion (DESIGN §6-§8): every planned path passes a dense
+// re-check, injected planner failures are replanned around, and the same
+// inputs give the same runs and paths on any thread.
+#include <gtest/gtest.h>
+
+#include <set>
+#include <thread>
+
+#include "core/sampler.hpp"
+#include "planners/allocation/registry.hpp"
+#include "planners/pipeline/pipeline.hpp"
+
+namespace duet {
+namespace {
+
+const Scene& paper() {
+  static const Scene scene = *scene_preset("paper");
+  return scene;
+}
+
+RunOptions with_motion() {
+  RunOptions o;
+  o.motion = true;
+  return o;
+}
+
+TEST(MotionRun, EveryPathPassesTheDenseRecheck) {
+  const InstanceSet set = generate_instances(paper(), 12, 3, 61);
+  RunOptions options = with_motion();
+  options.verify_motions = true;
+  int steps = 0, succeeded = 0;
+  for (const Instance& inst : set.instances)
+    for (const char* method : {"search", "greedy", "distance", "random"}) {
+      const RunRecord r = run_pipeline(paper(), inst, method, options);
+      EXPECT_EQ(r.verification_failures, 0) << inst.id << " " << method;
+      EXPECT_GT(r.motion_queries, 0);
+      steps += static_cast<int>(r.schedule.steps.size());
+      succeeded += r.success;
+      if (r.success) {
+        EXPECT_EQ(r.sequence.back().object, inst.target);
+        EXPECT_TRUE(r.failure.empty());
+      } else {
+        EXPECT_FALSE(r.failure.empty());
+      }
+    }
+  EXPECT_GT(steps, 40);
+  EXPECT_GT(succeeded, 0);
+}
+
+TEST(MotionRun, InjectedPlannerFailuresAreReplanned) {
+  const InstanceSet set = generate_instances(paper(), 12, 4, 62);
+  int replanned_and_finished = 0;
+  for (const Instance& inst : set.instances)
+    for (const char* method : {"search", "greedy"}) {
+      // The first pick attempted fails, whichever it is.
+      std::vector<Task> failed;
+      RunOptions options = with_motion();
+      options.feasible = [&](const Task& t, int attempt) {
+        if (attempt == 0) failed.push_back(t);
+        return attempt > 0;
+      };
+      const RunRecord r = run_pipeline(paper(), inst, method, options);
+      ASSERT_EQ(failed.size(), 1u);
+      EXPECT_GE(r.replans, 1);
+      for (const Task& t : r.sequence) EXPECT_FALSE(t == failed.front()) << "a failed (robot, object) was retried";
+      if (r.success) {
+        ++replanned_and_finished;
+      } else {
+        EXPECT_TRUE(r.failure == "no plan" || r.failure == "replan limit" || r.failure.rfind("no ", 0) == 0) << r.failure;
+      }
+    }
+  EXPECT_GT(replanned_and_finished, 0);
+}
+
+TEST(MotionRun, SameInputsSameRunOnAnyThread) {
+  const Instance inst = draw_instance(paper(), 16, 63, 0);
+  RunOptions options = with_motion();
+  options.keep_motions = true;
+  RunRecord a = run_pipeline(paper(), inst, "search", options), b;
+  std::thread t([&] { b = run_pipeline(paper(), inst, "search", options); });
+  const RunRecord c = run_pipeline(paper(), inst, "greedy", options);  // interleaved work
+  t.join();
+  EXPECT_EQ(without_timing(run_record_to_json(a)), without_timing(run_record_to_json(b)));
+  ASSERT_EQ(a.motions.size(), b.motions.size());
+  for (std::size_t s = 0; s < a.motions.size(); ++s) EXPECT_EQ(a.motions[s].samples, b.motions[s].samples) << s;
+  EXPECT_FALSE(c.motions.empty());
+}
+
+TEST(MotionRun, MotionsDescribeTheExecutedSteps) {
+  const Instance inst = draw_instance(paper(), 12, 64, 1);
+  RunOptions options = with_motion();
+  options.keep_motions = true;
+  const RunRecord r = run_pipeline(paper(), inst, "distance", options);
+  ASSERT_EQ(r.motions.size(), r.schedule.steps.size());
+  for (std::size_t s = 0; s < r.motions.size(); ++s) {
+    const StepMotion& m = r.motions[s];
+    EXPECT_EQ(m.actions, r.schedule.steps[s]);
+    ASSERT_GE(m.samples.size(), 2u);
+    for (const auto& sample : m.samples) EXPECT_EQ(sample.size(), 14u);
+    for (const Action& a : m.actions) {
+      // A pick starts empty-handed with its object in the shelf; a place starts carrying it.
+      if (a.kind == ActionKind::pick) {
+        EXPECT_EQ(m.carrying[static_cast<std::size_t>(a.robot - 1)], -1);
+        EXPECT_NE(std::find(m.present.begin(), m.present.end(), a.object), m.present.end());
+      }
+      if (a.kind == ActionKind::place) {
+        EXPECT_EQ(m.carrying[static_cast<std::size_t>(a.robot - 1)], a.object);
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace duet
