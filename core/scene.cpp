@@ -11,7 +11,7 @@ constexpr JointVector kPandaAcceleration{15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0
 // The calibrated standby of both arms (the same in each base frame): IK of a
 // horizontal TCP above the robot node at the standby height, seeded from
 // Franka's "ready" pose (planners/motion/reachability, calibrate_scene).
-constexpr JointVector kStandby{-0.15068182836782626, -1.4092608093099721, 0.36332349279991893, -2.9215322810547821, 1.3833273456059076, 3.0561911189516855, 2.8973};
+constexpr JointVector kStandby{-0.15068182836782626, -1.409260809309972, 0.36332349279991893, -2.921532281054782, 1.3833273456059076, 3.0561911189516855, 2.8973};
 
 // The reach grid of the calibrated scene: 5 cm spacing over the shelf floor,
 // '#' where a horizontal grasp from the robot node has a collision-free IK
@@ -24,8 +24,8 @@ const char* const kReach1[] = {
       ".###################...",
       ".###################...",
       ".##################....",
-      "..################.....",
-      "..##############.......",
+      ".#################.....",
+      ".################......",
       "..#############........",
       "......................."};
 const char* const kReach2[] = {
@@ -36,8 +36,8 @@ const char* const kReach2[] = {
       "..####################.",
       "...###################.",
       "....##################.",
-      ".....################..",
-      "......###############..",
+      ".....#################.",
+      "......################.",
       ".........############..",
       "......................."};
 

@@ -16,6 +16,7 @@
 #include "experiments/show.hpp"
 #include "experiments/sweep.hpp"
 #include "planners/allocation/registry.hpp"
+#include "planners/motion/reachability.hpp"
 
 namespace {
 
@@ -80,6 +81,14 @@ int main(int argc, char** argv) {
   show_cmd->add_option("--method", show.method, "method whose allocation is drawn")->capture_default_str();
   show_cmd->add_option("--out", show.out, "SVG file to write")->required();
 
+  // calibrate
+  std::string calibrate_scene_name = "paper", calibrate_out;
+  double calibrate_spacing = 0.05;
+  auto* calibrate = app.add_subcommand("calibrate", "compute a scene's standby configurations and reach grid (IK)");
+  calibrate->add_option("--scene", calibrate_scene_name, "scene preset or JSON file")->capture_default_str();
+  calibrate->add_option("--spacing", calibrate_spacing, "reach grid spacing (m)")->check(CLI::Range(0.01, 0.5))->capture_default_str();
+  calibrate->add_option("--out", calibrate_out, "scene JSON file to write")->required();
+
   // reproduce
   ReproduceOptions reproduce;
   reproduce.motion = "rrtconnect";
@@ -92,8 +101,8 @@ int main(int argc, char** argv) {
   // Name an unknown command plainly (CLI11 would only say one is required).
   const std::string first = argc > 1 ? argv[1] : "";
   if (!first.empty() && first[0] != '-' && first != "generate" && first != "run" && first != "show" &&
-      first != "reproduce")
-    return fail(std::string("unknown command \"") + argv[1] + "\" (known: generate, run, show, reproduce)");
+      first != "reproduce" && first != "calibrate")
+    return fail(std::string("unknown command \"") + argv[1] + "\" (known: generate, run, show, reproduce, calibrate)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -127,6 +136,10 @@ int main(int argc, char** argv) {
         throw InputError("--method", "", "unknown method \"" + show.method + "\" (known: " + allocator_names() + ")");
       write_show_svg(show);
       std::fprintf(stderr, "duet: wrote %s\n", show.out.c_str());
+    } else if (calibrate->parsed()) {
+      const Scene scene = calibrate_scene(load_scene(calibrate_scene_name), calibrate_spacing);
+      write_file_atomic(calibrate_out, dump_pretty(scene_to_json(scene)));
+      std::fprintf(stderr, "duet: wrote the calibrated scene to %s\n", calibrate_out.c_str());
     } else if (repro->parsed()) {
       return run_reproduce(reproduce);
     }

@@ -37,8 +37,8 @@ struct Exemption {
 
 /// Safety margins (metres) added to the collision geometry.
 struct CollisionMargins {
-  double links = 0.01;  // arm capsules, against the environment and the other arm
-  double hand = 0.005;  // hand capsules and finger boxes, against the environment and the other arm
+  double links = 0.005; // arm capsules (franka_ros's are coarse already), against the environment and the other arm
+  double hand = 0.002;  // hand capsules and finger boxes, against the environment and the other arm
 };
 
 class CollisionWorld {

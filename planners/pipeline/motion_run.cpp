@@ -20,7 +20,7 @@ struct StepOutcome {
   enum Kind { done, pick_failed, failed } kind = done;
   Task task;           // the pick that failed
   int task_index = -1;
-  std::string reason;  // for `failed`
+  std::string reason;  // for `failed`; for `pick_failed`: "ik", "motion" or "injected"
 };
 
 class MotionRun {
@@ -62,7 +62,7 @@ class MotionRun {
       if (!moving) query.fixed.push_back(ArmPose{r.id, config_[static_cast<std::size_t>(r.id - 1)]});
     }
     if (pick && options_.feasible && !options_.feasible(*pick, injected_++))
-      return StepOutcome{StepOutcome::pick_failed, *pick, pick_task, ""};
+      return StepOutcome{StepOutcome::pick_failed, *pick, pick_task, "injected"};
     // Allowed hand contacts: the pick's target, and the object a robot has
     // just released (the retreat of a standby after a place).
     if (pick) query.exempt.push_back(Exemption{pick->robot, pick->object});
@@ -84,7 +84,7 @@ class MotionRun {
           const Object& o = instance_.objects[static_cast<std::size_t>(a.object)];
           for (const Eigen::Isometry3d& pose : grasp_candidates(scene_, o, from.value_or(scene_.robot(a.robot).node)))
             if ((goal = ik_.solve(a.robot, pose, current, check))) break;
-          if (!goal) return StepOutcome{StepOutcome::pick_failed, *pick, pick_task, ""};
+          if (!goal) return StepOutcome{StepOutcome::pick_failed, *pick, pick_task, "ik"};
           break;
         }
         case ActionKind::standby_carrying:
@@ -111,7 +111,7 @@ class MotionRun {
     ++record.motion_queries;
     const MotionResult result = planner_.plan(query);
     if (!result.success) {
-      if (pick) return StepOutcome{StepOutcome::pick_failed, *pick, pick_task, ""};
+      if (pick) return StepOutcome{StepOutcome::pick_failed, *pick, pick_task, "motion"};
       return StepOutcome{StepOutcome::failed, {}, -1, "no motion for step " + std::to_string(s) + " (" + result.failure + ")"};
     }
     if (options_.verify_motions)
@@ -230,6 +230,7 @@ RunRecord run_with_motion(const Scene& scene, const Instance& instance, const st
       if (out.kind == StepOutcome::pick_failed) {
         state.failed[static_cast<std::size_t>(out.task.robot - 1)].insert(out.task.object);
         ++record.replans;
+        ++record.replan_causes[out.reason];
         state.replanning = true;
         while (static_cast<int>(seq.tasks().size()) > out.task_index) seq.remove_last();
         if (record.replans > options.max_replans) record.failure = "replan limit";

@@ -3,6 +3,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -33,6 +34,7 @@ struct RunRecord {
   std::optional<double> makespan_s; // absent at task level (--motion none)
   std::string failure;              // "" on success
   bool motion = false;              // planned with motion
+  std::map<std::string, int> replan_causes;  // with motion: "ik" (no grasp solution), "motion" (no path), "injected"
   int verification_failures = 0;    // with RunOptions::verify_motions: paths that failed the dense re-check
   int motion_queries = 0;           // RRTConnect queries (with motion)
   std::vector<StepMotion> motions;  // with RunOptions::keep_motions
