@@ -35,14 +35,14 @@ struct Stat {
 
 // A task-level summary in the layout of the paper's Table I.
 std::string summary_table(const std::string& dir, const std::vector<std::string>& methods) {
-  std::string md = "| N | method | #switching | switching rate (%) | #objects relocated | success (%) | #replanning |\n"
-                   "|---|---|---|---|---|---|---|\n";
+  std::string md = "| N | method | #switching | switching rate (%) | #objects relocated | success (%) | #replanning |"
+                   " TAMP time (s) | TAMP time per task (s) |\n|---|---|---|---|---|---|---|---|---|\n";
   for (int n : kSizes) {
     const std::string path = dir + "/results-n" + std::to_string(n) + ".jsonl";
     std::ifstream in(path);
     std::string line;
     std::getline(in, line);  // header
-    std::map<std::string, std::array<Stat, 5>> stats;
+    std::map<std::string, std::array<Stat, 7>> stats;
     while (std::getline(in, line)) {
       const auto r = nlohmann::json::parse(line);
       auto& s = stats[r["method"].get<std::string>()];
@@ -54,11 +54,14 @@ std::string summary_table(const std::string& dir, const std::vector<std::string>
       }
       s[3].add(ok ? 1.0 : 0.0);
       s[4].add(r["replans"].get<double>());
+      s[5].add(r["tamp_time_s"].get<double>());
+      if (r["tamp_time_per_task_s"].is_number()) s[6].add(r["tamp_time_per_task_s"].get<double>());
     }
     for (const std::string& m : methods) {
       auto& s = stats[m];
       md += "| " + std::to_string(n) + " | " + find_allocator(m)->label + " | " + s[0].cell() + " | " +
-            s[1].cell(100.0, 1) + " | " + s[2].cell() + " | " + s[3].cell(100.0, 1) + " | " + s[4].cell() + " |\n";
+            s[1].cell(100.0, 1) + " | " + s[2].cell() + " | " + s[3].cell(100.0, 1) + " | " + s[4].cell() + " | " +
+            s[5].cell(1.0, 3) + " | " + s[6].cell(1.0, 3) + " |\n";
     }
   }
   return md;
@@ -88,8 +91,10 @@ int run_reproduce(const ReproduceOptions& options) {
     if (s.errors > 0) exit_status = 1;
   }
   const std::string table = summary_table(options.out, methods);
-  write_file_atomic(options.out + "/summary-task-level.md",
-                    "# Task-level reproduction (no motion; makespan needs the motion and timing issues)\n\n" + table);
+  const std::string title = options.motion == "none"
+                                ? "# Paper protocol at task level (no motion, no makespan)\n\n"
+                                : "# Paper protocol with motion (RRTConnect); makespan arrives with timing\n\n";
+  write_file_atomic(options.out + "/summary.md", title + table);
   std::printf("%s", table.c_str());
   return exit_status;
 }

@@ -6,5 +6,4 @@ cd "$(dirname "$0")/.."
 ./scripts/install-deps.sh
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DDUET_BUILD_TESTS=OFF >/dev/null
 cmake --build build -j2
-# Motion planning lands with the motion issue; until then the protocol runs at task level.
-./build/experiments/duet reproduce --motion none --workers 2 --out reproduction "$@"
+./build/experiments/duet reproduce --workers 2 --out reproduction "$@"
