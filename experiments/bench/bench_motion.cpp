@@ -13,6 +13,7 @@
 #include "planners/motion/grasps.hpp"
 #include "planners/motion/ik.hpp"
 #include "planners/motion/motion_planner.hpp"
+#include "planners/pipeline/pipeline.hpp"
 
 namespace {
 
@@ -168,5 +169,32 @@ void BM_RRTConnectTwoArms(benchmark::State& state) {
   report(state, ms, solved, total);
 }
 BENCHMARK(BM_RRTConnectTwoArms)->Iterations(1)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+namespace {
+
+// Whole runs with motion and replanning: SEARCH on 10 instances per N
+// (median and 95th percentile of TAMP time, success rate).
+void BM_WholeRunSearch(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const InstanceSet set = generate_instances(scene(), n, 10, 2022);
+  RunOptions options;
+  options.motion = true;
+  std::vector<double> seconds;
+  int solved = 0;
+  for (auto _ : state)
+    for (const Instance& inst : set.instances) {
+      const RunRecord r = run_pipeline(scene(), inst, "search", options);
+      seconds.push_back(r.tamp_time_s);
+      solved += r.success;
+    }
+  std::sort(seconds.begin(), seconds.end());
+  state.counters["runs"] = static_cast<double>(seconds.size());
+  state.counters["success_rate"] = static_cast<double>(solved) / static_cast<double>(seconds.size());
+  state.counters["median_s"] = seconds[seconds.size() / 2];
+  state.counters["p95_s"] = seconds[std::min(seconds.size() - 1, seconds.size() * 95 / 100)];
+}
+BENCHMARK(BM_WholeRunSearch)->Arg(12)->Arg(16)->Arg(20)->Iterations(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace

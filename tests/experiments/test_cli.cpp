@@ -276,6 +276,30 @@ TEST_F(Cli, ShowDrawsAReadableSvg) {
   EXPECT_NE(svg.find(inst["id"].get<std::string>()), std::string::npos);
 }
 
+TEST_F(Cli, RunWithMotionWritesTrajectories) {
+  generate("i.json", 12, 1);
+  expect_bad("run --instances i.json --motion none --trajectories traj --out out.jsonl", "needs motion");
+  const Result r = duet("run --instances i.json --methods search --trajectories traj --out r.jsonl");
+  ASSERT_EQ(r.status, 0) << r.err;
+  std::istringstream in(slurp(path("r.jsonl")));
+  std::string line;
+  std::getline(in, line);
+  std::getline(in, line);
+  const json record = json::parse(line);
+  EXPECT_TRUE(record.contains("motion_queries"));
+  EXPECT_TRUE(record.contains("replan_causes"));
+  const std::string file = "traj/" + record["instance"].get<std::string>() + "__search.json";
+  ASSERT_TRUE(fs::exists(path(file)));
+  const json t = json::parse(slurp(path(file)));
+  EXPECT_EQ(t["format"], "duet.trajectory/1");
+  EXPECT_EQ(t["steps"].size(), record["steps"].size());
+  for (const json& step : t["steps"]) {
+    ASSERT_GE(step["samples"].size(), 2u);
+    EXPECT_EQ(step["samples"][0].size(), 15u);  // t and 2 x 7 joints
+    EXPECT_TRUE(step["carrying"].contains("1"));
+  }
+}
+
 TEST_F(Cli, ReproduceAtTaskLevel) {
   const Result r = duet("reproduce --motion none --out rep");
   ASSERT_EQ(r.status, 0) << r.err;
