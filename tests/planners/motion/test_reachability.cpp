@@ -12,11 +12,27 @@ namespace duet {
 namespace {
 
 TEST(Reachability, PresetIsCalibrated) {
+  // The standby is what calibration computes, and the stored reach grid agrees
+  // with IK on a third of its rows and columns (the whole grid takes ~20 s;
+  // `duet calibrate --scene paper` recomputes all of it).
   const Scene preset = *scene_preset("paper");
-  const Scene again = calibrate_scene(preset);
+  const IkSolver ik(preset);
+  for (int r = 1; r <= 2; ++r) {
+    const auto standby = calibrate_standby(preset, ik, r);
+    ASSERT_TRUE(standby);
+    for (std::size_t j = 0; j < 7; ++j) EXPECT_NEAR((*standby)[j], preset.robot(r).standby[j], 1e-9);
+  }
+  const WorkspaceModel& w = preset.workspace;
+  ASSERT_EQ(w.kind, "reach_grid");
+  int checked = 0;
   for (int r = 1; r <= 2; ++r)
-    for (std::size_t j = 0; j < 7; ++j) EXPECT_NEAR(again.robot(r).standby[j], preset.robot(r).standby[j], 1e-9);
-  EXPECT_EQ(again.workspace, preset.workspace);
+    for (int iy = 0; iy < w.ny; iy += 3)
+      for (int ix = r % 3; ix < w.nx; ix += 3) {
+        const Vec2 p{w.origin.x + ix * w.spacing, w.origin.y + iy * w.spacing};
+        EXPECT_EQ(grasp_reachable(preset, ik, r, p), w.grid_reachable(r, ix, iy)) << "robot " << r << " at " << p.x << ", " << p.y;
+        ++checked;
+      }
+  EXPECT_GT(checked, 50);
 }
 
 TEST(Reachability, StandbyIsTheStandbyPose) {
