@@ -1,0 +1,166 @@
+// Time parametrization (DESIGN §8): dense sampling never exceeds a velocity
+// or acceleration limit by more than 1%; trajectories start and end at rest
+// exactly at the path's ends; the Ceres profile beats the stop-and-go
+// baseline on multi-waypoint paths and the result is never slower than it;
+// a collision check off the straight path is honoured.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/panda.hpp"
+#include "core/random.hpp"
+#include "planners/timing/time_parametrization.hpp"
+
+namespace duet {
+namespace {
+
+using Path = std::vector<std::vector<double>>;
+
+PathLimits panda_limits(std::size_t arms) {
+  PathLimits l;
+  const double v[7] = {2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61};
+  const double a[7] = {15, 7.5, 10, 12.5, 15, 20, 20};
+  for (std::size_t k = 0; k < arms; ++k)
+    for (int j = 0; j < 7; ++j) {
+      l.velocity.push_back(v[j]);
+      l.acceleration.push_back(a[j]);
+    }
+  return l;
+}
+
+Path random_path(RandomStream& rng, std::size_t dof, std::size_t points) {
+  Path p(points, std::vector<double>(dof));
+  for (std::size_t j = 0; j < dof; ++j) p[0][j] = rng.uniform01() * 2 - 1;
+  for (std::size_t i = 1; i < points; ++i)
+    for (std::size_t j = 0; j < dof; ++j) p[i][j] = p[i - 1][j] + (rng.uniform01() - 0.5) * 0.8;
+  return p;
+}
+
+// Samples every millisecond: the largest ratio to the limits, and the ends.
+void expect_within_limits(const TimedPath& t, const PathLimits& l, const Path& p, const std::string& what) {
+  const std::size_t dof = t.dof();
+  std::vector<double> q(dof), qd(dof), qdd(dof);
+  double worst_v = 0, worst_a = 0;
+  for (double time = 0; time <= t.duration(); time += 1e-3) {
+    t.sample(time, q.data(), qd.data(), qdd.data());
+    for (std::size_t j = 0; j < dof; ++j) {
+      worst_v = std::max(worst_v, std::abs(qd[j]) / l.velocity[j]);
+      worst_a = std::max(worst_a, std::abs(qdd[j]) / l.acceleration[j]);
+    }
+  }
+  EXPECT_LE(worst_v, 1.01) << what;
+  EXPECT_LE(worst_a, 1.01) << what;
+  t.sample(0.0, q.data(), qd.data(), nullptr);
+  EXPECT_EQ(q, p.front()) << what;
+  for (double v : qd) EXPECT_EQ(v, 0.0) << what;
+  t.sample(t.duration(), q.data(), qd.data(), nullptr);
+  EXPECT_EQ(q, p.back()) << what;
+  for (double v : qd) EXPECT_NEAR(v, 0.0, 1e-9) << what;
+}
+
+TEST(Timing, LimitsHoldAndEndsAreAtRest) {
+  RandomStream rng(11);
+  for (std::size_t arms : {1u, 2u})
+    for (std::size_t points : {2u, 3u, 5u, 10u, 20u}) {
+      const Path p = random_path(rng, 7 * arms, points);
+      const PathLimits l = panda_limits(arms);
+      const TimingResult r = time_parametrize(p, l);
+      const std::string what = std::to_string(7 * arms) + " DOF, " + std::to_string(points) + " waypoints";
+      expect_within_limits(*r.trajectory, l, p, what + " (chosen)");
+      expect_within_limits(*stop_and_go(p, l), l, p, what + " (baseline)");
+      EXPECT_NEAR(r.duration_s, r.trajectory->duration(), 1e-12);
+      EXPECT_GE(r.duration_s, r.lower_bound_s * (1 - 1e-9)) << what;
+    }
+}
+
+// A path whose direction turns gently (at most ~35 degrees per waypoint).
+Path gentle_path(RandomStream& rng, std::size_t dof, std::size_t points) {
+  Path p(points, std::vector<double>(dof));
+  std::vector<double> d(dof);
+  for (std::size_t j = 0; j < dof; ++j) d[j] = rng.uniform01() - 0.5;
+  for (std::size_t i = 1; i < points; ++i) {
+    double norm = 0;
+    for (std::size_t j = 0; j < dof; ++j) {
+      d[j] += (rng.uniform01() - 0.5) * 0.4;
+      norm += d[j] * d[j];
+    }
+    for (std::size_t j = 0; j < dof; ++j) p[i][j] = p[i - 1][j] + 0.5 * d[j] / std::sqrt(norm);
+  }
+  return p;
+}
+
+TEST(Timing, NeverSlowerThanTheBaseline) {
+  RandomStream rng(12);
+  for (int k = 0; k < 60; ++k) {
+    const std::size_t arms = 1 + static_cast<std::size_t>(k % 2), points = 2 + static_cast<std::size_t>(k % 19);
+    const Path p = k % 3 ? random_path(rng, 7 * arms, points) : gentle_path(rng, 7 * arms, points);
+    const TimingResult r = time_parametrize(p, panda_limits(arms));
+    EXPECT_LE(r.duration_s, r.trapezoid_s) << k;
+    EXPECT_EQ(r.fallback, !(r.spline_s < r.trapezoid_s)) << k;
+  }
+}
+
+TEST(Timing, CeresBeatsTheBaselineWhereThePathFlows) {
+  // Not stopping at every waypoint pays where the path turns gently.
+  RandomStream rng(14);
+  int faster = 0, total = 0;
+  double ratio_sum = 0;
+  for (int k = 0; k < 40; ++k) {
+    const std::size_t arms = 1 + static_cast<std::size_t>(k % 2), points = 3 + static_cast<std::size_t>(k % 8);
+    const TimingResult r = time_parametrize(gentle_path(rng, 7 * arms, points), panda_limits(arms));
+    ++total;
+    faster += r.spline_s < r.trapezoid_s;
+    ratio_sum += r.duration_s / r.trapezoid_s;
+  }
+  EXPECT_GE(faster, total * 9 / 10);
+  EXPECT_LT(ratio_sum / total, 0.85);  // at least 15% faster on average
+}
+
+TEST(Timing, SplineStaysWhereTheCheckAllows) {
+  // A check that accepts only states within 0.05 rad (max norm) of the
+  // polyline: the spline's corner cuts must be refined away (or the baseline kept).
+  RandomStream rng(13);
+  for (int k = 0; k < 10; ++k) {
+    const Path p = random_path(rng, 7, 6);
+    auto near_path = [&](const double* q) {
+      double best = 1e9;
+      for (std::size_t i = 0; i + 1 < p.size(); ++i) {
+        // Distance to segment i in the max norm, by sampling the segment finely.
+        for (int s = 0; s <= 200; ++s) {
+          double d = 0;
+          for (std::size_t j = 0; j < 7; ++j) d = std::max(d, std::abs(q[j] - (p[i][j] + (p[i + 1][j] - p[i][j]) * s / 200.0)));
+          best = std::min(best, d);
+        }
+      }
+      return best <= 0.05;
+    };
+    auto displacement = [](const double* dq) {
+      double s = 0;
+      for (int j = 0; j < 7; ++j) s += std::abs(dq[j]);
+      return s;
+    };
+    TimingOptions options;
+    options.check_resolution_m = 0.01;
+    const TimingResult r = time_parametrize(p, panda_limits(1), near_path, displacement, options);
+    std::vector<double> q(7);
+    for (double t = 0; t <= r.duration_s; t += 2e-3) {
+      r.trajectory->sample(t, q.data(), nullptr, nullptr);
+      ASSERT_TRUE(near_path(q.data())) << k << " t=" << t;
+    }
+  }
+}
+
+TEST(Timing, BaselineIsTheTrapezoidOfEachSegment) {
+  // One joint moving 1 rad with v = 2.175, a = 15: v^2 / a < 1, so it cruises:
+  // T = 1/v + v/a.
+  PathLimits l = panda_limits(1);
+  Path p{{0, 0, 0, 0, 0, 0, 0}, {1, 0, 0, 0, 0, 0, 0}};
+  EXPECT_NEAR(stop_and_go(p, l)->duration(), 1 / 2.175 + 2.175 / 15, 1e-12);
+  // A short move is a triangle: T = 2 sqrt(d / a).
+  Path q{{0, 0, 0, 0, 0, 0, 0}, {0.1, 0, 0, 0, 0, 0, 0}};
+  EXPECT_NEAR(stop_and_go(q, l)->duration(), 2 * std::sqrt(0.1 / 15), 1e-12);
+  EXPECT_NEAR(velocity_lower_bound(p, l), 1 / 2.175, 1e-12);
+}
+
+}  // namespace
+}  // namespace duet
