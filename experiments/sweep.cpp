@@ -165,18 +165,15 @@ json trajectory_to_json(const RunRecord& r, int robot_count) {
       const int c = m.carrying[static_cast<std::size_t>(robot - 1)];
       carrying[std::to_string(robot)] = c >= 0 ? json(c) : json(nullptr);
     }
-    json samples = json::array();
-    for (std::size_t k = 0; k < m.samples.size(); ++k) {
-      json row = json::array({static_cast<double>(k)});  // untimed: the waypoint index
-      for (double v : m.samples[k]) row.push_back(v);
-      samples.push_back(row);
-    }
     steps.push_back({{"step", s}, {"actions", actions}, {"moving", moving}, {"objects_present", m.present},
-                     {"carrying", carrying}, {"samples", samples}});
+                     {"carrying", carrying}, {"duration_s", m.duration_s}, {"samples", m.samples}});
   }
-  return {{"format", "duet.trajectory/1"}, {"instance", r.instance}, {"method", r.method}, {"success", r.success},
-          {"timed", false}, {"sample", "[t, robot 1 q1..q7, robot 2 q1..q7]; untimed: t is the waypoint index"},
-          {"steps", steps}};
+  json out = {{"format", "duet.trajectory/1"}, {"instance", r.instance}, {"method", r.method}, {"success", r.success},
+              {"timed", true},
+              {"sample", "[t (s, from the step's start), robot 1 q1..q7, robot 2 q1..q7], at most 10 ms apart"},
+              {"steps", steps}};
+  if (r.makespan_s) out["makespan_s"] = *r.makespan_s;
+  return out;
 }
 
 SweepSummary run_sweep(const SweepOptions& options) {

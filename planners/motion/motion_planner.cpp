@@ -143,6 +143,12 @@ bool MotionPlanner::segment_valid(const MotionQuery& query, const std::vector<do
   return checker.valid(a.data()) && checker.segment(a.data(), b.data(), resolution_m);
 }
 
+std::function<bool(const double*)> MotionPlanner::state_check(const MotionQuery& query) const {
+  auto copy = std::make_shared<MotionQuery>(query);
+  auto checker = std::make_shared<Checker>(world_, *copy);
+  return [copy, checker](const double* q) { return checker->valid(q); };
+}
+
 MotionResult MotionPlanner::plan(const MotionQuery& query) const {
   MotionResult result;
   result.path.robots = query.robots;

@@ -9,6 +9,8 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -60,6 +62,9 @@ class MotionPlanner {
   /// is collision-free when checked every `resolution_m` of robot motion.
   bool segment_valid(const MotionQuery& query, const std::vector<double>& a, const std::vector<double>& b,
                      double resolution_m) const;
+
+  /// The query's state test (all moving coordinates), for re-checking timed trajectories.
+  std::function<bool(const double*)> state_check(const MotionQuery& query) const;
 
   const MotionPlannerOptions& options() const { return options_; }
 

@@ -1,6 +1,7 @@
 #include "planners/pipeline/motion_run.hpp"
 
 #include <chrono>
+#include <cmath>
 #include <optional>
 
 #include "core/random.hpp"
@@ -11,6 +12,7 @@
 #include "planners/motion/ik.hpp"
 #include "planners/motion/motion_planner.hpp"
 #include "planners/sequencing/mmas.hpp"
+#include "planners/timing/time_parametrization.hpp"
 
 namespace duet {
 namespace {
@@ -119,7 +121,16 @@ class MotionRun {
         if (!planner_.segment_valid(query, result.path.waypoints[i], result.path.waypoints[i + 1],
                                     options_.planner.resolution_m / 4))
           ++record.verification_failures;
-    if (options_.keep_motions) record.motions.push_back(describe(step, result));
+    // Timing (DESIGN §8): the step lasts its motion plus the gripper's actuation.
+    const TimingResult timing = time_step(query, result);
+    double gripper = 0.0;
+    for (const Action& a : step) {
+      if (a.kind == ActionKind::pick) gripper = std::max(gripper, scene_.gripper.close_s);
+      if (a.kind == ActionKind::place) gripper = std::max(gripper, scene_.gripper.open_s);
+    }
+    record.step_durations_s.push_back(timing.duration_s + gripper);
+    trapezoid_total_ += timing.trapezoid_s + gripper;
+    if (options_.keep_motions) record.motions.push_back(describe(step, result, timing, gripper));
     // Execute: the arms are at their goals; grasps and releases take effect.
     for (std::size_t k = 0; k < step.size(); ++k) {
       const Action& a = step[k];
@@ -132,7 +143,25 @@ class MotionRun {
   }
 
  private:
-  StepMotion describe(const Step& step, const MotionResult& result) const {
+  TimingResult time_step(const MotionQuery& query, const MotionResult& result) const {
+    PathLimits limits;
+    for (std::size_t k = 0; k < query.robots.size(); ++k)
+      for (std::size_t j = 0; j < 7; ++j) {
+        limits.velocity.push_back(scene_.limits.velocity[j] * scene_.limits.velocity_scaling);
+        limits.acceleration.push_back(scene_.limits.acceleration[j] * scene_.limits.acceleration_scaling);
+      }
+    const std::size_t arms = query.robots.size();
+    const auto displacement = [arms](const double* dq) {
+      double d = 0.0;
+      for (std::size_t k = 0; k < arms; ++k) d = std::max(d, displacement_bound(dq + 7 * k));
+      return d;
+    };
+    TimingOptions options;
+    options.check_resolution_m = options_.planner.resolution_m;
+    return time_parametrize(result.path.waypoints, limits, planner_.state_check(query), displacement, options);
+  }
+
+  StepMotion describe(const Step& step, const MotionResult& result, const TimingResult& timing, double gripper) const {
     StepMotion m;
     m.actions = step;
     for (int o = 0; o < instance_.object_count(); ++o) {
@@ -141,15 +170,22 @@ class MotionRun {
       if (!out) m.present.push_back(o);
     }
     for (const RobotSetup& r : scene_.robots) m.carrying.push_back(world_.carried_by(r.id));
-    // Samples hold every robot's joints: the moving ones from the path, the others fixed.
-    for (const auto& w : result.path.waypoints) {
-      std::vector<double> sample;
+    // Samples at most 10 ms apart: [t, every robot's joints]; the moving ones
+    // from the timed trajectory, the others fixed; the gripper's actuation at the end holds still.
+    m.duration_s = timing.duration_s + gripper;
+    const double motion = timing.duration_s;
+    const int count = std::max(1, static_cast<int>(std::ceil(motion / kSampleStep)));
+    std::vector<double> q(7 * result.path.robots.size());
+    for (int k = 0; k <= count; ++k) {
+      const double t = motion * k / count;
+      timing.trajectory->sample(t, q.data(), nullptr, nullptr);
+      std::vector<double> sample{t};
       for (const RobotSetup& r : scene_.robots) {
         std::size_t moving = result.path.robots.size();
-        for (std::size_t k = 0; k < result.path.robots.size(); ++k)
-          if (result.path.robots[k] == r.id) moving = k;
+        for (std::size_t i = 0; i < result.path.robots.size(); ++i)
+          if (result.path.robots[i] == r.id) moving = i;
         for (std::size_t j = 0; j < 7; ++j)
-          sample.push_back(moving < result.path.robots.size() ? w[7 * moving + j] : config_[static_cast<std::size_t>(r.id - 1)][j]);
+          sample.push_back(moving < result.path.robots.size() ? q[7 * moving + j] : config_[static_cast<std::size_t>(r.id - 1)][j]);
       }
       m.samples.push_back(std::move(sample));
     }
@@ -171,6 +207,10 @@ class MotionRun {
   std::vector<JointVector> config_;
   std::vector<std::size_t> next_slot_;
   int injected_ = 0;
+
+ public:
+  double trapezoid_total_ = 0.0;
+  static constexpr double kSampleStep = 0.01;  // s, trajectory export
 };
 
 }  // namespace
@@ -261,6 +301,12 @@ RunRecord run_with_motion(const Scene& scene, const Instance& instance, const st
   // The record's schedule is what was executed.
   record.schedule.steps.assign(seq.schedule().steps.begin(),
                                seq.schedule().steps.begin() + std::min<std::ptrdiff_t>(executed, static_cast<std::ptrdiff_t>(seq.schedule().steps.size())));
+  if (record.success) {  // the makespan: the sum of the executed steps' durations (DESIGN §9)
+    double makespan = 0.0;
+    for (double d : record.step_durations_s) makespan += d;
+    record.makespan_s = makespan;
+    record.makespan_trapezoid_s = run.trapezoid_total_;
+  }
   record.tamp_time_s = elapsed();
   if (record.success && record.tamp_time_s > options.time_limit_s) {
     record.success = false;

@@ -45,7 +45,11 @@ json run_record_to_json(const RunRecord& r) {
             {"tamp_time_s", r.tamp_time_s},
             {"tamp_time_per_task_s", k > 0 ? json(r.tamp_time_s / k) : json(nullptr)},
             {"failure", r.failure.empty() ? json(nullptr) : json(r.failure)}};
-  if (r.makespan_s) j["makespan_s"] = *r.makespan_s;
+  if (r.makespan_s) {
+    j["makespan_s"] = *r.makespan_s;
+    j["makespan_trapezoid_s"] = *r.makespan_trapezoid_s;
+    j["step_durations_s"] = r.step_durations_s;
+  }
   if (r.motion) {
     j["motion_queries"] = r.motion_queries;
     j["replan_causes"] = r.replan_causes;

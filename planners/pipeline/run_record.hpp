@@ -18,7 +18,8 @@ struct StepMotion {
   std::vector<Action> actions;
   std::vector<int> present;            // objects in the shelf when the step starts
   std::vector<int> carrying;           // per robot (index robot-1): object in the hand, or -1
-  std::vector<std::vector<double>> samples;  // waypoints: the 7 joints of every robot, robot order
+  std::vector<std::vector<double>> samples;  // [t, the 7 joints of every robot (robot order)], at most 10 ms apart
+  double duration_s = 0.0;                   // the step: motion plus gripper actuation
 };
 
 struct RunRecord {
@@ -32,6 +33,8 @@ struct RunRecord {
   Schedule schedule;                // MMAS steps of the executed sequence
   double tamp_time_s = 0.0;         // wall time of all planning in the run
   std::optional<double> makespan_s; // absent at task level (--motion none)
+  std::optional<double> makespan_trapezoid_s;  // the same schedule with the stop-and-go baseline
+  std::vector<double> step_durations_s;        // per executed step: motion plus gripper actuation
   std::string failure;              // "" on success
   bool motion = false;              // planned with motion
   std::map<std::string, int> replan_causes;  // with motion: "ik" (no grasp solution), "motion" (no path), "injected"

@@ -96,7 +96,12 @@ TEST(MotionRun, MotionsDescribeTheExecutedSteps) {
     const StepMotion& m = r.motions[s];
     EXPECT_EQ(m.actions, r.schedule.steps[s]);
     ASSERT_GE(m.samples.size(), 2u);
-    for (const auto& sample : m.samples) EXPECT_EQ(sample.size(), 14u);
+    for (std::size_t k = 0; k < m.samples.size(); ++k) {
+      EXPECT_EQ(m.samples[k].size(), 15u);  // t and 2 x 7 joints
+      if (k > 0) {
+        EXPECT_LE(m.samples[k][0] - m.samples[k - 1][0], 0.01 + 1e-12);
+      }
+    }
     for (const Action& a : m.actions) {
       // A pick starts empty-handed with its object in the shelf; a place starts carrying it.
       if (a.kind == ActionKind::pick) {
@@ -108,6 +113,33 @@ TEST(MotionRun, MotionsDescribeTheExecutedSteps) {
       }
     }
   }
+}
+
+TEST(MotionRun, MakespanIsTheSumOfStepDurations) {
+  const InstanceSet set = generate_instances(paper(), 12, 3, 65);
+  int timed = 0;
+  for (const Instance& inst : set.instances)
+    for (const char* method : {"search", "distance"}) {
+      const RunRecord r = run_pipeline(paper(), inst, method, with_motion());
+      if (!r.success) {
+        EXPECT_FALSE(r.makespan_s);
+        continue;
+      }
+      ++timed;
+      ASSERT_TRUE(r.makespan_s);
+      // One duration per executed step: a step where both arms move counts once.
+      ASSERT_EQ(r.step_durations_s.size(), r.schedule.steps.size());
+      double sum = 0;
+      for (std::size_t s = 0; s < r.step_durations_s.size(); ++s) {
+        sum += r.step_durations_s[s];
+        bool grips = false;
+        for (const Action& a : r.schedule.steps[s]) grips = grips || a.kind == ActionKind::pick || a.kind == ActionKind::place;
+        EXPECT_GE(r.step_durations_s[s], grips ? paper().gripper.close_s : 0.0);
+      }
+      EXPECT_DOUBLE_EQ(*r.makespan_s, sum);
+      EXPECT_LE(*r.makespan_s, *r.makespan_trapezoid_s + 1e-12);
+    }
+  EXPECT_GT(timed, 0);
 }
 
 }  // namespace
