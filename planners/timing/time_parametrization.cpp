@@ -342,7 +342,9 @@ TimingResult time_parametrize(const Path& waypoints, const PathLimits& limits, c
   result.spline_s = std::numeric_limits<double>::infinity();
   if (result.trapezoid_s == 0.0) return result;  // nothing moves
 
-  Path points = densify(waypoints, static_cast<std::size_t>(options.min_knots), options.pieces);
+  // Short paths get pieces to cruise on; long ones have freedom enough in their waypoints.
+  const int pieces = waypoints.size() >= static_cast<std::size_t>(options.min_knots) ? 1 : options.pieces;
+  Path points = densify(waypoints, static_cast<std::size_t>(options.min_knots), pieces);
   for (int round = 0; round <= options.max_refinements; ++round) {
     // Start from the stop-and-go segment times of the densified path.
     // Initial intervals: each piece at a comfortable cruise, the velocity

@@ -42,8 +42,8 @@ struct TimingOptions {
   int max_refinements = 4;          // collision refinements of the spline before falling back
   double check_resolution_m = 0.01; // dense collision re-check spacing (robot displacement)
   int max_iterations = 100;         // Ceres
-  int pieces = 3;                   // each segment split into this many spline pieces
-  int min_knots = 6;                // short paths get more collinear points still
+  int pieces = 3;                   // paths shorter than min_knots: each segment split into this many pieces
+  int min_knots = 6;                // and then the longest pieces split until there are this many knots
 };
 
 struct TimingResult {
