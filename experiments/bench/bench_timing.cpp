@@ -15,17 +15,7 @@ namespace {
 using namespace duet;
 using Path = std::vector<std::vector<double>>;
 
-PathLimits limits(std::size_t arms) {
-  PathLimits l;
-  const double v[7] = {2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61};
-  const double a[7] = {15, 7.5, 10, 12.5, 15, 20, 20};
-  for (std::size_t k = 0; k < arms; ++k)
-    for (int j = 0; j < 7; ++j) {
-      l.velocity.push_back(v[j]);
-      l.acceleration.push_back(a[j]);
-    }
-  return l;
-}
+PathLimits limits(std::size_t arms) { return path_limits(scene_preset("paper")->limits, arms); }
 
 // Random paths whose direction turns gently, like a shortcut planner path.
 std::vector<Path> paths(std::size_t dof, std::size_t points, int count) {

@@ -144,13 +144,8 @@ class MotionRun {
 
  private:
   TimingResult time_step(const MotionQuery& query, const MotionResult& result) const {
-    PathLimits limits;
-    for (std::size_t k = 0; k < query.robots.size(); ++k)
-      for (std::size_t j = 0; j < 7; ++j) {
-        limits.velocity.push_back(scene_.limits.velocity[j] * scene_.limits.velocity_scaling);
-        limits.acceleration.push_back(scene_.limits.acceleration[j] * scene_.limits.acceleration_scaling);
-      }
     const std::size_t arms = query.robots.size();
+    const PathLimits limits = path_limits(scene_.limits, arms);
     const auto displacement = [arms](const double* dq) {
       double d = 0.0;
       for (std::size_t k = 0; k < arms; ++k) d = std::max(d, displacement_bound(dq + 7 * k));
@@ -217,19 +212,15 @@ class MotionRun {
 
 RunRecord run_with_motion(const Scene& scene, const Instance& instance, const std::string& method,
                           const RunOptions& options) {
-  const AllocatorInfo* info = find_allocator(method);
-  if (!info) throw std::invalid_argument("unknown method \"" + method + "\" (known: " + allocator_names() + ")");
+  const AllocatorInfo& info = allocator_or_throw(method);
   const auto start = std::chrono::steady_clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
 
-  RunRecord record;
-  record.instance = instance.id;
-  record.objects = instance.object_count();
-  record.method = method;
+  RunRecord record = empty_record(instance, method);
   record.motion = true;
   const std::uint64_t seed = run_seed(instance, method);
   const Clutter clutter(instance, scene);
-  const std::unique_ptr<Allocator> allocator = info->create(seed);
+  const std::unique_ptr<Allocator> allocator = info.create(seed);
   MotionRun run(scene, instance, options, seed);
   AllocationState state;
   state.clutter = &clutter;

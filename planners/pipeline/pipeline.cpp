@@ -14,21 +14,30 @@ std::uint64_t run_seed(const Instance& instance, const std::string& method) {
   return derive_seed(instance.seed, hash_name(method));
 }
 
-RunRecord run_pipeline(const Scene& scene, const Instance& instance, const std::string& method,
-                       const RunOptions& options) {
-  if (options.motion) return run_with_motion(scene, instance, method, options);
+const AllocatorInfo& allocator_or_throw(const std::string& method) {
   const AllocatorInfo* info = find_allocator(method);
   if (!info) throw std::invalid_argument("unknown method \"" + method + "\" (known: " + allocator_names() + ")");
-  const auto start = std::chrono::steady_clock::now();
-  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+  return *info;
+}
 
+RunRecord empty_record(const Instance& instance, const std::string& method) {
   RunRecord record;
   record.instance = instance.id;
   record.objects = instance.object_count();
   record.method = method;
+  return record;
+}
 
+RunRecord run_pipeline(const Scene& scene, const Instance& instance, const std::string& method,
+                       const RunOptions& options) {
+  if (options.motion) return run_with_motion(scene, instance, method, options);
+  const AllocatorInfo& info = allocator_or_throw(method);
+  const auto start = std::chrono::steady_clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+
+  RunRecord record = empty_record(instance, method);
   const Clutter clutter(instance, scene);
-  const std::unique_ptr<Allocator> allocator = info->create(run_seed(instance, method));
+  const std::unique_ptr<Allocator> allocator = info.create(run_seed(instance, method));
   AllocationState state;
   state.clutter = &clutter;
   state.failed.assign(static_cast<std::size_t>(scene.robot_count()), ObjectSet{});

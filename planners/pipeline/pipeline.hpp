@@ -10,6 +10,7 @@
 
 #include "core/instance.hpp"
 #include "core/scene.hpp"
+#include "planners/allocation/registry.hpp"
 #include "planners/motion/motion_planner.hpp"
 #include "planners/pipeline/run_record.hpp"
 
@@ -32,6 +33,12 @@ struct RunOptions {
 
 /// The seed of a run's own stream: from the instance seed and the method name.
 std::uint64_t run_seed(const Instance& instance, const std::string& method);
+
+/// The registered method by name; std::invalid_argument if unknown.
+const AllocatorInfo& allocator_or_throw(const std::string& method);
+
+/// A record naming the run, with nothing done yet.
+RunRecord empty_record(const Instance& instance, const std::string& method);
 
 /// Runs `method` on `instance`.  Throws std::invalid_argument for an unknown method.
 RunRecord run_pipeline(const Scene& scene, const Instance& instance, const std::string& method,

@@ -316,6 +316,16 @@ int first_colliding_segment(const Spline& s, const std::vector<double>& h, const
 
 }  // namespace
 
+PathLimits path_limits(const JointLimits& limits, std::size_t arms) {
+  PathLimits out;
+  for (std::size_t k = 0; k < arms; ++k)
+    for (std::size_t j = 0; j < limits.velocity.size(); ++j) {
+      out.velocity.push_back(limits.velocity[j] * limits.velocity_scaling);
+      out.acceleration.push_back(limits.acceleration[j] * limits.acceleration_scaling);
+    }
+  return out;
+}
+
 std::shared_ptr<const TimedPath> stop_and_go(const Path& waypoints, const PathLimits& limits) {
   return std::make_shared<StopAndGo>(waypoints, limits);
 }

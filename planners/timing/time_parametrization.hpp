@@ -17,6 +17,8 @@
 #include <memory>
 #include <vector>
 
+#include "core/scene.hpp"
+
 namespace duet {
 
 /// Per-coordinate limits of a path (7 per moving arm).
@@ -24,6 +26,9 @@ struct PathLimits {
   std::vector<double> velocity;
   std::vector<double> acceleration;
 };
+
+/// The limits of `arms` Pandas moving together: the scene's, with their scaling.
+PathLimits path_limits(const JointLimits& limits, std::size_t arms);
 
 /// A timed trajectory: position, velocity and acceleration at any time.
 class TimedPath {

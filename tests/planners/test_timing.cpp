@@ -16,17 +16,8 @@ namespace {
 
 using Path = std::vector<std::vector<double>>;
 
-PathLimits panda_limits(std::size_t arms) {
-  PathLimits l;
-  const double v[7] = {2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61};
-  const double a[7] = {15, 7.5, 10, 12.5, 15, 20, 20};
-  for (std::size_t k = 0; k < arms; ++k)
-    for (int j = 0; j < 7; ++j) {
-      l.velocity.push_back(v[j]);
-      l.acceleration.push_back(a[j]);
-    }
-  return l;
-}
+// The paper scene's limits: Franka's datasheet, scaling 1.0.
+PathLimits panda_limits(std::size_t arms) { return path_limits(scene_preset("paper")->limits, arms); }
 
 Path random_path(RandomStream& rng, std::size_t dof, std::size_t points) {
   Path p(points, std::vector<double>(dof));
