@@ -75,7 +75,7 @@ void draw_shelf(std::ostringstream& svg, const Scene& scene, const Panel& p, con
   svg << fmt("<text x='%.1f' y='%.1f' class='note'>open front</text>\n", p.px(-half), p.py(0) + 14);
   for (const RobotSetup& r : scene.robots) {
     svg << fmt("<rect x='%.1f' y='%.1f' width='%.1f' height='%.1f' fill='%s' opacity='0.25'/>\n", p.px(r.base.x) - 14,
-               p.py(std::max(r.base.y, -0.3)) - 14, 28.0, 28.0, robot_colour(r.id));
+               p.py(r.base.y) - 14, 28.0, 28.0, robot_colour(r.id));
     svg << fmt("<circle cx='%.1f' cy='%.1f' r='7' fill='%s'/>\n", p.px(r.node.x), p.py(r.node.y), robot_colour(r.id));
     svg << fmt("<text x='%.1f' y='%.1f' class='robot' fill='%s'>R%d</text>\n", p.px(r.node.x) + 10, p.py(r.node.y) + 5,
                robot_colour(r.id), r.id);
@@ -175,13 +175,14 @@ std::string render_show_svg(const Scene& scene, const Instance& inst, const RunR
     if (!run.success) title += ", failed: " + run.failure;
     draw_shelf(svg, scene, p, title);
     draw_objects(svg, inst, p, owner, order);
-    svg << fmt("<text x='%.1f' y='%.1f' class='note'>instance %s, N = %d; #k = order of relocation</text>\n",
-               p.px(-scene.shelf.width / 2 - 0.1), p.py(-0.30), escape(inst.id).c_str(), inst.object_count());
+
   }
 
   // The MMAS steps: one row per robot, one column per step (paper Fig. 3).
   svg << fmt("<text x='10' y='%.1f' class='title'>Action sequence (MMAS): %zu steps</text>\n", steps_top + 20,
              run.schedule.steps.size());
+  svg << fmt("<text x='330' y='%.1f' class='note'>instance %s, N = %d; #k = order of relocation; task level</text>\n",
+             steps_top + 20, escape(inst.id).c_str(), inst.object_count());
   for (int r = 1; r <= robots; ++r)
     svg << fmt("<text x='14' y='%.1f' class='robot' fill='%s'>robot %d</text>\n", steps_top + 50 + cell_h * (r - 1) + 17,
                robot_colour(r), r);
