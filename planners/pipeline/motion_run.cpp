@@ -236,14 +236,9 @@ RunRecord run_with_motion(const Scene& scene, const Instance& instance, const st
     }
     const bool target_decided = !seq.tasks().empty() && seq.tasks().back().object == clutter.target();
     if (!target_decided) {
-      const Decision decision = allocator->decide(state);
-      record.plan_recomputations += decision.plan_recomputations;
-      state.replanning = false;
-      if (decision.tasks.empty()) {
-        record.failure = decision.failure.empty() ? "no plan" : decision.failure;
-        break;
-      }
-      for (const Task& t : decision.tasks) seq.add(t);
+      const std::vector<Task> tasks = next_tasks(*allocator, state, record);
+      if (tasks.empty()) break;
+      for (const Task& t : tasks) seq.add(t);
     }
     const bool all_decided = seq.tasks().back().object == clutter.target();
     const int upto = all_decided ? static_cast<int>(seq.schedule().steps.size()) : seq.final_steps();
@@ -298,11 +293,7 @@ RunRecord run_with_motion(const Scene& scene, const Instance& instance, const st
     record.makespan_s = makespan;
     record.makespan_trapezoid_s = run.trapezoid_total_;
   }
-  record.tamp_time_s = elapsed();
-  if (record.success && record.tamp_time_s > options.time_limit_s) {
-    record.success = false;
-    record.failure = "time limit";
-  }
+  finish_record(record, elapsed(), options.time_limit_s);
   return record;
 }
 

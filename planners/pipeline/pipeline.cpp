@@ -28,6 +28,22 @@ RunRecord empty_record(const Instance& instance, const std::string& method) {
   return record;
 }
 
+std::vector<Task> next_tasks(Allocator& allocator, AllocationState& state, RunRecord& record) {
+  Decision decision = allocator.decide(state);
+  record.plan_recomputations += decision.plan_recomputations;
+  state.replanning = false;
+  if (decision.tasks.empty()) record.failure = decision.failure.empty() ? "no plan" : decision.failure;
+  return std::move(decision.tasks);
+}
+
+void finish_record(RunRecord& record, double tamp_time_s, double time_limit_s) {
+  record.tamp_time_s = tamp_time_s;
+  if (record.success && tamp_time_s > time_limit_s) {  // retrieved, but too late
+    record.success = false;
+    record.failure = "time limit";
+  }
+}
+
 RunRecord run_pipeline(const Scene& scene, const Instance& instance, const std::string& method,
                        const RunOptions& options) {
   if (options.motion) return run_with_motion(scene, instance, method, options);
@@ -48,18 +64,13 @@ RunRecord run_pipeline(const Scene& scene, const Instance& instance, const std::
       record.failure = "time limit";
       break;
     }
-    const Decision decision = allocator->decide(state);
-    record.plan_recomputations += decision.plan_recomputations;
-    state.replanning = false;
-    if (decision.tasks.empty()) {
-      record.failure = decision.failure.empty() ? "no plan" : decision.failure;
-      break;
-    }
+    const std::vector<Task> tasks = next_tasks(*allocator, state, record);
+    if (tasks.empty()) break;
     if (elapsed() > options.time_limit_s) {
       record.failure = "time limit";
       break;
     }
-    for (const Task& task : decision.tasks) {
+    for (const Task& task : tasks) {
       // An allocator may only choose what its robot can access (DESIGN §5).
       if (!clutter.can_access(task.robot, task.object, state.removed, state.failed_of(task.robot)))
         throw std::logic_error(method + " chose an inaccessible task");
@@ -81,11 +92,7 @@ RunRecord run_pipeline(const Scene& scene, const Instance& instance, const std::
     }
   }
   record.schedule = sequence_actions(record.sequence);
-  record.tamp_time_s = elapsed();
-  if (record.success && record.tamp_time_s > options.time_limit_s) {  // retrieved, but too late
-    record.success = false;
-    record.failure = "time limit";
-  }
+  finish_record(record, elapsed(), options.time_limit_s);
   return record;
 }
 

@@ -40,6 +40,13 @@ const AllocatorInfo& allocator_or_throw(const std::string& method);
 /// A record naming the run, with nothing done yet.
 RunRecord empty_record(const Instance& instance, const std::string& method);
 
+/// Re-enters the allocator (DESIGN §6): its next tasks, with its plan
+/// recomputations counted; empty, with the record's failure set, if the run ends.
+std::vector<Task> next_tasks(Allocator& allocator, AllocationState& state, RunRecord& record);
+
+/// Closes a record: the TAMP time, and a target retrieved after the time limit is a failure.
+void finish_record(RunRecord& record, double tamp_time_s, double time_limit_s);
+
 /// Runs `method` on `instance`.  Throws std::invalid_argument for an unknown method.
 RunRecord run_pipeline(const Scene& scene, const Instance& instance, const std::string& method,
                        const RunOptions& options = {});
