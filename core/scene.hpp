@@ -40,7 +40,7 @@ struct RobotSetup {
 /// Surrogate of the gripper for the T-graph (DESIGN §5): an edge is blocked by
 /// object k when the segment passes closer than r_k + gripper_radius + margin.
 struct TGraphParams {
-  double gripper_radius = 0.045;
+  double gripper_radius = 0.060;  // calibrated: paper_results/calibration
   double margin = 0.005;
   friend bool operator==(const TGraphParams&, const TGraphParams&) = default;
 };

@@ -79,11 +79,19 @@ TEST(Pipeline, SearchReplansFromTheCurrentState) {
 }
 
 TEST(Pipeline, ReplanLimitEndsTheRun) {
-  const Instance inst = draw_instance(paper(), 16, 3, 0);
   RunOptions options;
-  options.max_replans = 2;
   options.feasible = [](const Task&, int) { return false; };
   for (const AllocatorInfo& method : allocator_registry()) {
+    // An instance where failing everything takes more than two replans
+    // before no plan is left, so that the limit is what ends the run.
+    Instance inst;
+    options.max_replans = 100;
+    for (int i = 0;; ++i) {
+      ASSERT_LT(i, 50) << method.name;
+      inst = draw_instance(paper(), 16, 3, i);
+      if (run_pipeline(paper(), inst, method.name, options).replans > 2) break;
+    }
+    options.max_replans = 2;
     const RunRecord r = run_pipeline(paper(), inst, method.name, options);
     EXPECT_FALSE(r.success);
     EXPECT_EQ(r.failure, "replan limit") << method.name;
