@@ -52,3 +52,10 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/duetConfigVersion.c
                                  COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/duetConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/duetConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/duet)
+
+# duet reproduce runs analysis/report.py; an installed duet finds it here,
+# with the paper's tables it compares against.
+install(DIRECTORY analysis/ DESTINATION ${CMAKE_INSTALL_DATADIR}/duet/analysis
+        PATTERN tests EXCLUDE PATTERN __pycache__ EXCLUDE)
+install(FILES paper_results/paper_table1.json paper_results/paper_table2.json
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/duet/paper_results)

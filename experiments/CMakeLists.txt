@@ -1,9 +1,10 @@
 # duet::experiments — the drivers (DESIGN §1): the duet tool and the benchmarks.
-add_library(duet_experiments build_info.cpp sweep.cpp reproduce.cpp show.cpp)
+add_library(duet_experiments build_info.cpp sweep.cpp merge.cpp reproduce.cpp show.cpp)
 add_library(duet::experiments ALIAS duet_experiments)
 set_target_properties(duet_experiments PROPERTIES EXPORT_NAME experiments)
 target_link_libraries(duet_experiments PUBLIC duet_planners CLI11::CLI11 Threads::Threads)
-target_compile_definitions(duet_experiments PRIVATE DUET_GIT_COMMIT="${DUET_GIT_COMMIT}" DUET_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(duet_experiments PRIVATE DUET_GIT_COMMIT="${DUET_GIT_COMMIT}" DUET_VERSION="${PROJECT_VERSION}"
+                           DUET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_compile_options(duet_experiments PRIVATE ${DUET_WARNINGS})
 
 add_executable(duet duet/main.cpp)

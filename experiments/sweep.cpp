@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <mutex>
 #include <sstream>
 #include <thread>
@@ -36,6 +37,25 @@ std::vector<std::string> parse_methods(const std::string& list) {
   return methods;
 }
 
+json comparable_header(json header) {
+  header.erase("host");
+  header.erase("date");
+  if (header.contains("instances") && header["instances"].is_object()) header["instances"].erase("file");
+  return header;
+}
+
+void parse_shard(const std::string& text, int& index, int& count) {
+  const std::size_t slash = text.find('/');
+  const auto number = [&](const std::string& part, int& value) {
+    if (part.empty() || part.size() > 6 || part.find_first_not_of("0123456789") != std::string::npos) return false;
+    value = std::stoi(part);
+    return true;
+  };
+  if (slash == std::string::npos || !number(text.substr(0, slash), index) || !number(text.substr(slash + 1), count) ||
+      count < 1 || index >= count)
+    throw InputError("--shard", "", "expected i/n with 0 <= i < n, got \"" + text + "\"");
+}
+
 json results_header(const InstanceSet& set, const SweepOptions& options) {
   json methods = json::array();
   for (const std::string& name : options.methods) {
@@ -59,6 +79,7 @@ json results_header(const InstanceSet& set, const SweepOptions& options) {
                  {"seeds", {{"generator", set.generator.seed},
                             {"instances", seeds},
                             {"runs", "derive_seed(instance seed, fnv1a64(method))"}}}};
+  if (options.shard_count > 1) header["shard"] = {{"index", options.shard_index}, {"count", options.shard_count}};
   header.update(build_info());
   header.update(host_info());
   return header;
@@ -67,15 +88,6 @@ json results_header(const InstanceSet& set, const SweepOptions& options) {
 namespace {
 
 using RunKey = std::pair<std::string, std::string>;  // (instance id, method)
-
-// What must match for a resume: everything but when, where, and how the
-// instances file was spelled (its content digest must match).
-json header_for_comparison(json header) {
-  header.erase("host");
-  header.erase("date");
-  header["instances"].erase("file");
-  return header;
-}
 
 bool internal_error(const std::string& line) {
   const json r = json::parse(line);
@@ -112,7 +124,7 @@ std::map<RunKey, std::string> read_finished(const std::string& path, const json&
     if (line_no == 1) {
       if (!record.is_object() || record.value("format", "") != kResultsFormat || !record.contains("header"))
         throw InputError(path, where, "not a duet.results/1 file");
-      if (header_for_comparison(record["header"]) != header_for_comparison(expected_header))
+      if (comparable_header(record["header"]) != comparable_header(expected_header))
         throw InputError(path, "/header", "was written for other inputs, parameters or build; "
                                           "resume needs the same ones (or remove the file)");
       continue;
@@ -127,19 +139,26 @@ std::map<RunKey, std::string> read_finished(const std::string& path, const json&
   return finished;
 }
 
+// Runs done of total, elapsed, estimated time left, failures so far; counted
+// over the whole job when the sweep is one of several (ProgressBase).
 class Progress {
  public:
-  Progress(bool enabled, int total) : enabled_(enabled), tty_(isatty(2) != 0), total_(total) {}
+  Progress(bool enabled, int total, const SweepOptions::ProgressBase* base)
+      : enabled_(enabled), tty_(isatty(2) != 0), total_(total), base_(base ? *base : SweepOptions::ProgressBase{}) {
+    if (base_.total == 0) base_.total = total;
+  }
   void update(int done, int failures, bool final = false) {
     if (!enabled_) return;
-    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-    // On a terminal: one line, redrawn.  In a log: a line per quarter.
+    const int all_done = base_.done + done, all_total = base_.total;
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - base_.start).count();
+    // On a terminal: one line, redrawn.  In a log: a line per quarter of this sweep.
     const int bucket = total_ > 0 ? done * 4 / total_ : 4;
     if (!tty_ && bucket == last_bucket_) return;
     last_bucket_ = bucket;
-    const double eta = done > done0_ ? elapsed / (done - done0_) * (total_ - done) : 0.0;
-    std::fprintf(stderr, "%sruns %d/%d, %.1f s elapsed, ~%.0f s left, %d failed%s", tty_ ? "\r" : "", done, total_,
-                 elapsed, eta, failures, tty_ && !final ? "   " : "\n");
+    const int ran = base_.ran + done - done0_;  // runs computed in this process
+    const double eta = ran > 0 ? elapsed / ran * (all_total - all_done) : 0.0;
+    std::fprintf(stderr, "%sruns %d/%d, %.1f s elapsed, ~%.0f s left, %d failed%s", tty_ ? "\r" : "", all_done,
+                 all_total, elapsed, eta, base_.failed + failures, tty_ && !final ? "   " : "\n");
     std::fflush(stderr);
   }
   void start_at(int done) { done0_ = done; }
@@ -147,7 +166,7 @@ class Progress {
  private:
   bool enabled_, tty_;
   int total_, done0_ = 0, last_bucket_ = -1;
-  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+  SweepOptions::ProgressBase base_;
 };
 
 }  // namespace
@@ -182,6 +201,8 @@ SweepSummary run_sweep(const SweepOptions& options) {
   if (options.motion != "none" && options.motion != "rrtconnect")
     throw InputError("--motion", "", "unknown motion planner \"" + options.motion + "\" (known: rrtconnect, none)");
   if (options.workers < 1 || options.workers > 256) throw InputError("--workers", "", "expected 1 to 256");
+  if (options.shard_count < 1 || options.shard_index < 0 || options.shard_index >= options.shard_count)
+    throw InputError("--shard", "", "expected i/n with 0 <= i < n");
   for (const std::string& m : options.methods)
     if (!find_allocator(m)) throw InputError("--methods", "", "unknown method \"" + m + "\"");
   const InstanceSet set = load_instances(options.instances_path);
@@ -214,10 +235,21 @@ SweepSummary run_sweep(const SweepOptions& options) {
     std::size_t method;
   };
   std::vector<Job> jobs;
-  const std::size_t total = set.instances.size() * options.methods.size();
+  std::vector<Job> slice;  // this shard's runs, in canonical order
   for (std::size_t i = 0; i < set.instances.size(); ++i)
     for (std::size_t m = 0; m < options.methods.size(); ++m)
-      if (!finished.count({set.instances[i].id, options.methods[m]})) jobs.push_back({i, m});
+      if ((i * options.methods.size() + m) % static_cast<std::size_t>(options.shard_count) ==
+          static_cast<std::size_t>(options.shard_index))
+        slice.push_back({i, m});
+  const std::size_t total = slice.size();
+  for (const Job& job : slice)
+    if (!finished.count({set.instances[job.instance].id, options.methods[job.method]})) jobs.push_back(job);
+  std::set<RunKey> in_slice;
+  for (const Job& job : slice) in_slice.insert({set.instances[job.instance].id, options.methods[job.method]});
+  for (const auto& entry : finished) {
+    if (!in_slice.count(entry.first)) throw InputError(options.out, "", "holds run " + entry.first.first + " / " + entry.first.second +
+                                                     ", which is not in this sweep or shard");
+  }
 
   SweepSummary summary;
   summary.total = static_cast<int>(total);
@@ -242,7 +274,7 @@ SweepSummary run_sweep(const SweepOptions& options) {
 
   std::mutex mutex;
   std::atomic<std::size_t> next{0};
-  Progress progress(options.progress, summary.total);
+  Progress progress(options.progress, summary.total, options.progress_base);
   progress.start_at(summary.resumed);
   int done = summary.resumed, failures = 0, errors = 0;
   for (const auto& [key, line] : finished)
@@ -298,8 +330,7 @@ SweepSummary run_sweep(const SweepOptions& options) {
 
   // Canonical order, atomically.
   std::string text = header_record.dump() + "\n";
-  for (const Instance& inst : set.instances)
-    for (const std::string& method : options.methods) text += results.at({inst.id, method}) + "\n";
+  for (const Job& job : slice) text += results.at({set.instances[job.instance].id, options.methods[job.method]}) + "\n";
   write_file_atomic(options.out, text);
 
   summary.ran = static_cast<int>(jobs.size());

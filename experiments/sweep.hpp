@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <chrono>
 #include <functional>
 #include <string>
 #include <vector>
@@ -25,7 +26,22 @@ struct SweepOptions {
   RunOptions run;
   bool progress = true;  // progress on stderr
   std::string trajectories;  // folder for one trajectory file per run ("" = none)
+  // --shard i/n: only the runs whose index in canonical order (instance-major,
+  // then method) is i modulo n, so that n processes share a sweep and
+  // `duet merge` joins their files into the single-process file.
+  int shard_index = 0;
+  int shard_count = 1;
+  // When several sweeps make one job (duet reproduce): what the progress line
+  // adds to this sweep's own counts.
+  struct ProgressBase {
+    int done = 0, failed = 0, ran = 0, total = 0;
+    std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+  };
+  const ProgressBase* progress_base = nullptr;
 };
+
+/// Parses "i/n" (0 <= i < n); InputError on the flag otherwise.
+void parse_shard(const std::string& text, int& index, int& count);
 
 /// The trajectory export of one run (format duet.trajectory/1, see README).
 nlohmann::json trajectory_to_json(const RunRecord& record, int robot_count);
@@ -41,6 +57,11 @@ struct SweepSummary {
 
 /// The header record of a results file for these inputs.
 nlohmann::json results_header(const InstanceSet& set, const SweepOptions& options);
+
+/// What must match between two results headers for their runs to belong to
+/// one sweep (resume, merge): everything but when, where, and how the
+/// instances file was spelled (its content digest must match).
+nlohmann::json comparable_header(nlohmann::json header);
 
 /// Runs the sweep.  Bad input throws InputError before any file is written.
 SweepSummary run_sweep(const SweepOptions& options);

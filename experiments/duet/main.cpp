@@ -12,6 +12,7 @@
 
 #include "core/json_io.hpp"
 #include "core/sampler.hpp"
+#include "experiments/merge.hpp"
 #include "experiments/reproduce.hpp"
 #include "experiments/show.hpp"
 #include "experiments/sweep.hpp"
@@ -72,6 +73,15 @@ int main(int argc, char** argv) {
   run->add_flag("--no-progress", no_progress, "no progress display");
   run->add_option("--trajectories", sweep.trajectories, "folder for one trajectory file per run");
   run->add_option("--out", sweep.out, "results file (JSONL)")->required();
+  std::string shard_text;
+  run->add_option("--shard", shard_text, "run only slice i of n (0 <= i < n; join the files with duet merge)");
+
+  // merge
+  std::vector<std::string> merge_inputs;
+  std::string merge_out;
+  auto* merge = app.add_subcommand("merge", "join the results files of a sharded sweep into one");
+  merge->add_option("files", merge_inputs, "results files of the shards (duet run --shard i/n)")->required();
+  merge->add_option("--out", merge_out, "results file to write")->required();
 
   // show
   ShowOptions show;
@@ -101,8 +111,9 @@ int main(int argc, char** argv) {
   // Name an unknown command plainly (CLI11 would only say one is required).
   const std::string first = argc > 1 ? argv[1] : "";
   if (!first.empty() && first[0] != '-' && first != "generate" && first != "run" && first != "show" &&
-      first != "reproduce" && first != "calibrate")
-    return fail(std::string("unknown command \"") + argv[1] + "\" (known: generate, run, show, reproduce, calibrate)");
+      first != "reproduce" && first != "calibrate" && first != "merge")
+    return fail(std::string("unknown command \"") + argv[1] +
+                "\" (known: generate, run, merge, show, reproduce, calibrate)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -127,10 +138,15 @@ int main(int argc, char** argv) {
     } else if (run->parsed()) {
       sweep.methods = parse_methods(methods);
       sweep.progress = !no_progress;
+      if (!shard_text.empty()) parse_shard(shard_text, sweep.shard_index, sweep.shard_count);
       const SweepSummary s = run_sweep(sweep);
       std::fprintf(stderr, "duet: %d runs in %s (%d resumed, %d run now, %d unsuccessful) in %.2f s\n", s.total,
                    sweep.out.c_str(), s.resumed, s.ran, s.failures, s.wall_s);
       if (s.errors > 0) return 1;
+    } else if (merge->parsed()) {
+      const MergeSummary s = merge_results(merge_inputs, merge_out);
+      std::fprintf(stderr, "duet: merged %d files into %s: %d runs, %d unsuccessful\n", s.files, merge_out.c_str(),
+                   s.runs, s.failures);
     } else if (show_cmd->parsed()) {
       if (!find_allocator(show.method))
         throw InputError("--method", "", "unknown method \"" + show.method + "\" (known: " + allocator_names() + ")");

@@ -122,7 +122,9 @@ class MotionRun {
                                     options_.planner.resolution_m / 4))
           ++record.verification_failures;
     // Timing (DESIGN §8): the step lasts its motion plus the gripper's actuation.
+    const auto timing_start = std::chrono::steady_clock::now();
     const TimingResult timing = time_step(query, result);
+    record.timing_time_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - timing_start).count();
     double gripper = 0.0;
     for (const Action& a : step) {
       if (a.kind == ActionKind::pick) gripper = std::max(gripper, scene_.gripper.close_s);
@@ -236,9 +238,11 @@ RunRecord run_with_motion(const Scene& scene, const Instance& instance, const st
     }
     const bool target_decided = !seq.tasks().empty() && seq.tasks().back().object == clutter.target();
     if (!target_decided) {
+      const auto task_start = std::chrono::steady_clock::now();
       const std::vector<Task> tasks = next_tasks(*allocator, state, record);
-      if (tasks.empty()) break;
       for (const Task& t : tasks) seq.add(t);
+      record.task_planning_time_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - task_start).count();
+      if (tasks.empty()) break;
     }
     const bool all_decided = seq.tasks().back().object == clutter.target();
     const int upto = all_decided ? static_cast<int>(seq.schedule().steps.size()) : seq.final_steps();
@@ -248,7 +252,11 @@ RunRecord run_with_motion(const Scene& scene, const Instance& instance, const st
         record.failure = "time limit";
         break;
       }
+      const auto step_start = std::chrono::steady_clock::now();
+      const double timing_before = record.timing_time_s;
       const StepOutcome out = run.execute(seq, executed, state, record);
+      record.motion_planning_time_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - step_start).count() -
+                                       (record.timing_time_s - timing_before);
       if (out.kind == StepOutcome::failed) {
         record.failure = out.reason;
         break;

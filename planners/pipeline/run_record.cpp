@@ -53,6 +53,9 @@ json run_record_to_json(const RunRecord& r) {
   if (r.motion) {
     j["motion_queries"] = r.motion_queries;
     j["replan_causes"] = r.replan_causes;
+    j["task_planning_time_s"] = r.task_planning_time_s;
+    j["motion_planning_time_s"] = r.motion_planning_time_s;
+    j["timing_time_s"] = r.timing_time_s;
   }
   return j;
 }

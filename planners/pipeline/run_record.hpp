@@ -32,6 +32,11 @@ struct RunRecord {
   int plan_recomputations = 0;      // plan-in-use recomputations forced by access
   Schedule schedule;                // MMAS steps of the executed sequence
   double tamp_time_s = 0.0;         // wall time of all planning in the run
+  // With motion, its breakdown (the paper's Fig. 7b): the allocator and MMAS,
+  // IK and RRTConnect, time parametrization; the rest is bookkeeping.
+  double task_planning_time_s = 0.0;
+  double motion_planning_time_s = 0.0;
+  double timing_time_s = 0.0;
   std::optional<double> makespan_s; // absent at task level (--motion none)
   std::optional<double> makespan_trapezoid_s;  // the same schedule with the stop-and-go baseline
   std::vector<double> step_durations_s;        // per executed step: motion plus gripper actuation

@@ -300,6 +300,55 @@ TEST_F(Cli, RunWithMotionWritesTrajectories) {
   }
 }
 
+// Scale-out (issue 5): n shards merged are the single-process file, timing
+// fields and the header's host and date aside; with motion too.
+TEST_F(Cli, ShardsMergeIntoTheSingleProcessFile) {
+  generate("i.json", 16, 7);
+  ASSERT_EQ(duet("run --instances i.json --motion none --out single.jsonl").status, 0);
+  for (int k = 0; k < 3; ++k)
+    ASSERT_EQ(duet("run --instances i.json --motion none --shard " + std::to_string(k) + "/3 --out s" +
+                   std::to_string(k) + ".jsonl").status, 0);
+  // The slices are disjoint and cover the sweep: 28 runs as 10 + 9 + 9.
+  EXPECT_EQ(comparable("s0.jsonl").size(), 1u + 10);
+  EXPECT_EQ(comparable("s2.jsonl").size(), 1u + 9);
+  const Result r = duet("merge --out merged.jsonl s2.jsonl s0.jsonl s1.jsonl");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(comparable("merged.jsonl"), comparable("single.jsonl"));
+
+  generate("m.json", 12, 2, 3);
+  ASSERT_EQ(duet("run --instances m.json --methods search,distance --out msingle.jsonl").status, 0);
+  for (int k = 0; k < 3; ++k)
+    ASSERT_EQ(duet("run --instances m.json --methods search,distance --shard " + std::to_string(k) + "/3 --out m" +
+                   std::to_string(k) + ".jsonl").status, 0);
+  ASSERT_EQ(duet("merge --out mmerged.jsonl m0.jsonl m1.jsonl m2.jsonl").status, 0);
+  EXPECT_EQ(comparable("mmerged.jsonl"), comparable("msingle.jsonl"));
+}
+
+TEST_F(Cli, MergeRefusesWhatIsNotOneWholeSweep) {
+  generate("i.json", 12, 4);
+  generate("j.json", 12, 4, 2);
+  for (int k = 0; k < 2; ++k) {
+    const std::string shard = " --shard " + std::to_string(k) + "/2";
+    ASSERT_EQ(duet("run --instances i.json --motion none" + shard + " --out s" + std::to_string(k) + ".jsonl").status, 0);
+    ASSERT_EQ(duet("run --instances j.json --motion none" + shard + " --out t" + std::to_string(k) + ".jsonl").status, 0);
+  }
+  expect_bad("merge --out out.jsonl s0.jsonl", "shard 1/2 is missing");
+  expect_bad("merge --out out.jsonl s0.jsonl s0.jsonl", "s0.jsonl: /header/shard/index");
+  expect_bad("merge --out out.jsonl s0.jsonl t1.jsonl", "t1.jsonl: /header/");
+  expect_bad("merge --out out.jsonl s0.jsonl nothing.jsonl", "nothing.jsonl");
+  // A shard killed mid-run: its unfinished line, then a lost run.
+  const std::string s1 = slurp(path("s1.jsonl"));
+  write("s1.jsonl", s1.substr(0, s1.size() - 20));
+  expect_bad("merge --out out.jsonl s0.jsonl s1.jsonl", "s1.jsonl: /line/9: ends in an unfinished record");
+  write("s1.jsonl", s1.substr(0, s1.rfind('\n', s1.size() - 2) + 1));
+  expect_bad("merge --out out.jsonl s0.jsonl s1.jsonl", "s1.jsonl: (document): misses run");
+  write("s1.jsonl", s1);
+  write("out.jsonl", "");
+  const Result r = duet("merge --out out.jsonl s0.jsonl s1.jsonl");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("already exists"), std::string::npos) << r.err;
+}
+
 TEST_F(Cli, ReproduceAtTaskLevel) {
   const Result r = duet("reproduce --motion none --out rep");
   ASSERT_EQ(r.status, 0) << r.err;

@@ -1,0 +1,273 @@
+"""Fig. 7 and Fig. 8 of the paper (Section V), redrawn from Duet's runs with the paper's values.
+
+Figures are built on matplotlib's object API (no pyplot state) under fixed rcParams, and saved
+without dates or software tags and with a fixed SVG hash salt, so that the same inputs give the
+same PNG and SVG bytes.
+"""
+
+from __future__ import annotations
+
+import io
+from typing import Dict, List, Optional, Sequence, Tuple
+
+import matplotlib
+
+matplotlib.use("Agg")  # noqa: E402  (before anything imports a backend)
+from matplotlib.axes import Axes  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+from matplotlib.patches import Patch  # noqa: E402
+from matplotlib.lines import Line2D  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+from .results import BREAKDOWN_FIELDS, Dataset, PaperTable  # noqa: E402
+from .tables import MEASURES, TABLE2_OBJECTS, Cell, cell  # noqa: E402
+
+DPI = 100
+RC = {
+    "svg.hashsalt": "duet-analysis",
+    "svg.fonttype": "path",
+    "font.family": "DejaVu Sans",
+    "font.size": 9.0,
+    "axes.titlesize": 9.5,
+    "legend.fontsize": 8.0,
+    "figure.dpi": DPI,
+    "savefig.dpi": DPI,
+    "path.simplify": True,
+}
+COLORS = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f"]
+BREAKDOWN_LABELS = {"task_planning_time_s": "task planning", "motion_planning_time_s": "motion planning",
+                    "timing_time_s": "timing", "other": "other"}
+HATCHES = ["", "///", "...", "xxx"]
+
+
+def _color(i: int) -> str:
+    return COLORS[i % len(COLORS)]
+
+
+def _save(fig: Figure) -> Tuple[bytes, bytes]:
+    png, svg = io.BytesIO(), io.BytesIO()
+    fig.savefig(png, format="png", dpi=DPI, metadata={"Software": None})
+    fig.savefig(svg, format="svg", metadata={"Date": None})
+    return png.getvalue(), svg.getvalue()
+
+
+def _empty(ax: Axes, text: str) -> None:
+    ax.text(0.5, 0.5, text, ha="center", va="center", transform=ax.transAxes, wrap=True, color="#555555")
+    ax.set_xticks([])
+    ax.set_yticks([])
+
+
+def _grouped(ax: Axes, sizes: Sequence[int], labels: Sequence[str],
+             ours: Dict[Tuple[int, int], Cell], paper: Dict[Tuple[int, int], Tuple[float, Optional[float]]],
+             ylabel: str, paper_errors: bool = False) -> None:
+    """Bars (Duet, mean with sd) grouped by N, one colour per method; paper means as diamonds beside."""
+    k = len(labels)
+    width = 0.8 / max(k, 1)
+    for j, label in enumerate(labels):
+        xs = [i + (j - (k - 1) / 2) * width for i in range(len(sizes))]
+        for x, n in zip(xs, sizes):
+            c = ours.get((n, j))
+            if c is not None and c.mean is not None:
+                ax.bar(x, c.mean, width * 0.9, color=_color(j), yerr=c.sd if c.sd is not None else None,
+                       capsize=2, error_kw={"elinewidth": 0.8, "ecolor": "#333333"})
+            p = paper.get((n, j))
+            if p is not None:
+                err = p[1] if paper_errors and p[1] is not None else None
+                if ours:  # beside Duet's bar, hollow
+                    ax.errorbar(x + width * 0.3, p[0], yerr=err, fmt="D", ms=4.5, mfc="white", mec="black",
+                                mew=0.9, ecolor="black", elinewidth=0.6, capsize=1.5)
+                else:  # the paper alone on this axis: in the method's colour
+                    ax.errorbar(x, p[0], yerr=err, fmt="D", ms=5.5, mfc=_color(j), mec="black",
+                                mew=0.6, ecolor="#333333", elinewidth=0.8, capsize=2)
+    ax.set_xticks(range(len(sizes)))
+    ax.set_xticklabels([f"N = {n}" for n in sizes])
+    ax.set_ylabel(ylabel)
+    ax.set_ylim(bottom=0)
+    ax.ticklabel_format(axis="y", style="sci", scilimits=(-3, 4))  # microsecond task-level times
+    ax.grid(axis="y", linewidth=0.4, alpha=0.5)
+    ax.set_axisbelow(True)
+
+
+def _legend_handles(labels: Sequence[str], paper_marker: bool) -> List[object]:
+    handles: List[object] = [Patch(color=_color(j), label=label) for j, label in enumerate(labels)]
+    if paper_marker:
+        handles.append(Line2D([], [], marker="D", ls="", mfc="white", mec="black", label="paper (mean)"))
+    return handles
+
+
+def _figure_legend(fig: Figure, labels: Sequence[str]) -> None:
+    """One key for all panels, below them, so that no legend hides a bar."""
+    fig.legend(handles=_legend_handles(labels, True), loc="lower center", ncol=len(labels) + 1, frameon=False)
+
+
+def _cells(data: Dataset, sizes: Sequence[int], key: str) -> Dict[Tuple[int, int], Cell]:
+    methods = data.methods_present()
+    return {(n, j): cell(data.group(n, m.name), MEASURES[key]) for n in sizes for j, m in enumerate(methods)}
+
+
+def _paper_cells(data: Dataset, paper: PaperTable, sizes: Sequence[int], key: str):
+    out = {}
+    for j, m in enumerate(data.methods_present()):
+        for n in sizes:
+            v = paper.cell(n, key, m.label)
+            if v is not None:
+                out[(n, j)] = v
+    return out
+
+
+def _breakdown(data: Dataset, n: int, method: str) -> Optional[List[float]]:
+    """Mean seconds per planning stage over all runs, with the unattributed rest as "other"."""
+    runs = data.group(n, method)
+    if not runs or any(r.breakdown is None for r in runs):
+        return None
+    parts = np.mean(np.asarray([r.breakdown for r in runs], dtype=float), axis=0)
+    total = float(np.mean([r.tamp_time_s for r in runs]))
+    return [float(p) for p in parts] + [max(0.0, total - float(parts.sum()))]
+
+
+def _tamp_panel(ax: Axes, data: Dataset, sizes: Sequence[int]) -> bool:
+    """Fig. 7b: Duet's TAMP time, stacked by stage when every record carries the breakdown."""
+    methods = data.methods_present()
+    labels = [m.label for m in methods]
+    totals = _cells(data, sizes, "tamp_time")
+    stacked = data.has_breakdown()
+    if not stacked:
+        _grouped(ax, sizes, labels, totals, {}, "TAMP time per run, Duet (s)")
+        return False
+    k = len(methods)
+    width = 0.8 / max(k, 1)
+    for j, m in enumerate(methods):
+        for i, n in enumerate(sizes):
+            parts = _breakdown(data, n, m.name)
+            if parts is None:
+                continue
+            x = i + (j - (k - 1) / 2) * width
+            bottom = 0.0
+            for h, value in enumerate(parts):
+                ax.bar(x, value, width * 0.9, bottom=bottom, color=_color(j), hatch=HATCHES[h],
+                       edgecolor="white", linewidth=0.0)
+                bottom += value
+            c = totals[(n, j)]
+            if c.mean is not None and c.sd is not None:
+                ax.errorbar(x, c.mean, yerr=c.sd, fmt="none", ecolor="#333333", elinewidth=0.8, capsize=2)
+    ax.set_xticks(range(len(sizes)))
+    ax.set_xticklabels([f"N = {n}" for n in sizes])
+    ax.set_ylabel("TAMP time per run, Duet (s)")
+    ax.set_ylim(bottom=0)
+    ax.ticklabel_format(axis="y", style="sci", scilimits=(-3, 4))
+    ax.grid(axis="y", linewidth=0.4, alpha=0.5)
+    ax.set_axisbelow(True)
+    return True
+
+
+def fig7(data: Dataset, paper: PaperTable) -> Tuple[bytes, bytes]:
+    """(a) switching rate, (b) Duet's TAMP time, (c) the paper's TAMP time on its own axis (its times
+    are about two orders of magnitude longer: MoveIt on a Ryzen 7 2700)."""
+    with matplotlib.rc_context():
+        matplotlib.rcdefaults()
+        matplotlib.rcParams.update(RC)
+        sizes = data.sizes()
+        labels = [m.label for m in data.methods_present()]
+        fig = Figure(figsize=(15.0, 5.0))
+        axes = fig.subplots(1, 3)
+        _grouped(axes[0], sizes, labels, _cells(data, sizes, "switching_rate"),
+                 _paper_cells(data, paper, sizes, "switching_rate"), "switching rate (%)")
+        axes[0].set_title("(a) Switching rate (%), successful runs")
+        stacked = _tamp_panel(axes[1], data, sizes)
+        axes[1].set_title("(b) TAMP time per run, Duet (s)" + (", by stage" if stacked else ""))
+        if stacked:
+            low, high = axes[1].get_ylim()
+            axes[1].set_ylim(low, high * 1.3)  # room for the stage key above the bars
+            stages = [Patch(facecolor="#777777", hatch=HATCHES[h], edgecolor="white", label=BREAKDOWN_LABELS[k])
+                      for h, k in enumerate(list(BREAKDOWN_FIELDS) + ["other"])]
+            axes[1].legend(handles=stages, loc="upper left", frameon=False)
+        paper_tamp = _paper_cells(data, paper, sizes, "tamp_time")
+        if paper_tamp:
+            _grouped(axes[2], sizes, labels, {}, paper_tamp, "TAMP time per run, paper (s)", paper_errors=True)
+        else:
+            _empty(axes[2], "the paper reports no TAMP time for these N")
+        axes[2].set_title("(c) TAMP time per run, paper (s), mean and sd:\n"
+                          "MoveIt on a Ryzen 7 2700, on its own scale")
+        _figure_legend(fig, labels)
+        if any(f.motion == "none" for f in data.files):
+            fig.text(0.99, 0.01, "Task-level results (--motion none): Duet's TAMP times are task planning only",
+                     ha="right", va="bottom", fontsize=7.5, color="#555555")
+        fig.suptitle("Fig. 7: task and motion planning. Bars: Duet, mean with sd error bars; diamonds: the paper",
+                     fontsize=10)
+        fig.tight_layout(rect=(0, 0.07, 1, 0.95))
+        return _save(fig)
+
+
+def _per_method(ax: Axes, labels: Sequence[str], ours: Sequence[Optional[Cell]],
+                paper: Sequence[Optional[Tuple[float, Optional[float]]]], ylabel: str,
+                paper_bars: bool = False) -> None:
+    """One bar per method (N = 20): Duet's cells, or the paper's when paper_bars."""
+    xs = np.arange(len(labels))
+    for j, label in enumerate(labels):
+        if paper_bars:
+            p = paper[j]
+            if p is not None:
+                ax.bar(j, p[0], 0.6, color=_color(j), alpha=0.55, hatch="///", edgecolor=_color(j),
+                       yerr=p[1], capsize=3, error_kw={"elinewidth": 0.8, "ecolor": "#333333"})
+            continue
+        c = ours[j]
+        if c is not None and c.mean is not None:
+            ax.bar(j, c.mean, 0.6, color=_color(j), yerr=c.sd, capsize=3,
+                   error_kw={"elinewidth": 0.8, "ecolor": "#333333"})
+        p = paper[j]
+        if p is not None:
+            ax.plot(j + 0.22, p[0], "D", ms=5, mfc="white", mec="black", mew=0.9)
+    ax.set_xticks(xs)
+    ax.set_xticklabels(labels)
+    ax.set_ylabel(ylabel)
+    ax.set_ylim(bottom=0)
+    ax.ticklabel_format(axis="y", style="sci", scilimits=(-3, 4))  # microsecond task-level times
+    ax.grid(axis="y", linewidth=0.4, alpha=0.5)
+    ax.set_axisbelow(True)
+
+
+def fig8(data: Dataset, paper: PaperTable) -> Tuple[bytes, bytes]:
+    """N = 20: (a) Duet's kinematic makespan, (b) the paper's Unity execution time, (c) #switching,
+    (d) switching rate."""
+    n = TABLE2_OBJECTS
+    with matplotlib.rc_context():
+        matplotlib.rcdefaults()
+        matplotlib.rcParams.update(RC)
+        methods = data.methods_present()
+        labels = [m.label for m in methods]
+        fig = Figure(figsize=(11.0, 8.2))
+        axes = fig.subplots(2, 2)
+        (a, b), (c, d) = axes
+        runs20 = [r for r in data.runs if r.objects == n]
+
+        def ours(key: str) -> List[Optional[Cell]]:
+            return [cell(data.group(n, m.name), MEASURES[key]) for m in methods]
+
+        def theirs(key: str) -> List[Optional[Tuple[float, Optional[float]]]]:
+            return [paper.cell(n, key, m.label) for m in methods]
+
+        if not runs20:
+            _empty(a, f"no runs with N = {n} in the results")
+        elif not any(r.makespan_s is not None for r in runs20):
+            _empty(a, "no makespan in these results:\ntask-level (--motion none) or no timing;\n"
+                      "the makespan needs motion results")
+        else:
+            _per_method(a, labels, ours("makespan"), [None] * len(methods), "makespan (s)")
+        a.set_title("(a) Makespan, Duet: kinematic estimate (s)")
+        _per_method(b, labels, [], theirs("makespan"), "total execution time (s)", paper_bars=True)
+        b.set_title("(b) Total execution time, paper: Unity dynamic simulation (s)")
+        if runs20:
+            _per_method(c, labels, ours("switches"), theirs("switches"), "#switching")
+            _per_method(d, labels, ours("switching_rate"), theirs("switching_rate"), "switching rate (%)")
+        else:
+            _empty(c, f"no runs with N = {n}")
+            _empty(d, f"no runs with N = {n}")
+        c.set_title("(c) #switching")
+        d.set_title("(d) Switching rate (%)")
+        _figure_legend(fig, labels)
+        fig.suptitle(f"Fig. 8: execution at N = {n}, successful runs, mean with sd error bars. Duet's kinematic "
+                     "makespan and the paper's\nsimulated execution time have separate axes; "
+                     "diamonds: the paper's means", fontsize=10)
+        fig.tight_layout(rect=(0, 0.05, 1, 0.94))
+        return _save(fig)

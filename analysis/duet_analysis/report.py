@@ -1,0 +1,285 @@
+"""Orchestration: results files → every output file, computed in memory, then moved into place.
+
+Nothing is written until everything has been computed, and files are written into a temporary
+folder beside the output folder and renamed into it, so bad input leaves no partial output
+(DESIGN §12).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import shutil
+import sys
+import tempfile
+from typing import Any, Dict, List, Optional, Sequence
+
+from .results import Dataset, InputError, PaperTable, load_paper_tables, load_results
+from .stats import (BOOTSTRAP_RESAMPLES, BOOTSTRAP_SEED, EXACT_MAX_N, PAIRED_MEASURES, Claim, Comparison,
+                    claim_check, paper_reduction, comparisons, measure_available)
+from .tables import DASH, MEASURES, TABLE2_OBJECTS, render_latex, render_markdown, table1, table2
+
+OUTPUTS = ["table1.md", "table1.tex", "table2.md", "table2.tex", "statistics.md", "statistics.json",
+           "claim.md", "fig7.png", "fig7.svg", "fig8.png", "fig8.svg", "report.md"]
+
+PAIRING_NOTE = {
+    "switching_rate": "pairs where both runs succeeded and both rates are defined (two or more tasks)",
+    "makespan": "pairs where both runs succeeded (Duet's makespan: kinematic estimate)",
+}
+
+
+# --- formatting -------------------------------------------------------------------------------
+
+
+def _fixed(x: Optional[float], decimals: int, sign: bool = False) -> str:
+    if x is None:
+        return DASH
+    if x == 0:
+        x = 0.0  # no "-0.0"
+    return f"{x:+.{decimals}f}" if sign else f"{x:.{decimals}f}"
+
+
+def _p(p: Optional[float]) -> str:
+    if p is None:
+        return "n/a"
+    return f"{p:.3f}" if p >= 0.001 else f"{p:.1e}"
+
+
+def _thousands(n: int) -> str:
+    return f"{n:,}".replace(",", " ")
+
+
+def _decimals(unit: str) -> int:
+    return 1 if unit == "%" else 2
+
+
+def _rounded(value: Any) -> Any:
+    """Floats to 12 significant digits in JSON: stable bytes, more precision than any input has."""
+    if isinstance(value, float):
+        return float(f"{value:.12g}") if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: _rounded(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_rounded(v) for v in value]
+    return value
+
+
+# --- statistics.md ----------------------------------------------------------------------------
+
+
+def statistics_definitions() -> str:
+    return (f"Runs pair by instance: every method ran the same instances (Section V-A). Difference = "
+            f"SEARCH − other. 95 % CI: percentile bootstrap of the mean difference over pairs "
+            f"({_thousands(BOOTSTRAP_RESAMPLES)} resamples, numpy `default_rng({BOOTSTRAP_SEED})`). p: two-sided Wilcoxon signed-rank test with zero "
+            f"differences dropped (`zero_method=\"wilcox\"`), exact when the non-zero differences are "
+            f"untied and at most {EXACT_MAX_N}, otherwise the normal approximation with tie and continuity "
+            f"correction; n/a when there are no pairs, 1 when every difference is zero. p (Holm): Holm's "
+            f"step-down adjustment over all comparisons of that measure in this report (every other "
+            f"method × every N). r: matched-pairs rank-biserial correlation (R+ − R−)/(R+ + R−) over the "
+            f"non-zero differences; +1 means SEARCH is larger in every pair that differs.")
+
+
+def render_statistics(data: Dataset, results: Dict[str, List[Comparison]], heading: str = "#") -> str:
+    lines = [f"{heading} Paired comparisons: SEARCH against each other method", "", statistics_definitions(), ""]
+    for key in PAIRED_MEASURES:
+        m = MEASURES[key]
+        title = "Switching rate (%)" if key == "switching_rate" else "Makespan (s)"
+        lines += [f"{heading}# {title}", "", f"Over {PAIRING_NOTE[key]}.", ""]
+        if not measure_available(data, key):
+            lines += ["Needs motion results: these results carry no makespan (task-level, `--motion none`).", ""]
+            continue
+        rows = results[key]
+        if not rows:
+            lines += ["No comparison: SEARCH and another method never ran at the same N.", ""]
+            continue
+        dec = _decimals(m.unit)
+        lines.append("| N | SEARCH vs | pairs | non-zero | SEARCH mean | other mean | difference [95 % CI] "
+                     "| test | p | p (Holm) | r |")
+        lines.append("|---:|---|---:|---:|---:|---:|---|---|---:|---:|---:|")
+        for c in rows:
+            ci = f" [{_fixed(c.ci95[0], dec, True)}, {_fixed(c.ci95[1], dec, True)}]" if c.ci95 else ""
+            diff = _fixed(c.mean_difference, dec, True) + ci
+            lines.append(f"| {c.objects} | {c.label} | {c.n_pairs} | {c.n_nonzero} | {_fixed(c.mean_search, dec)} "
+                         f"| {_fixed(c.mean_other, dec)} | {diff} | {c.wilcoxon_method} | {_p(c.p)} "
+                         f"| {_p(c.p_holm)} | {_fixed(c.rank_biserial, 2, True)} |")
+        lines.append("")
+    return "\n".join(lines)
+
+
+# --- claim.md ---------------------------------------------------------------------------------
+
+
+def _pct(x: Optional[float]) -> str:
+    return DASH if x is None else f"{x * 100:.1f} %"
+
+
+def render_claim(claim: Claim, paper: PaperTable, heading: str = "#") -> str:
+    def mean(label: str) -> str:
+        v = paper.cell(TABLE2_OBJECTS, "makespan", label)
+        return DASH if v is None else f"{v[0]:g}"
+
+    lines = [f"{heading} Headline claim: SEARCH's execution time at N = {TABLE2_OBJECTS}", "",
+             "The paper (Section V-B, Table II): \"The reduction in execution time is at most 27.3% and at least "
+             "22.9% compared to DISTANCE and RANDOM, respectively\", i.e. "
+             f"({mean('DISTANCE')} − {mean('SEARCH')})/{mean('DISTANCE')} and "
+             f"({mean('RANDOM')} − {mean('SEARCH')})/{mean('RANDOM')} from Table II's means. The text gives no "
+             "number for SEARCH against GREEDY (its \"up to 9%\" is GREEDY's own reduction against DISTANCE, "
+             f"({mean('DISTANCE')} − {mean('GREEDY')})/{mean('DISTANCE')}); Table II's means give "
+             f"({mean('GREEDY')} − {mean('SEARCH')})/{mean('GREEDY')} = "
+             f"{_pct(paper_reduction(paper, 'GREEDY'))}.", ""]
+    if claim.status != "ok":
+        lines += [f"**Not checked.** {claim.message}", ""]
+        return "\n".join(lines)
+    lines += ["Duet: the relative reduction of the mean makespan, (mean_other − mean_SEARCH)/mean_other, over "
+              f"the N = {TABLE2_OBJECTS} instances where both runs succeeded; 95 % CI by the paired percentile "
+              f"bootstrap ({_thousands(BOOTSTRAP_RESAMPLES)} resamples of the pairs, numpy `default_rng({BOOTSTRAP_SEED})`). "
+              "Duet's makespan is a kinematic estimate and the paper's a Unity dynamic simulation, so relative "
+              "reductions are compared, not seconds.", "",
+              "| SEARCH vs | pairs | SEARCH mean (s) | other mean (s) | reduction, Duet [95 % CI] "
+              "| paper, Table II means | paper, text | verdict |",
+              "|---|---:|---:|---:|---|---:|---:|---|"]
+    for r in claim.rows:
+        ci = f" [{_pct(r.ci95[0])}, {_pct(r.ci95[1])}]" if r.ci95 else ""
+        lines.append(f"| {r.label} | {r.n_pairs} | {_fixed(r.mean_search_s, 2)} | {_fixed(r.mean_other_s, 2)} "
+                     f"| {_pct(r.reduction)}{ci} | {_pct(r.paper_reduction)} | {r.paper_text or DASH} "
+                     f"| {r.verdict} |")
+    lines += ["", f"**Headline (SEARCH vs DISTANCE and RANDOM): {claim.headline}.**", ""]
+    return "\n".join(lines)
+
+
+# --- statistics.json --------------------------------------------------------------------------
+
+
+def statistics_json(data: Dataset, results: Dict[str, List[Comparison]], claim: Claim) -> bytes:
+    doc = {
+        "format": "duet.statistics/1",
+        "definitions": {
+            "difference": "SEARCH - other, paired by instance",
+            "bootstrap": {"kind": "percentile", "confidence": 0.95, "resamples": BOOTSTRAP_RESAMPLES,
+                          "rng": f"numpy.random.default_rng({BOOTSTRAP_SEED})"},
+            "wilcoxon": {"zero_method": "wilcox", "alternative": "two-sided",
+                         "method": f"exact if the non-zero differences are untied and at most {EXACT_MAX_N}, "
+                                   "else normal approximation with tie and continuity correction"},
+            "holm_family": "all comparisons of one measure in this report (other methods x every N)",
+            "effect_size": "matched-pairs rank-biserial correlation (R+ - R-)/(R+ + R-)",
+            "units": {"switching_rate": "%", "makespan": "s"},
+        },
+        "comparisons": {key: [c.as_dict() for c in results[key]] for key in PAIRED_MEASURES},
+        "makespan_available": measure_available(data, "makespan"),
+        "claim": {"status": claim.status, "message": claim.message, "headline": claim.headline,
+                  "objects": TABLE2_OBJECTS, "rows": [r.as_dict() for r in claim.rows]},
+    }
+    return (json.dumps(_rounded(doc), indent=1, sort_keys=True, ensure_ascii=False) + "\n").encode("utf-8")
+
+
+# --- report.md --------------------------------------------------------------------------------
+
+
+def _display_names(data: Dataset) -> List[str]:
+    names = [os.path.basename(f.path) for f in data.files]
+    return names if len(set(names)) == len(names) else [f.path for f in data.files]
+
+
+def render_inputs(data: Dataset, heading: str = "##") -> str:
+    lines = [f"{heading} Inputs", "",
+             "| results file | runs | N | motion | commit | host | date | compiler |",
+             "|---|---:|---|---|---|---|---|---|"]
+    for name, f in zip(_display_names(data), data.files):
+        sizes = ", ".join(str(n) for n in sorted({r.objects for r in f.runs}))
+        lines.append(f"| {name} | {len(f.runs)} | {sizes} | {f.motion} | {f.header_text('commit')} "
+                     f"| {f.header_text('host')} | {f.header_text('date')} | {f.header_text('compiler')} |")
+    lines.append("")
+    return "\n".join(lines)
+
+
+def render_report(data: Dataset, parts: Dict[str, str]) -> str:
+    return "\n".join([
+        "# Duet: Section V of Ahn, Kim, Nam (ICRA 2022) reproduced", "",
+        "Tables, paired statistics, the headline claim and figures from Duet's results files, beside the "
+        "paper's published numbers. Every file here is generated by `analysis/report.py`.", "",
+        render_inputs(data),
+        parts["table1"], parts["table2"], parts["statistics"], parts["claim"],
+        "## Figures", "",
+        "Fig. 7 (switching rate and TAMP time per N; [SVG](fig7.svg)):", "", "![Fig. 7](fig7.png)", "",
+        "Fig. 8 (N = 20: makespan, the paper's execution time, #switching and switching rate; "
+        "[SVG](fig8.svg)):", "", "![Fig. 8](fig8.png)", ""])
+
+
+# --- the whole run ----------------------------------------------------------------------------
+
+
+def build(result_paths: Sequence[str], paper_dir: str) -> Dict[str, bytes]:
+    """Every output file's bytes; raises InputError for bad input before anything is written."""
+    data = load_results(result_paths)
+    paper1, paper2 = load_paper_tables(paper_dir)
+    t1, t2 = table1(data, paper1), table2(data, paper2)
+    results = {key: comparisons(data, key) for key in PAIRED_MEASURES}
+    claim = claim_check(data, paper2)
+    from . import figures  # matplotlib only once the inputs are known to be good
+
+    fig7_png, fig7_svg = figures.fig7(data, paper1)
+    fig8_png, fig8_svg = figures.fig8(data, paper2)
+    out = {
+        "table1.md": render_markdown(t1), "table1.tex": render_latex(t1),
+        "table2.md": render_markdown(t2), "table2.tex": render_latex(t2),
+        "statistics.md": render_statistics(data, results), "claim.md": render_claim(claim, paper2),
+    }
+    parts = {"table1": render_markdown(t1, "##"), "table2": render_markdown(t2, "##"),
+             "statistics": render_statistics(data, results, "##"), "claim": render_claim(claim, paper2, "##")}
+    out["report.md"] = render_report(data, parts)
+    encoded = {k: v.encode("utf-8") for k, v in out.items()}
+    encoded.update({"statistics.json": statistics_json(data, results, claim), "fig7.png": fig7_png,
+                    "fig7.svg": fig7_svg, "fig8.png": fig8_png, "fig8.svg": fig8_svg})
+    return {name: encoded[name] for name in OUTPUTS}
+
+
+def write_outputs(out_dir: str, files: Dict[str, bytes]) -> List[str]:
+    """Writes into a temporary folder beside out_dir, then renames each file into out_dir."""
+    target = os.path.abspath(out_dir)
+    parent = os.path.dirname(target)
+    os.makedirs(parent, exist_ok=True)
+    tmp = tempfile.mkdtemp(prefix=".duet-analysis-", dir=parent)
+    try:
+        for name, content in files.items():
+            with open(os.path.join(tmp, name), "wb") as f:
+                f.write(content)
+        os.makedirs(target, exist_ok=True)
+        for name in files:
+            os.replace(os.path.join(tmp, name), os.path.join(target, name))
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    return [os.path.join(out_dir, name) for name in files]
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # one line, exit 2, like every other bad input
+        sys.stderr.write(f"duet-analysis: {message} (see --help)\n")
+        sys.exit(2)
+
+
+def main(argv: Optional[Sequence[str]] = None, default_paper_dir: Optional[str] = None) -> int:
+    parser = _Parser(prog="report.py", description="Duet results files -> Table I and II (Markdown, LaTeX), "
+                     "paired statistics, the headline claim check and Fig. 7 and 8.")
+    parser.add_argument("results", nargs="+", help="duet.results/1 files (JSON Lines), any N")
+    parser.add_argument("--out", required=True, help="output folder (created if needed)")
+    parser.add_argument("--paper-dir", default=default_paper_dir,
+                        help="folder with paper_table1.json and paper_table2.json (default: %(default)s)")
+    args = parser.parse_args(argv)
+    if args.paper_dir is None:
+        parser.error("--paper-dir is needed")
+    try:
+        if os.path.exists(args.out) and not os.path.isdir(args.out):
+            raise InputError(args.out, "exists and is not a folder (--out)")
+        files = build(args.results, args.paper_dir)
+        try:
+            written = write_outputs(args.out, files)
+        except OSError as e:
+            raise InputError(args.out, f"cannot be written ({e.strerror or e})") from None
+    except InputError as e:
+        sys.stderr.write(f"duet-analysis: {e}\n")
+        return 2
+    for path in written:
+        print(path)
+    return 0

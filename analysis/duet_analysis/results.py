@@ -1,0 +1,414 @@
+"""Loading and validation of `duet.results/1` files (DESIGN §12) and the paper's tables.
+
+Every problem with an input becomes one `InputError` naming the file, the line, the JSON
+pointer (RFC 6901) and what is wrong, so that the command line can print one line and exit 2
+instead of a traceback. Fields that the analysis does not use are allowed and ignored.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from dataclasses import dataclass, field
+from typing import Any, Dict, List, Optional, Sequence, Tuple
+
+RESULTS_FORMAT = "duet.results/1"
+PAPER_FORMAT = "duet.paper_table/1"
+
+# The breakdown of tamp_time_s that newer results carry (Fig. 7b's stacked bars).
+BREAKDOWN_FIELDS = ("task_planning_time_s", "motion_planning_time_s", "timing_time_s")
+
+
+class InputError(Exception):
+    """Bad input: where (file, line, JSON pointer) and what is wrong, in one line."""
+
+    def __init__(self, file: str, message: str, line: Optional[int] = None, pointer: str = ""):
+        self.file = file
+        self.line = line
+        self.pointer = pointer
+        self.message = message
+        where = file if line is None else f"{file}:{line}"
+        # The C++ side writes "(document)" for the empty pointer (core/json_io.cpp).
+        super().__init__(f"{where}: {pointer or '(document)'}: {message}")
+
+
+@dataclass(frozen=True)
+class Method:
+    name: str  # lower case, as in the records ("search")
+    label: str  # as in the paper's tables ("SEARCH")
+    offline: Optional[bool] = None
+
+
+@dataclass(frozen=True)
+class Run:
+    """One run record (one method on one instance), reduced to what the tables need."""
+
+    objects: int
+    instance: str
+    method: str
+    success: bool
+    failure: Optional[str]
+    relocated: int
+    switches: int
+    switching_rate: Optional[float]  # a fraction, None for fewer than two tasks
+    replans: int
+    tamp_time_s: float
+    tamp_time_per_task_s: Optional[float]
+    makespan_s: Optional[float]
+    makespan_trapezoid_s: Optional[float]
+    breakdown: Optional[Tuple[float, float, float]]  # BREAKDOWN_FIELDS, when all present
+    file: str = field(compare=False, default="")
+    line: int = field(compare=False, default=0)
+
+    @property
+    def key(self) -> Tuple[int, str, str]:
+        return (self.objects, self.instance, self.method)
+
+
+@dataclass
+class ResultsFile:
+    path: str
+    header: Dict[str, Any]
+    methods: List[Method]
+    motion: str
+    runs: List[Run]
+
+    def header_text(self, key: str) -> str:
+        value = self.header.get(key)
+        return value if isinstance(value, str) else "unknown"
+
+
+@dataclass
+class Dataset:
+    """All runs of all files, with the methods in header order (first file first)."""
+
+    files: List[ResultsFile]
+    methods: List[Method]
+    runs: List[Run]
+
+    def sizes(self) -> List[int]:
+        return sorted({r.objects for r in self.runs})
+
+    def methods_present(self) -> List[Method]:
+        used = {r.method for r in self.runs}
+        return [m for m in self.methods if m.name in used]
+
+    def label(self, name: str) -> str:
+        for m in self.methods:
+            if m.name == name:
+                return m.label
+        return name.upper()
+
+    def group(self, objects: int, method: str) -> List[Run]:
+        """The runs of one table cell, sorted by instance so that sums do not depend on file order."""
+        return sorted((r for r in self.runs if r.objects == objects and r.method == method),
+                      key=lambda r: r.instance)
+
+    def has_makespan(self) -> bool:
+        return any(r.makespan_s is not None for r in self.runs)
+
+    def has_breakdown(self) -> bool:
+        return bool(self.runs) and all(r.breakdown is not None for r in self.runs)
+
+
+# --- JSON helpers -----------------------------------------------------------------------------
+
+
+def _escape(key: str) -> str:
+    return key.replace("~", "~0").replace("/", "~1")
+
+
+def _type_name(value: Any) -> str:
+    if value is None:
+        return "null"
+    if isinstance(value, bool):
+        return "boolean"
+    if isinstance(value, (int, float)):
+        return "number"
+    if isinstance(value, str):
+        return "string"
+    if isinstance(value, list):
+        return "array"
+    return "object"
+
+
+def _found(value: Any) -> str:
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        return json.dumps(value)
+    name = _type_name(value)
+    if name == "null":
+        return "null"
+    return ("an " if name[0] in "aeiou" else "a ") + name
+
+
+def _reject_constant(name: str) -> Any:
+    raise ValueError(f"{name} is not a JSON number")
+
+
+class _Cursor:
+    """A value with its place in the file, in the manner of core/json_io.hpp's JsonCursor."""
+
+    def __init__(self, value: Any, file: str, line: int, pointer: str = ""):
+        self.value, self.file, self.line, self.pointer = value, file, line, pointer
+
+    def fail(self, message: str) -> None:
+        raise InputError(self.file, message, self.line, self.pointer)
+
+    def has(self, key: str) -> bool:
+        return isinstance(self.value, dict) and key in self.value
+
+    def at(self, key: str) -> "_Cursor":
+        if not isinstance(self.value, dict):
+            self.fail(f"expected an object, found {_found(self.value)}")
+        if key not in self.value:
+            self.fail(f'missing key "{key}"')
+        return _Cursor(self.value[key], self.file, self.line, f"{self.pointer}/{_escape(key)}")
+
+    def items(self) -> List["_Cursor"]:
+        if not isinstance(self.value, list):
+            self.fail(f"expected an array, found {_found(self.value)}")
+        return [_Cursor(v, self.file, self.line, f"{self.pointer}/{i}") for i, v in enumerate(self.value)]
+
+    def string(self) -> str:
+        if not isinstance(self.value, str):
+            self.fail(f"expected a string, found {_found(self.value)}")
+        return self.value
+
+    def boolean(self) -> bool:
+        if not isinstance(self.value, bool):
+            self.fail(f"expected true or false, found {_found(self.value)}")
+        return self.value
+
+    def integer(self, lo: int = 0) -> int:
+        if isinstance(self.value, bool) or not isinstance(self.value, int):
+            self.fail(f"expected an integer, found {_found(self.value)}")
+        if self.value < lo:
+            self.fail(f"expected an integer >= {lo}, found {self.value}")
+        return self.value
+
+    def number(self, lo: float = 0.0, hi: float = math.inf) -> float:
+        if isinstance(self.value, bool) or not isinstance(self.value, (int, float)):
+            self.fail(f"expected a number, found {_found(self.value)}")
+        v = float(self.value)
+        if not (lo <= v <= hi):
+            bounds = f">= {lo:g}" if hi == math.inf else f"in [{lo:g}, {hi:g}]"
+            self.fail(f"expected a number {bounds}, found {json.dumps(self.value)}")
+        return v
+
+    def optional_number(self, key: str, lo: float = 0.0, hi: float = math.inf) -> Optional[float]:
+        if not self.has(key) or self.value[key] is None:
+            return None
+        return self.at(key).number(lo, hi)
+
+
+# --- results files ----------------------------------------------------------------------------
+
+
+def _parse_line(text: str, path: str, line_no: int, last_unterminated: bool) -> Any:
+    try:
+        return json.loads(text, parse_constant=_reject_constant)
+    except ValueError as e:  # json.JSONDecodeError is a ValueError
+        hint = " (the unfinished last line of a killed sweep? finish it with duet run --resume)" \
+            if last_unterminated else ""
+        detail = e.msg if isinstance(e, json.JSONDecodeError) else str(e)
+        column = f" at column {e.colno}" if isinstance(e, json.JSONDecodeError) else ""
+        raise InputError(path, f"not valid JSON ({detail}{column}){hint}", line_no) from None
+
+
+def _parse_header(record: Any, path: str) -> Tuple[Dict[str, Any], List[Method], str]:
+    top = _Cursor(record, path, 1)
+    if not isinstance(record, dict):
+        top.fail(f"expected the {RESULTS_FORMAT} header object, found {_found(record)}")
+    fmt = top.at("format")
+    if fmt.value != RESULTS_FORMAT:
+        fmt.fail(f"expected \"{RESULTS_FORMAT}\", found {json.dumps(fmt.value)}")
+    header = top.at("header")
+    if not isinstance(header.value, dict):
+        header.fail(f"expected an object, found {_found(header.value)}")
+    methods: List[Method] = []
+    for m in header.at("methods").items():
+        name = m.at("name").string()
+        label = m.at("label").string()
+        offline = m.at("offline").boolean() if m.has("offline") else None
+        if any(x.name == name for x in methods):
+            m.at("name").fail(f'method "{name}" listed twice')
+        methods.append(Method(name, label, offline))
+    if not methods:
+        header.at("methods").fail("expected at least one method")
+    motion = header.at("parameters").at("motion").string()
+    for key in ("commit", "host", "date"):
+        if header.has(key):
+            header.at(key).string()
+    return header.value, methods, motion
+
+
+def _parse_run(record: Any, path: str, line_no: int, methods: Sequence[Method],
+               header_objects: Optional[int]) -> Run:
+    c = _Cursor(record, path, line_no)
+    if not isinstance(record, dict):
+        c.fail(f"expected a run record (an object), found {_found(record)}")
+    instance = c.at("instance").string()
+    if not instance:
+        c.at("instance").fail("expected a non-empty string")
+    method = c.at("method").string()
+    if all(m.name != method for m in methods):
+        known = ", ".join(m.name for m in methods)
+        c.at("method").fail(f'"{method}" is not among the header\'s methods ({known})')
+    objects = c.at("objects").integer(1)
+    if header_objects is not None and objects != header_objects:
+        c.at("objects").fail(f"{objects} differs from the header's "
+                             f"/header/instances/generator/objects ({header_objects})")
+    success = c.at("success").boolean()
+    failure_c = c.at("failure")
+    if success and failure_c.value is not None:
+        failure_c.fail(f"expected null for a successful run, found {_found(failure_c.value)}")
+    if not success and not isinstance(failure_c.value, str):
+        failure_c.fail(f"expected a string for an unsuccessful run, found {_found(failure_c.value)}")
+    relocated = c.at("relocated").integer(0)
+    switches = c.at("switches").integer(0)
+    rate_c = c.at("switching_rate")
+    rate = None if rate_c.value is None else rate_c.number(0.0, 1.0)
+    replans = c.at("replans").integer(0)
+    tamp = c.at("tamp_time_s").number()
+    per_task = c.optional_number("tamp_time_per_task_s")
+    makespan = c.optional_number("makespan_s")
+    trapezoid = c.optional_number("makespan_trapezoid_s")
+    parts = [c.optional_number(k) for k in BREAKDOWN_FIELDS]
+    breakdown = tuple(parts) if all(p is not None for p in parts) else None
+    return Run(objects, instance, method, success, failure_c.value, relocated, switches, rate,
+               replans, tamp, per_task, makespan, trapezoid, breakdown, path, line_no)
+
+
+def _generator_objects(header: Dict[str, Any]) -> Optional[int]:
+    """N of the instance set the file was run on, when the header says (it does for duet run)."""
+    instances = header.get("instances")
+    generator = instances.get("generator") if isinstance(instances, dict) else None
+    n = generator.get("objects") if isinstance(generator, dict) else None
+    return n if isinstance(n, int) and not isinstance(n, bool) else None
+
+
+def load_results_file(path: str) -> ResultsFile:
+    """Reads one results file; raises InputError at the first problem."""
+    try:
+        with open(path, "rb") as f:
+            data = f.read()
+    except OSError as e:
+        raise InputError(path, f"cannot open the file ({e.strerror or e})") from None
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as e:
+        line_no = data[:e.start].count(b"\n") + 1
+        raise InputError(path, "not UTF-8 text", line_no) from None
+    lines = text.split("\n")
+    unterminated = not text.endswith("\n")
+    if lines and lines[-1] == "":
+        lines.pop()
+    if not lines or not lines[0].strip():
+        raise InputError(path, f"empty, expected a {RESULTS_FORMAT} header line", 1)
+    header, methods, motion = _parse_header(
+        _parse_line(lines[0], path, 1, unterminated and len(lines) == 1), path)
+    header_objects = _generator_objects(header)
+    runs = []
+    for i, text_line in enumerate(lines[1:], start=2):
+        if not text_line.strip():
+            continue  # blank lines carry nothing
+        record = _parse_line(text_line, path, i, unterminated and i == len(lines))
+        runs.append(_parse_run(record, path, i, methods, header_objects))
+    if not runs:
+        raise InputError(path, "no run records after the header", 1)
+    return ResultsFile(path, header, methods, motion, runs)
+
+
+def load_results(paths: Sequence[str]) -> Dataset:
+    """Reads every file, checks that the methods agree and that no run appears twice."""
+    if not paths:
+        raise InputError("duet-analysis", "no results files given")
+    files = [load_results_file(p) for p in paths]
+    methods: List[Method] = []
+    first_seen: Dict[str, Tuple[str, str]] = {}
+    for f in files:
+        for i, m in enumerate(f.methods):
+            if m.name in first_seen:
+                label, where = first_seen[m.name]
+                if label != m.label:
+                    raise InputError(f.path, f'label "{m.label}" of method "{m.name}" differs from '
+                                             f'"{label}" in {where}', 1, f"/header/methods/{i}/label")
+            else:
+                first_seen[m.name] = (m.label, f.path)
+                methods.append(m)
+    seen: Dict[Tuple[int, str, str], Run] = {}
+    runs: List[Run] = []
+    for f in files:
+        for r in f.runs:
+            if r.key in seen:
+                first = seen[r.key]
+                raise InputError(r.file, f"duplicate run (N = {r.objects}, instance {r.instance}, "
+                                         f"method {r.method}); first at {first.file}:{first.line}",
+                                 r.line, "/instance")
+            seen[r.key] = r
+            runs.append(r)
+    return Dataset(files, methods, runs)
+
+
+# --- the paper's tables -----------------------------------------------------------------------
+
+
+@dataclass
+class PaperTable:
+    """A transcribed table of the paper: cells[N][measure][LABEL] = (mean, sd or None)."""
+
+    path: str
+    methods: List[str]
+    measures: List[Dict[str, str]]
+    cells: Dict[int, Dict[str, Dict[str, Tuple[float, Optional[float]]]]]
+
+    def cell(self, objects: int, measure: str, label: str) -> Optional[Tuple[float, Optional[float]]]:
+        return self.cells.get(objects, {}).get(measure, {}).get(label)
+
+
+def load_paper_table(path: str) -> PaperTable:
+    try:
+        with open(path, "rb") as f:
+            data = f.read()
+    except OSError as e:
+        raise InputError(path, f"cannot open the file ({e.strerror or e})") from None
+    try:
+        doc = json.loads(data.decode("utf-8"), parse_constant=_reject_constant)
+    except (UnicodeDecodeError, ValueError) as e:
+        line = getattr(e, "lineno", None)
+        raise InputError(path, f"not valid JSON ({getattr(e, 'msg', e)})", line) from None
+    top = _Cursor(doc, path, None)  # type: ignore[arg-type]
+    fmt = top.at("format")
+    if fmt.value != PAPER_FORMAT:
+        fmt.fail(f"expected \"{PAPER_FORMAT}\", found {json.dumps(fmt.value)}")
+    methods = [m.string() for m in top.at("methods").items()]
+    measures = []
+    for m in top.at("measures").items():
+        measures.append({k: m.at(k).string() for k in ("key", "name", "unit")})
+    cells_c = top.at("cells")
+    if not isinstance(cells_c.value, dict):
+        cells_c.fail(f"expected an object, found {_found(cells_c.value)}")
+    cells: Dict[int, Dict[str, Dict[str, Tuple[float, Optional[float]]]]] = {}
+    for n_key in cells_c.value:
+        n_c = cells_c.at(n_key)
+        if not n_key.isdigit():
+            n_c.fail("expected a number of objects as the key")
+        per_n = cells.setdefault(int(n_key), {})
+        if not isinstance(n_c.value, dict):
+            n_c.fail(f"expected an object, found {_found(n_c.value)}")
+        for measure in n_c.value:
+            m_c = n_c.at(measure)
+            if not isinstance(m_c.value, dict):
+                m_c.fail(f"expected an object, found {_found(m_c.value)}")
+            for label in m_c.value:
+                v = m_c.at(label)
+                mean = v.at("mean").number(-math.inf)
+                sd = None if v.at("sd").value is None else v.at("sd").number()
+                per_n.setdefault(measure, {})[label] = (mean, sd)
+    return PaperTable(path, methods, measures, cells)
+
+
+def load_paper_tables(paper_dir: str) -> Tuple[PaperTable, PaperTable]:
+    return (load_paper_table(os.path.join(paper_dir, "paper_table1.json")),
+            load_paper_table(os.path.join(paper_dir, "paper_table2.json")))

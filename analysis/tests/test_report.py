@@ -1,0 +1,151 @@
+"""The command line: outputs, determinism, and bad input (exit 2, one line, nothing written)."""
+
+import json
+import os
+
+import pytest
+
+from conftest import CLAIM, FIXTURES, MOTION, PAPER_DIR, TASK, cli, header, run, write_jsonl
+from duet_analysis.report import OUTPUTS, build
+
+EXPECTED = ["table1.md", "table1.tex", "table2.md", "table2.tex", "statistics.md", "statistics.json",
+            "claim.md", "fig7.png", "fig7.svg", "fig8.png", "fig8.svg", "report.md"]
+
+
+def _files(folder):
+    return {name: open(os.path.join(folder, name), "rb").read() for name in sorted(os.listdir(folder))}
+
+
+@pytest.fixture(scope="module")
+def motion_outputs(tmp_path_factory):
+    """Two runs of the command line in separate processes with different hash seeds."""
+    outs = []
+    for seed in ("1", "2"):
+        out = str(tmp_path_factory.mktemp(f"out{seed}") / "report")
+        os.environ["PYTHONHASHSEED"] = seed
+        try:
+            proc = cli(["--paper-dir", PAPER_DIR, "--out", out] + MOTION)
+        finally:
+            del os.environ["PYTHONHASHSEED"]
+        assert proc.returncode == 0, proc.stderr
+        outs.append((out, proc))
+    return outs
+
+
+def test_writes_every_file_and_says_so(motion_outputs):
+    out, proc = motion_outputs[0]
+    assert OUTPUTS == EXPECTED
+    assert sorted(os.listdir(out)) == sorted(EXPECTED)
+    assert proc.stdout.splitlines() == [os.path.join(out, name) for name in EXPECTED]
+    assert proc.stderr == ""
+    assert not [n for n in os.listdir(os.path.dirname(out)) if n.startswith(".duet-analysis-")]
+
+
+def test_outputs_are_byte_identical_across_runs(motion_outputs):
+    (a, _), (b, _) = motion_outputs
+    fa, fb = _files(a), _files(b)
+    assert fa.keys() == fb.keys()
+    for name in fa:
+        assert fa[name] == fb[name], name
+
+
+def test_figures_carry_no_dates_or_software_tags(motion_outputs):
+    files = _files(motion_outputs[0][0])
+    assert files["fig7.png"].startswith(b"\x89PNG") and files["fig8.png"].startswith(b"\x89PNG")
+    for name in ("fig7.svg", "fig8.svg"):
+        assert b"<dc:date>" not in files[name]
+    for name in ("fig7.png", "fig8.png"):
+        assert b"Software" not in files[name] and b"matplotlib" not in files[name].lower()
+
+
+def test_report_md_holds_everything(motion_outputs):
+    files = _files(motion_outputs[0][0])
+    report = files["report.md"].decode()
+    header = json.loads(open(MOTION[0]).readline())["header"]
+    for text in ("## Table I", "## Table II", "## Paired comparisons", "## Headline claim", "![Fig. 7](fig7.png)",
+                 "![Fig. 8](fig8.png)", "fig7.svg", header["commit"], header["host"], header["date"],
+                 "| motion-n12.jsonl | 16 | 12 | rrtconnect |"):
+        assert text in report, text
+    stats = json.loads(files["statistics.json"])
+    assert stats["definitions"]["wilcoxon"]["zero_method"] == "wilcox"
+    assert len(stats["comparisons"]["switching_rate"]) == 9 and len(stats["comparisons"]["makespan"]) == 9
+    assert files["statistics.json"] == (json.dumps(stats, indent=1, sort_keys=True, ensure_ascii=False)
+                                        + "\n").encode()
+
+
+def test_task_level_from_another_directory_with_the_default_paper_dir(tmp_path):
+    out = tmp_path / "out"
+    proc = cli(["--out", "out"] + TASK, cwd=str(tmp_path))
+    assert proc.returncode == 0, proc.stderr
+    files = _files(str(out))
+    assert "needs motion results" in files["claim.md"].decode()
+    t2 = files["table2.md"].decode()
+    assert "| Total execution time / makespan (s) | Duet | – | – | – | – |" in t2
+    assert "Needs motion results" in files["statistics.md"].decode()
+    assert "| task-n12.jsonl | 16 | 12 | none |" in files["report.md"].decode()
+
+
+def test_breakdown_gives_a_different_fig7(tmp_path):
+    plain = [header()] + [run(f"i{i}", m) for i in range(2) for m in ("search", "greedy")]
+    staged = [header()] + [run(f"i{i}", m, task_planning_time_s=0.1, motion_planning_time_s=0.3,
+                               timing_time_s=0.05) for i in range(2) for m in ("search", "greedy")]
+    a = build([write_jsonl(tmp_path / "a.jsonl", plain)], PAPER_DIR)
+    b = build([write_jsonl(tmp_path / "b.jsonl", staged)], PAPER_DIR)
+    assert a["fig7.svg"] != b["fig7.svg"]
+    assert a["table1.md"] == b["table1.md"]
+
+
+def _bad_cases(tmp):
+    good = [header(), run()]
+    cases = {}
+    cases["missing file"] = (str(tmp / "nope.jsonl"), "(document)", [])
+    p = write_jsonl(tmp / "notjson.jsonl", [header(), run(), "{oops"])
+    cases["not JSON"] = (p, ":3: (document): not valid JSON", [])
+    h = header()
+    h["format"] = "duet.results/0"
+    cases["wrong format"] = (write_jsonl(tmp / "format.jsonl", [h, run()]), ":1: /format:", [])
+    r = run()
+    del r["relocated"]
+    cases["missing field"] = (write_jsonl(tmp / "missing.jsonl", [header(), r]), ':2: (document): missing key "relocated"', [])
+    r = run()
+    r["relocated"] = "three"
+    cases["ill-typed"] = (write_jsonl(tmp / "typed.jsonl", [header(), r]), ":2: /relocated: expected an integer", [])
+    cases["duplicate"] = (write_jsonl(tmp / "dup.jsonl", [header(), run(), run()]), ":3: /instance: duplicate run", [])
+    cases["no runs"] = (write_jsonl(tmp / "empty.jsonl", [header()]), ":1: (document): no run records", [])
+    first = write_jsonl(tmp / "good.jsonl", good)
+    cases["duplicate across files"] = (write_jsonl(tmp / "dup2.jsonl", good), ":2: /instance: duplicate run", [first])
+    return cases
+
+
+@pytest.mark.parametrize("case", ["missing file", "not JSON", "wrong format", "missing field", "ill-typed",
+                                  "duplicate", "no runs", "duplicate across files"])
+def test_bad_input_exits_2_with_one_line_and_writes_nothing(tmp_path, case):
+    bad, where, before = _bad_cases(tmp_path)[case]
+    out = tmp_path / "out"
+    out.mkdir()
+    proc = cli(["--paper-dir", PAPER_DIR, "--out", str(out)] + before + [bad, CLAIM])
+    assert proc.returncode == 2
+    assert proc.stdout == ""
+    lines = proc.stderr.splitlines()
+    assert len(lines) == 1, proc.stderr
+    assert lines[0].startswith(f"duet-analysis: {bad}")
+    assert where in lines[0]
+    assert os.listdir(out) == []
+    assert not [n for n in os.listdir(tmp_path) if n.startswith(".duet-analysis-")]
+
+
+def test_a_bad_paper_dir_and_a_file_as_out_are_bad_input(tmp_path):
+    proc = cli(["--paper-dir", str(tmp_path), "--out", str(tmp_path / "o"), CLAIM])
+    assert proc.returncode == 2 and len(proc.stderr.splitlines()) == 1
+    assert "paper_table1.json: (document): cannot open the file" in proc.stderr
+    assert not (tmp_path / "o").exists()
+    target = tmp_path / "file"
+    target.write_text("x")
+    proc = cli(["--paper-dir", PAPER_DIR, "--out", str(target), CLAIM])
+    assert proc.returncode == 2 and "is not a folder" in proc.stderr
+    proc = cli(["--out", str(tmp_path / "o")])
+    assert proc.returncode == 2 and len(proc.stderr.splitlines()) == 1 and "Traceback" not in proc.stderr
+
+
+def test_fixtures_stay_small():
+    assert sum(os.path.getsize(os.path.join(FIXTURES, n)) for n in os.listdir(FIXTURES)) < 200_000

@@ -1,0 +1,162 @@
+"""Loading and validation of results files: what is accepted, and one precise line for what is not."""
+
+import json
+
+import pytest
+
+from conftest import MOTION, TASK, header, read_records, run, write_jsonl
+from duet_analysis.results import InputError, load_results
+
+
+def test_fixtures_load_with_every_record_and_header_methods_in_order():
+    data = load_results(MOTION)
+    expected = sum(len(read_records(p)) - 1 for p in MOTION)
+    assert len(data.runs) == expected
+    assert [m.label for m in data.methods] == ["SEARCH", "GREEDY", "DISTANCE", "RANDOM"]
+    assert data.sizes() == [12, 16, 20]
+    assert data.has_makespan()
+    assert {f.motion for f in data.files} == {"rrtconnect"}
+
+
+def test_task_level_fixtures_have_no_makespan():
+    data = load_results(TASK)
+    assert not data.has_makespan()
+    assert {f.motion for f in data.files} == {"none"}
+
+
+def test_extra_fields_and_breakdown_are_accepted(tmp_path):
+    p = write_jsonl(tmp_path / "r.jsonl", [header(), run(future_field={"x": 1}, task_planning_time_s=0.1,
+                                                           motion_planning_time_s=0.3, timing_time_s=0.05)])
+    data = load_results([p])
+    assert data.runs[0].breakdown == (0.1, 0.3, 0.05)
+    assert data.has_breakdown()
+
+
+def test_partial_breakdown_is_not_a_breakdown(tmp_path):
+    p = write_jsonl(tmp_path / "r.jsonl", [header(), run(task_planning_time_s=0.1)])
+    assert load_results([p]).runs[0].breakdown is None
+
+
+def _error(tmp_path, records, name="r.jsonl"):
+    p = write_jsonl(tmp_path / name, records)
+    with pytest.raises(InputError) as e:
+        load_results([p])
+    return str(e.value), p
+
+
+@pytest.mark.parametrize("field,value,message", [
+    ("relocated", "3", "expected an integer, found a string"),
+    ("relocated", 2.5, "expected an integer, found 2.5"),
+    ("relocated", True, "expected an integer, found a boolean"),
+    ("relocated", -1, "expected an integer >= 0"),
+    ("switches", None, "expected an integer, found null"),
+    ("switching_rate", 1.5, "expected a number in [0, 1]"),
+    ("success", 1, "expected true or false"),
+    ("tamp_time_s", "fast", "expected a number, found a string"),
+    ("makespan_s", -2.0, "expected a number >= 0"),
+    ("instance", 7, "expected a string"),
+])
+def test_ill_typed_field_names_line_and_pointer(tmp_path, field, value, message):
+    bad = run(instance="b")
+    bad[field] = value
+    text, p = _error(tmp_path, [header(), run(instance="a"), bad])
+    assert text.startswith(f"{p}:3: /{field}: ")
+    assert message in text
+
+
+@pytest.mark.parametrize("field", ["relocated", "switches", "switching_rate", "replans", "tamp_time_s",
+                                   "success", "failure", "method", "instance", "objects"])
+def test_missing_required_field(tmp_path, field):
+    rec = run()
+    del rec[field]
+    text, p = _error(tmp_path, [header(), rec])
+    assert text == f'{p}:2: (document): missing key "{field}"'
+
+
+def test_not_json_line(tmp_path):
+    text, p = _error(tmp_path, [header(), run(), '{"instance": "x",'])
+    assert text.startswith(f"{p}:3: (document): not valid JSON")
+
+
+def test_nan_is_not_json(tmp_path):
+    text, p = _error(tmp_path, [header(), json.dumps(run()).replace('"tamp_time_s": 0.5', '"tamp_time_s": NaN')])
+    assert text.startswith(f"{p}:2: (document): not valid JSON (NaN is not a JSON number")
+
+
+def test_wrong_format_string(tmp_path):
+    h = header()
+    h["format"] = "duet.results/2"
+    text, p = _error(tmp_path, [h, run()])
+    assert text == f'{p}:1: /format: expected "duet.results/1", found "duet.results/2"'
+
+
+def test_missing_header_motion(tmp_path):
+    h = header()
+    del h["header"]["parameters"]["motion"]
+    text, p = _error(tmp_path, [h, run()])
+    assert text == f'{p}:1: /header/parameters: missing key "motion"'
+
+
+def test_unknown_method(tmp_path):
+    text, p = _error(tmp_path, [header(), run(method="nearest")])
+    assert text.startswith(f'{p}:2: /method: "nearest" is not among the header\'s methods')
+
+
+def test_objects_must_match_the_header(tmp_path):
+    text, p = _error(tmp_path, [header(objects=20), run(objects=12)])
+    assert text.startswith(f"{p}:2: /objects: 12 differs from the header")
+
+
+def test_failure_must_agree_with_success(tmp_path):
+    text, p = _error(tmp_path, [header(), run(success=False, failure=None)])
+    assert text.startswith(f"{p}:2: /failure: expected a string for an unsuccessful run")
+
+
+def test_duplicate_run_within_and_across_files(tmp_path):
+    text, p = _error(tmp_path, [header(), run(), run(method="greedy"), run()])
+    assert text.startswith(f"{p}:4: /instance: duplicate run (N = 20, instance i0, method search); first at {p}:2")
+    a = write_jsonl(tmp_path / "a.jsonl", [header(), run()])
+    b = write_jsonl(tmp_path / "b.jsonl", [header(), run(method="greedy"), run()])
+    with pytest.raises(InputError) as e:
+        load_results([a, b])
+    assert str(e.value).startswith(f"{b}:3: /instance: duplicate run")
+
+
+def test_same_instance_at_another_n_is_not_a_duplicate(tmp_path):
+    a = write_jsonl(tmp_path / "a.jsonl", [header(objects=12), run(objects=12)])
+    b = write_jsonl(tmp_path / "b.jsonl", [header(objects=16), run(objects=16)])
+    assert len(load_results([a, b]).runs) == 2
+
+
+def test_header_only_and_empty_files(tmp_path):
+    text, p = _error(tmp_path, [header()])
+    assert text == f"{p}:1: (document): no run records after the header"
+    empty = tmp_path / "empty.jsonl"
+    empty.write_text("")
+    with pytest.raises(InputError) as e:
+        load_results([str(empty)])
+    assert str(e.value).startswith(f"{empty}:1: (document): empty")
+
+
+def test_missing_file(tmp_path):
+    with pytest.raises(InputError) as e:
+        load_results([str(tmp_path / "nope.jsonl")])
+    assert str(e.value).startswith(f"{tmp_path / 'nope.jsonl'}: (document): cannot open the file")
+
+
+def test_unfinished_last_line_gets_a_hint(tmp_path):
+    p = tmp_path / "r.jsonl"
+    p.write_text(json.dumps(header()) + "\n" + json.dumps(run()) + '\n{"instance": "i1", "meth')
+    with pytest.raises(InputError) as e:
+        load_results([str(p)])
+    assert ":3: (document): not valid JSON" in str(e.value) and "--resume" in str(e.value)
+
+
+def test_labels_must_agree_across_files(tmp_path):
+    other = [dict(m) for m in header()["header"]["methods"]]
+    other[1]["label"] = "GREEDY-2"
+    a = write_jsonl(tmp_path / "a.jsonl", [header(objects=12), run(objects=12)])
+    b = write_jsonl(tmp_path / "b.jsonl", [header(objects=16, methods=other), run(objects=16)])
+    with pytest.raises(InputError) as e:
+        load_results([a, b])
+    assert str(e.value).startswith(f"{b}:1: /header/methods/1/label: ")

@@ -1,0 +1,150 @@
+"""Paired statistics against independent computations on hand-made pairs."""
+
+import itertools
+import math
+
+import numpy as np
+import pytest
+
+from conftest import MOTION, TASK, header, read_records, run, write_jsonl
+from duet_analysis.results import load_results
+from duet_analysis.stats import (bootstrap_mean_ci, bootstrap_reduction_ci, comparisons, holm, rank_biserial,
+                                 relative_reduction, wilcoxon)
+
+
+def exact_two_sided(d):
+    """Wilcoxon's exact null: every sign pattern of the ranks 1..n is equally likely."""
+    n = len(d)
+    ranks = np.argsort(np.argsort(np.abs(d))) + 1
+    t = ranks[np.asarray(d) > 0].sum()
+    sums = np.asarray([sum(r for r, s in zip(range(1, n + 1), signs) if s)
+                       for signs in itertools.product([0, 1], repeat=n)])
+    return min(1.0, 2 * min(np.mean(sums <= t), np.mean(sums >= t)))
+
+
+def normal_two_sided(d):
+    """Normal approximation with tie and continuity correction (as R's wilcox.test, correct = TRUE)."""
+    d = np.asarray([x for x in d if x != 0], dtype=float)
+    n = d.size
+    a = np.abs(d)
+    ranks = np.asarray([np.mean([j + 1 for j, y in enumerate(sorted(a)) if y == x]) for x in a])
+    r_plus = ranks[d > 0].sum()
+    mean = n * (n + 1) / 4
+    _, counts = np.unique(a, return_counts=True)
+    var = n * (n + 1) * (2 * n + 1) / 24 - np.sum(counts ** 3 - counts) / 48
+    z = (abs(r_plus - mean) - 0.5) / math.sqrt(var)
+    return math.erfc(z / math.sqrt(2))
+
+
+@pytest.mark.parametrize("d", [[1.0, 2.0, 3.0, 4.0, 5.0], [1.5, -2.0, 3.0, 4.0, -0.5, 6.0, 7.0],
+                               [-3.0, -1.0, 2.0], [0.1, -0.2, 0.3, -0.4, 0.5, -0.6, 0.7, 0.8, 0.9, 1.0, 1.1]])
+def test_exact_wilcoxon_matches_enumeration(d):
+    w = wilcoxon(np.asarray(d))
+    assert w.method == "exact"
+    assert w.p == pytest.approx(exact_two_sided(d), rel=1e-12)
+
+
+def test_zeros_are_dropped_before_the_exact_test():
+    d = [0.0, 0.0, 1.0, 2.0, -3.0, 4.0]
+    w = wilcoxon(np.asarray(d))
+    assert (w.method, w.n_nonzero) == ("exact", 4)
+    assert w.p == pytest.approx(exact_two_sided([1.0, 2.0, -3.0, 4.0]))
+
+
+def test_ties_use_the_normal_approximation():
+    d = [100.0, 100.0, 100.0, 0.0, 50.0, -50.0, 25.0]
+    w = wilcoxon(np.asarray(d))
+    assert w.method == "normal"
+    assert w.p == pytest.approx(normal_two_sided(d), rel=1e-12)
+
+
+def test_float_noise_neither_breaks_ties_nor_hides_zeros():
+    third = 1.0 / 3.0
+    d = np.asarray([1.0 - 2 * third, third, 2 * third - third, 0.1 + 0.2 - 0.3])
+    w = wilcoxon(d)
+    assert w.n_nonzero == 3 and w.method == "normal"  # three tied thirds, one zero
+
+
+def test_degenerate_cases_do_not_crash():
+    none = wilcoxon(np.asarray([]))
+    assert none.p is None and none.method == "none"
+    zeros = wilcoxon(np.zeros(5))
+    assert zeros.p == 1.0 and zeros.n_nonzero == 0
+    assert rank_biserial(np.zeros(5)) is None
+    assert bootstrap_mean_ci(np.asarray([])) is None
+    single = wilcoxon(np.asarray([2.0]))
+    assert single.p == 1.0
+
+
+def test_rank_biserial():
+    assert rank_biserial(np.asarray([0.5, 1.0, 2.0, 3.0])) == 1.0
+    assert rank_biserial(np.asarray([-0.5, -1.0, 0.0, -3.0])) == -1.0
+    # ranks 1, 2, 3, 4 with signs + - + +: (8 - 2) / 10
+    assert rank_biserial(np.asarray([1.0, -2.0, 3.0, 4.0])) == pytest.approx(0.6)
+    # ties share the average rank: |d| = 1, 1, 2 -> ranks 1.5, 1.5, 3; R+ = 4.5, R- = 1.5
+    assert rank_biserial(np.asarray([1.0, -1.0, 2.0])) == pytest.approx(0.5)
+
+
+def test_holm():
+    assert holm([0.01, 0.04, 0.03]) == pytest.approx([0.03, 0.06, 0.06])
+    assert holm([None, 0.2, None]) == [None, 0.2, None]
+    rng = np.random.default_rng(5)
+    for _ in range(50):
+        p = list(rng.uniform(0, 0.3, size=9) ** 2)
+        adj = holm(p)
+        assert all(a >= r for a, r in zip(adj, p))
+        assert all(a <= 1.0 for a in adj)
+        order = np.argsort(p, kind="stable")
+        assert all(adj[i] <= adj[j] for i, j in zip(order, order[1:]))
+
+
+def test_bootstrap_is_reproducible_and_contains_the_estimate():
+    d = np.asarray([3.1, -1.41, 4.159, 0.265, -5.35, 8.979, 3.23, 8.46])
+    ci1, ci2 = bootstrap_mean_ci(d), bootstrap_mean_ci(d)
+    assert ci1 == ci2
+    assert ci1[0] <= d.mean() <= ci1[1]
+    assert bootstrap_mean_ci(d, seed=1) != ci1
+    a, b = np.asarray([60.0, 70.0, 80.0]), np.asarray([90.0, 100.0, 115.0])
+    red = bootstrap_reduction_ci(a, b)
+    assert red == bootstrap_reduction_ci(a, b)
+    assert red[0] <= relative_reduction(a, b) <= red[1]
+
+
+def test_comparisons_pair_by_instance_over_successful_defined_rates():
+    data = load_results(MOTION)
+    rows = comparisons(data, "switching_rate")
+    assert len(rows) == 9  # three others × three N: one Holm family
+    records = [r for p in MOTION for r in read_records(p)[1:]]
+    for c in rows:
+        def rate(method):
+            return {r["instance"]: r["switching_rate"] for r in records
+                    if r["objects"] == c.objects and r["method"] == method and r["success"]
+                    and r["switching_rate"] is not None}
+        s, o = rate("search"), rate(c.method)
+        common = sorted(set(s) & set(o))
+        assert c.n_pairs == len(common)
+        diff = np.mean([100 * (s[i] - o[i]) for i in common])
+        assert c.mean_difference == pytest.approx(diff)
+        assert c.p_holm >= c.p
+        assert c.ci95[0] <= c.mean_difference <= c.ci95[1]
+
+
+def test_makespan_comparisons_need_motion():
+    assert comparisons(load_results(TASK), "makespan") == []
+    assert len(comparisons(load_results(TASK), "switching_rate")) == 9
+
+
+def test_a_hand_made_family(tmp_path):
+    # SEARCH switches more on every instance against GREEDY; equal to RANDOM everywhere.
+    recs = [header(objects=20)]
+    for i in range(6):
+        recs.append(run(f"i{i}", "search", switches=2, relocated=3))
+        recs.append(run(f"i{i}", "greedy", switches=i % 2, relocated=3))
+        recs.append(run(f"i{i}", "random", switches=2, relocated=3))
+    data = load_results([write_jsonl(tmp_path / "r.jsonl", recs)])
+    rows = {c.method: c for c in comparisons(data, "switching_rate")}
+    g, r = rows["greedy"], rows["random"]
+    assert g.rank_biserial == 1.0 and g.n_pairs == 6 and g.mean_difference == pytest.approx(75.0)
+    assert r.p == 1.0 and r.rank_biserial is None and r.mean_difference == 0.0
+    assert g.p_holm == pytest.approx(min(1.0, 2 * g.p))  # family of two
+    assert r.p_holm == 1.0
