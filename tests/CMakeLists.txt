@@ -5,11 +5,11 @@ set(DUET_TEST_SOURCES
     planners/test_search.cpp planners/test_allocation_invariants.cpp planners/test_mmas.cpp
     planners/test_pipeline.cpp planners/test_motion_run.cpp planners/test_timing.cpp planners/motion/test_collision_world.cpp planners/motion/test_ik.cpp
     planners/motion/test_motion_planner.cpp planners/motion/test_reachability.cpp
-    experiments/test_cli.cpp)
+    experiments/test_cli.cpp experiments/test_protocol.cpp)
 add_executable(duet_tests ${DUET_TEST_SOURCES})
 target_link_libraries(duet_tests PRIVATE duet_experiments Ceres::ceres GTest::gtest_main)
 target_compile_options(duet_tests PRIVATE ${DUET_WARNINGS})
-target_compile_definitions(duet_tests PRIVATE DUET_BINARY="$<TARGET_FILE:duet>")
+target_compile_definitions(duet_tests PRIVATE DUET_BINARY="$<TARGET_FILE:duet>" DUET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(duet_tests duet)
 gtest_discover_tests(duet_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
