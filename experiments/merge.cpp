@@ -59,6 +59,8 @@ Part read_part(const std::string& path) {
           throw InputError(path, "/header/shard", "expected {\"index\": i, \"count\": n}");
         part.shard_index = shard["index"].get<int>();
         part.shard_count = shard["count"].get<int>();
+        if (part.shard_count < 1 || part.shard_index < 0 || part.shard_index >= part.shard_count)
+          throw InputError(path, "/header/shard", "expected 0 <= index < count");
       }
       continue;
     }
@@ -69,12 +71,6 @@ Part read_part(const std::string& path) {
   }
   if (line_no == 0) throw InputError(path, "", "is empty");
   return part;
-}
-
-// The first place where two headers differ, as a JSON pointer into the header.
-std::string first_difference(const json& a, const json& b) {
-  const json patch = json::diff(a, b);
-  return patch.empty() ? "" : "/header" + patch[0]["path"].get<std::string>();
 }
 
 }  // namespace
@@ -94,7 +90,7 @@ MergeSummary merge_results(const std::vector<std::string>& inputs, const std::st
   const json reference = sweep_header(parts.front().header);
   for (const Part& p : parts)
     if (sweep_header(p.header) != reference)
-      throw InputError(p.path, first_difference(reference, sweep_header(p.header)),
+      throw InputError(p.path, header_difference(reference, sweep_header(p.header)),
                        "differs from " + parts.front().path + ": not a shard of the same sweep");
 
   // Shards: one file per index of one count.
@@ -111,7 +107,9 @@ MergeSummary merge_results(const std::vector<std::string>& inputs, const std::st
   }
   for (int i = 0; i < count; ++i)
     if (!by_index.count(i))
-      throw InputError(out, "", "shard " + std::to_string(i) + "/" + std::to_string(count) + " is missing");
+      throw InputError(parts.front().path, "/header/shard/count",
+                       "is " + std::to_string(count) + " but shard " + std::to_string(i) + "/" + std::to_string(count) +
+                           " is not among the " + std::to_string(parts.size()) + " files given");
 
   // The sweep's runs in canonical order: instances as in the header's seeds, methods as given.
   const json& header = by_index.at(0)->header;
@@ -124,7 +122,9 @@ MergeSummary merge_results(const std::vector<std::string>& inputs, const std::st
   }
   std::map<RunKey, std::size_t> index_of;
   for (std::size_t i = 0; i < instances.size(); ++i)
-    for (std::size_t m = 0; m < methods.size(); ++m) index_of[{instances[i], methods[m]}] = i * methods.size() + m;
+    for (std::size_t m = 0; m < methods.size(); ++m)
+      if (!index_of.emplace(RunKey{instances[i], methods[m]}, i * methods.size() + m).second)
+        throw InputError(by_index.at(0)->path, "/header", "names run " + instances[i] + " / " + methods[m] + " twice");
 
   std::vector<std::string> runs(index_of.size());
   std::vector<std::string> where(index_of.size());
@@ -142,6 +142,9 @@ MergeSummary merge_results(const std::vector<std::string>& inputs, const std::st
                                          std::to_string(it->second % static_cast<std::size_t>(count)));
       if (!runs[it->second].empty())
         throw InputError(p.path, at, "run " + key.first + " / " + key.second + " is also in " + where[it->second]);
+      if (record.value("failure", json()).is_string() &&
+          record["failure"].get<std::string>().rfind("internal error", 0) == 0)
+        throw InputError(p.path, at + "/failure", "is an internal error of duet: rerun that shard with --resume first");
       runs[it->second] = text;
       where[it->second] = p.path;
       if (!record["success"].get<bool>()) ++summary.failures;

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <sys/wait.h>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -22,6 +23,7 @@ namespace {
 
 constexpr int kSizes[] = {12, 16, 20};
 constexpr int kInstancesPerSize = 30;
+constexpr const char* kPaperMethods[] = {"search", "greedy", "distance", "random"};
 
 struct Stat {
   double sum = 0, sum2 = 0;
@@ -123,8 +125,8 @@ int run_reproduce(const ReproduceOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   std::filesystem::create_directories(options.out);
   const Scene scene = *scene_preset("paper");
-  std::vector<std::string> methods;
-  for (const AllocatorInfo& info : allocator_registry()) methods.push_back(info.name);
+  // The paper's four methods, whatever else the registry holds.
+  const std::vector<std::string> methods(std::begin(kPaperMethods), std::end(kPaperMethods));
   int exit_status = 0;
 
   // Every instance set first, so that the progress line counts the whole protocol.
@@ -178,8 +180,12 @@ int run_reproduce(const ReproduceOptions& options) {
   std::fflush(stderr);
   const int analysis = std::system((command + " >&2").c_str());
   if (analysis != 0) {
-    std::fprintf(stderr, "duet reproduce: the analysis failed (status %d); the results are complete in %s, "
-                         "rerun the command above once it is fixed\n", analysis, options.out.c_str());
+    const std::string how = analysis == -1            ? "could not be started"
+                            : WIFEXITED(analysis)     ? "exited with status " + std::to_string(WEXITSTATUS(analysis))
+                            : WIFSIGNALED(analysis)   ? "was killed by signal " + std::to_string(WTERMSIG(analysis))
+                                                      : "failed";
+    std::fprintf(stderr, "duet reproduce: the analysis %s; the results are complete in %s, "
+                         "rerun the command above once it is fixed\n", how.c_str(), options.out.c_str());
     exit_status = 1;
   }
 
@@ -190,7 +196,7 @@ int run_reproduce(const ReproduceOptions& options) {
   info["machine"] = {{"cpu", cpu_model()}, {"hardware_threads", std::thread::hardware_concurrency()}};
   info["workers"] = options.workers;
   info["motion"] = options.motion;
-  info["protocol"] = {{"objects", {12, 16, 20}}, {"instances_per_size", kInstancesPerSize}, {"seed", kProtocolSeed},
+  info["protocol"] = {{"objects", kSizes}, {"instances_per_size", kInstancesPerSize}, {"seed", kProtocolSeed},
                       {"methods", methods}, {"time_limit_s", RunOptions{}.time_limit_s}};
   info["sweeps"] = sweeps;
   info["runs_wall_s"] = runs_wall_s;

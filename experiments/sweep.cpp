@@ -44,6 +44,11 @@ json comparable_header(json header) {
   return header;
 }
 
+std::string header_difference(const json& a, const json& b) {
+  const json patch = json::diff(a, b);
+  return patch.empty() ? "/header" : "/header" + patch[0]["path"].get<std::string>();
+}
+
 void parse_shard(const std::string& text, int& index, int& count) {
   const std::size_t slash = text.find('/');
   const auto number = [&](const std::string& part, int& value) {
@@ -95,7 +100,8 @@ bool internal_error(const std::string& line) {
 }
 
 // Reads a results file left by an earlier (possibly killed) sweep.
-std::map<RunKey, std::string> read_finished(const std::string& path, const json& expected_header) {
+std::map<RunKey, std::string> read_finished(const std::string& path, const json& expected_header,
+                                           const std::set<RunKey>& in_sweep) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, "", "cannot open the results file to resume");
   std::stringstream buffer;
@@ -125,16 +131,20 @@ std::map<RunKey, std::string> read_finished(const std::string& path, const json&
       if (!record.is_object() || record.value("format", "") != kResultsFormat || !record.contains("header"))
         throw InputError(path, where, "not a duet.results/1 file");
       if (comparable_header(record["header"]) != comparable_header(expected_header))
-        throw InputError(path, "/header", "was written for other inputs, parameters or build; "
-                                          "resume needs the same ones (or remove the file)");
+        throw InputError(path, header_difference(comparable_header(expected_header), comparable_header(record["header"])),
+                         "differs: the file was written for other inputs, parameters, shard or build; "
+                         "resume needs the same ones (or remove the file)");
       continue;
     }
     if (!record.is_object() || !record.contains("instance") || !record.contains("method") ||
         !record["instance"].is_string() || !record["method"].is_string() || !record.contains("success") ||
         !record["success"].is_boolean() || !record.contains("failure"))
       throw InputError(path, where, "not a run record");
+    const RunKey key{record["instance"].get<std::string>(), record["method"].get<std::string>()};
+    if (!in_sweep.count(key))
+      throw InputError(path, where, "holds run " + key.first + " / " + key.second + ", which is not in this sweep or shard");
     if (internal_error(line)) continue;  // run again
-    finished[{record["instance"].get<std::string>(), record["method"].get<std::string>()}] = line;
+    finished[key] = line;
   }
   return finished;
 }
@@ -217,39 +227,38 @@ SweepSummary run_sweep(const SweepOptions& options) {
   if (!parent.empty() && !std::filesystem::is_directory(parent, ec))
     throw InputError(options.out, "", "its folder does not exist");
   if (std::filesystem::is_directory(options.out, ec)) throw InputError(options.out, "", "is a folder, not a file");
-  if (!options.trajectories.empty()) {
-    if (options.motion == "none") throw InputError("--trajectories", "", "needs motion (not --motion none)");
-    std::filesystem::create_directories(options.trajectories, ec);
-    if (!std::filesystem::is_directory(options.trajectories, ec))
-      throw InputError(options.trajectories, "", "cannot be created as a folder");
-  }
-  std::map<RunKey, std::string> finished;
-  if (options.resume && exists) {
-    finished = read_finished(options.out, header);
-  } else if (exists) {
-    throw InputError(options.out, "", "already exists; pass --resume to continue it, or remove it");
-  }
+  if (!options.trajectories.empty() && options.motion == "none")
+    throw InputError("--trajectories", "", "needs motion (not --motion none)");
 
   struct Job {
     std::size_t instance;
     std::size_t method;
   };
-  std::vector<Job> jobs;
   std::vector<Job> slice;  // this shard's runs, in canonical order
+  std::set<RunKey> in_slice;
   for (std::size_t i = 0; i < set.instances.size(); ++i)
     for (std::size_t m = 0; m < options.methods.size(); ++m)
       if ((i * options.methods.size() + m) % static_cast<std::size_t>(options.shard_count) ==
-          static_cast<std::size_t>(options.shard_index))
+          static_cast<std::size_t>(options.shard_index)) {
         slice.push_back({i, m});
+        in_slice.insert({set.instances[i].id, options.methods[m]});
+      }
+  std::map<RunKey, std::string> finished;
+  if (options.resume && exists) {
+    finished = read_finished(options.out, header, in_slice);
+  } else if (exists) {
+    throw InputError(options.out, "", "already exists; pass --resume to continue it, or remove it");
+  }
+  // Only now, with every input checked, may the trajectories folder appear.
+  if (!options.trajectories.empty()) {
+    std::filesystem::create_directories(options.trajectories, ec);
+    if (!std::filesystem::is_directory(options.trajectories, ec))
+      throw InputError(options.trajectories, "", "cannot be created as a folder");
+  }
   const std::size_t total = slice.size();
+  std::vector<Job> jobs;
   for (const Job& job : slice)
     if (!finished.count({set.instances[job.instance].id, options.methods[job.method]})) jobs.push_back(job);
-  std::set<RunKey> in_slice;
-  for (const Job& job : slice) in_slice.insert({set.instances[job.instance].id, options.methods[job.method]});
-  for (const auto& entry : finished) {
-    if (!in_slice.count(entry.first)) throw InputError(options.out, "", "holds run " + entry.first.first + " / " + entry.first.second +
-                                                     ", which is not in this sweep or shard");
-  }
 
   SweepSummary summary;
   summary.total = static_cast<int>(total);

@@ -63,6 +63,9 @@ nlohmann::json results_header(const InstanceSet& set, const SweepOptions& option
 /// instances file was spelled (its content digest must match).
 nlohmann::json comparable_header(nlohmann::json header);
 
+/// The first place where two headers differ, as a JSON pointer ("/header/...").
+std::string header_difference(const nlohmann::json& a, const nlohmann::json& b);
+
 /// Runs the sweep.  Bad input throws InputError before any file is written.
 SweepSummary run_sweep(const SweepOptions& options);
 

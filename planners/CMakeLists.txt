@@ -1,7 +1,8 @@
 # duet::planners — the decisions (DESIGN §1): allocation, sequencing, pipeline.
+# Every file in allocation/: a new method is one new file there (plus its registry line).
+file(GLOB DUET_ALLOCATION_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/allocation/*.cpp)
 set(DUET_PLANNERS_SOURCES
-    allocation/common.cpp allocation/registry.cpp
-    allocation/search.cpp allocation/greedy.cpp allocation/distance.cpp allocation/random.cpp
+    ${DUET_ALLOCATION_SOURCES}
     sequencing/mmas.cpp
     pipeline/run_record.cpp pipeline/pipeline.cpp pipeline/motion_run.cpp
     motion/collision_world.cpp motion/ik.cpp motion/grasps.cpp motion/motion_planner.cpp motion/reachability.cpp

@@ -1,8 +1,8 @@
 """Orchestration: results files → every output file, computed in memory, then moved into place.
 
-Nothing is written until everything has been computed, and files are written into a temporary
-folder beside the output folder and renamed into it, so bad input leaves no partial output
-(DESIGN §12).
+Nothing is written until everything has been computed, so bad input leaves no partial output
+(DESIGN §12); then the outputs are moved into place together (write_outputs: one rename of a
+whole new folder, or, into an existing folder, temporary files replaced with report.md last).
 """
 
 from __future__ import annotations
@@ -11,13 +11,13 @@ import argparse
 import json
 import math
 import os
+import secrets
 import shutil
 import sys
-import tempfile
 from typing import Any, Dict, List, Optional, Sequence
 
 from .results import Dataset, InputError, PaperTable, load_paper_tables, load_results
-from .stats import (BOOTSTRAP_RESAMPLES, BOOTSTRAP_SEED, EXACT_MAX_N, PAIRED_MEASURES, Claim, Comparison,
+from .stats import (ALPHA, BOOTSTRAP_RESAMPLES, BOOTSTRAP_SEED, EXACT_MAX_N, PAIRED_MEASURES, Claim, Comparison,
                     claim_check, paper_reduction, comparisons, measure_available)
 from .tables import DASH, MEASURES, TABLE2_OBJECTS, render_latex, render_markdown, table1, table2
 
@@ -72,13 +72,26 @@ def _rounded(value: Any) -> Any:
 def statistics_definitions() -> str:
     return (f"Runs pair by instance: every method ran the same instances (Section V-A). Difference = "
             f"SEARCH − other. 95 % CI: percentile bootstrap of the mean difference over pairs "
-            f"({_thousands(BOOTSTRAP_RESAMPLES)} resamples, numpy `default_rng({BOOTSTRAP_SEED})`). p: two-sided Wilcoxon signed-rank test with zero "
-            f"differences dropped (`zero_method=\"wilcox\"`), exact when the non-zero differences are "
-            f"untied and at most {EXACT_MAX_N}, otherwise the normal approximation with tie and continuity "
-            f"correction; n/a when there are no pairs, 1 when every difference is zero. p (Holm): Holm's "
+            f"({_thousands(BOOTSTRAP_RESAMPLES)} resamples, numpy `default_rng({BOOTSTRAP_SEED})`). p: two-sided "
+            f"Wilcoxon signed-rank test with zero differences dropped (`zero_method=\"wilcox\"`). Test "
+            f"\"exact\" (up to {EXACT_MAX_N} non-zero differences): the exact null distribution given the "
+            f"observed ranks, ties included: the ranks of the non-zero |differences| (ties averaged) stay, "
+            f"every one of the 2ⁿ sign patterns is equally likely, and p = P(|W+ − E| ≥ |w − E|) (W+: the "
+            f"rank sum of the positive differences, w its observed value, E = n(n + 1)/4). Test "
+            f"\"normal\" (more than {EXACT_MAX_N}): the normal approximation with tie and continuity correction. "
+            f"p is n/a when there are no pairs, 1 when every difference is zero. p (Holm): Holm's "
             f"step-down adjustment over all comparisons of that measure in this report (every other "
             f"method × every N). r: matched-pairs rank-biserial correlation (R+ − R−)/(R+ + R−) over the "
             f"non-zero differences; +1 means SEARCH is larger in every pair that differs.")
+
+
+DISAGREE_MARK = "†"
+
+
+def disagreement_note() -> str:
+    return (f"{DISAGREE_MARK} The two tests disagree: p (Holm) is below {ALPHA:g}, but the 95 % CI of the mean "
+            f"difference contains 0. The rank test sees a consistent shift in most pairs (it tests "
+            f"a shift of the median); the mean is pulled by a few large differences, which widen its interval.")
 
 
 def render_statistics(data: Dataset, results: Dict[str, List[Comparison]], heading: str = "#") -> str:
@@ -101,10 +114,13 @@ def render_statistics(data: Dataset, results: Dict[str, List[Comparison]], headi
         for c in rows:
             ci = f" [{_fixed(c.ci95[0], dec, True)}, {_fixed(c.ci95[1], dec, True)}]" if c.ci95 else ""
             diff = _fixed(c.mean_difference, dec, True) + ci
+            mark = f" {DISAGREE_MARK}" if c.significant_but_ci_contains_0 else ""
             lines.append(f"| {c.objects} | {c.label} | {c.n_pairs} | {c.n_nonzero} | {_fixed(c.mean_search, dec)} "
                          f"| {_fixed(c.mean_other, dec)} | {diff} | {c.wilcoxon_method} | {_p(c.p)} "
-                         f"| {_p(c.p_holm)} | {_fixed(c.rank_biserial, 2, True)} |")
+                         f"| {_p(c.p_holm)}{mark} | {_fixed(c.rank_biserial, 2, True)} |")
         lines.append("")
+        if any(c.significant_but_ci_contains_0 for c in rows):
+            lines += [disagreement_note(), ""]
     return "\n".join(lines)
 
 
@@ -160,8 +176,10 @@ def statistics_json(data: Dataset, results: Dict[str, List[Comparison]], claim: 
             "bootstrap": {"kind": "percentile", "confidence": 0.95, "resamples": BOOTSTRAP_RESAMPLES,
                           "rng": f"numpy.random.default_rng({BOOTSTRAP_SEED})"},
             "wilcoxon": {"zero_method": "wilcox", "alternative": "two-sided",
-                         "method": f"exact if the non-zero differences are untied and at most {EXACT_MAX_N}, "
-                                   "else normal approximation with tie and continuity correction"},
+                         "method": "exact: sign-flip distribution of the signed-rank statistic conditional on "
+                                   "the midranks of the non-zero |d| (ties included), if there are at most "
+                                   f"{EXACT_MAX_N} non-zero differences; else normal approximation with tie and "
+                                   "continuity correction"},
             "holm_family": "all comparisons of one measure in this report (other methods x every N)",
             "effect_size": "matched-pairs rank-biserial correlation (R+ - R-)/(R+ + R-)",
             "units": {"switching_rate": "%", "makespan": "s"},
@@ -235,22 +253,105 @@ def build(result_paths: Sequence[str], paper_dir: str) -> Dict[str, bytes]:
     return {name: encoded[name] for name in OUTPUTS}
 
 
+TEMP_PREFIX = ".duet-analysis-"
+LAST = "report.md"  # replaced last: its presence (or new content) marks a complete analysis
+
+
+def _exclusive(parent: str, make) -> str:
+    """A new hidden name in parent, created by make(path) (O_EXCL semantics: never someone else's).
+    Unlike tempfile's, the modes are the usual ones under the umask (0666 files, 0777 folders)."""
+    for _ in range(100):
+        path = os.path.join(parent, f"{TEMP_PREFIX}{os.getpid()}-{secrets.token_hex(4)}")
+        try:
+            make(path)
+            return path
+        except FileExistsError:
+            continue
+    raise FileExistsError(f"no free temporary name in {parent}")
+
+
+def _write_file(path: str, content: bytes) -> None:
+    """path must not exist; the bytes reach the disk before the file is renamed into place."""
+    fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)  # FileExistsError: not ours
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(content)
+            f.flush()
+            os.fsync(f.fileno())
+    except BaseException:
+        os.unlink(path)
+        raise
+
+
+def _sync_dir(path: str) -> None:
+    try:
+        fd = os.open(path, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass  # not every file system syncs folders
+    finally:
+        os.close(fd)
+
+
+def _ordered(files: Dict[str, bytes]) -> List[str]:
+    return [n for n in files if n != LAST] + [n for n in files if n == LAST]
+
+
 def write_outputs(out_dir: str, files: Dict[str, bytes]) -> List[str]:
-    """Writes into a temporary folder beside out_dir, then renames each file into out_dir."""
+    """Moves every output into out_dir as nearly at once as the file system allows.
+
+    out_dir missing: everything is written into a temporary folder beside it, which is then
+    renamed to out_dir in one os.rename, so the folder appears complete or not at all.
+    out_dir existing (`duet reproduce` writes into the folder that holds the results files): each
+    file is written to a temporary file in out_dir, and only when all are written are they
+    os.replace'd over the old ones, report.md last. A report.md that is there (and no older than the
+    other outputs) therefore marks a complete analysis; an interrupted replace leaves the old
+    report.md. Files in out_dir that the analysis does not write are never touched."""
     target = os.path.abspath(out_dir)
     parent = os.path.dirname(target)
     os.makedirs(parent, exist_ok=True)
-    tmp = tempfile.mkdtemp(prefix=".duet-analysis-", dir=parent)
-    try:
-        for name, content in files.items():
-            with open(os.path.join(tmp, name), "wb") as f:
-                f.write(content)
-        os.makedirs(target, exist_ok=True)
-        for name in files:
-            os.replace(os.path.join(tmp, name), os.path.join(target, name))
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
+    names = _ordered(files)
+    if not os.path.isdir(target):
+        tmp = _exclusive(parent, os.mkdir)
+        try:
+            for name in names:
+                _write_file(os.path.join(tmp, name), files[name])
+            _sync_dir(tmp)
+            try:
+                os.rename(tmp, target)  # fails if out_dir has appeared meanwhile and is not empty
+                tmp = None
+            except OSError:
+                if not os.path.isdir(target):
+                    raise
+                _replace_into(target, {n: os.path.join(tmp, n) for n in names}, names)
+        finally:
+            if tmp is not None:
+                shutil.rmtree(tmp, ignore_errors=True)
+        _sync_dir(parent)
+    else:
+        staged: Dict[str, str] = {}
+        try:
+            for name in names:
+                staged[name] = _exclusive(target, lambda path, n=name: _write_file(path, files[n]))
+            _replace_into(target, staged, names)
+        finally:
+            for path in staged.values():  # only what is still staged: our own temporary files
+                if os.path.lexists(path):
+                    try:
+                        os.unlink(path)
+                    except OSError:
+                        pass
     return [os.path.join(out_dir, name) for name in files]
+
+
+def _replace_into(target: str, staged: Dict[str, str], names: Sequence[str]) -> None:
+    """os.replace each staged file onto its name in target, in the given order (report.md last)."""
+    for name in names:
+        os.replace(staged[name], os.path.join(target, name))
+    _sync_dir(target)
 
 
 class _Parser(argparse.ArgumentParser):

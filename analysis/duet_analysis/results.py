@@ -19,6 +19,10 @@ PAPER_FORMAT = "duet.paper_table/1"
 # The breakdown of tamp_time_s that newer results carry (Fig. 7b's stacked bars).
 BREAKDOWN_FIELDS = ("task_planning_time_s", "motion_planning_time_s", "timing_time_s")
 
+# A failure with this prefix is an exception inside duet (experiments/sweep.cpp), not the method
+# failing; duet run --resume runs such records again.
+INTERNAL_ERROR = "internal error"
+
 
 class InputError(Exception):
     """Bad input: where (file, line, JSON pointer) and what is wrong, in one line."""
@@ -265,6 +269,9 @@ def _parse_run(record: Any, path: str, line_no: int, methods: Sequence[Method],
         failure_c.fail(f"expected null for a successful run, found {_found(failure_c.value)}")
     if not success and not isinstance(failure_c.value, str):
         failure_c.fail(f"expected a string for an unsuccessful run, found {_found(failure_c.value)}")
+    if not success and failure_c.value.startswith(INTERNAL_ERROR):
+        # duet's own failure (sweep.cpp), not the method's: the run is redone by --resume.
+        failure_c.fail("is an internal error of duet; rerun the sweep with --resume to redo it, then analyse")
     relocated = c.at("relocated").integer(0)
     switches = c.at("switches").integer(0)
     rate_c = c.at("switching_rate")

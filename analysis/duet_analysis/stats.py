@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import warnings
 from dataclasses import asdict, dataclass
+from fractions import Fraction
 from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
@@ -22,7 +23,8 @@ BOOTSTRAP_RESAMPLES = 10_000
 BOOTSTRAP_SEED = 2022  # a fresh numpy default_rng(2022) for every interval: same inputs, same bytes
 CONFIDENCE = 0.95
 DECIMALS = 12  # differences are rounded before ranking, so float noise neither breaks ties nor hides zeros
-EXACT_MAX_N = 50  # exact Wilcoxon distribution up to this many non-zero differences (without ties)
+EXACT_MAX_N = 400  # exact (conditional) Wilcoxon distribution up to this many non-zero differences
+ALPHA = 0.05  # significance level of the footnote on tests that disagree (report.py)
 PAIRED_MEASURES = ("switching_rate", "makespan")
 
 # What the paper's text states about SEARCH (Section V-B), beside what its Table II
@@ -99,7 +101,7 @@ def bootstrap_reduction_ci(reference: np.ndarray, other: np.ndarray, resamples: 
 
 @dataclass
 class WilcoxonResult:
-    statistic: Optional[float]  # min(R+, R-), scipy's two-sided statistic
+    statistic: Optional[float]  # min(R+, R-), scipy's two-sided statistic (midranks)
     p: Optional[float]  # None: no pairs, no test
     method: str  # "exact", "normal" or "none"
     n_nonzero: int
@@ -110,24 +112,76 @@ def nonzero_differences(d: np.ndarray) -> np.ndarray:
     return d[d != 0]
 
 
+def doubled_midranks(nz: np.ndarray) -> np.ndarray:
+    """2 × the ranks of |d|, ties averaged: midranks are multiples of 1/2, so these are integers."""
+    return np.rint(2.0 * scipy.stats.rankdata(np.abs(nz))).astype(np.int64)
+
+
+def sign_flip_lower_tail(ranks2: Sequence[int], m: int) -> int:
+    """The number of the 2^n sign patterns whose W+ (in doubled ranks) is at most m, exactly.
+
+    The null distribution of W+ given the observed midranks is the convolution over the items of
+    {0, 2·rank}, each with probability 1/2; its counts are the coefficients of prod (1 + x^r). The
+    polynomial is held as one Python integer with x = 2^B (B bits per coefficient, more than any
+    count, which is at most 2^n), so multiplying by (1 + x^r) is g + (g << r·B), and coefficients
+    above x^m, which the tail never needs, are cut off."""
+    if m < 0:
+        return 0
+    n = len(ranks2)
+    bits = 8 * (n // 8 + 1)  # whole bytes, > n: no carry between coefficients
+    limit = (m + 1) * bits
+    mask = (1 << limit) - 1
+    g = 1
+    for r in sorted(int(r) for r in ranks2):
+        if r > m:
+            continue  # a positive sign here alone exceeds m: adds nothing to the tail
+        g += g << (r * bits)
+        if g.bit_length() > limit + limit // 2:  # trim now and then, not after every item
+            g &= mask
+    g &= mask
+    # Sum of the coefficients x^0 .. x^m: byte j of every coefficient summed separately, weighted 256^j.
+    table = np.frombuffer(g.to_bytes(limit // 8, "little"), dtype=np.uint8).reshape(m + 1, bits // 8)
+    return sum(int(c) << (8 * j) for j, c in enumerate(table.sum(axis=0, dtype=np.int64)))
+
+
+def exact_signed_rank_p(nz: np.ndarray) -> Tuple[float, float]:
+    """(statistic, two-sided p) of the exact sign-flip test conditional on the observed midranks:
+    p = P(|W+ - E| >= |w - E|), every sign pattern equally likely under H0. Doubled ranks make W+,
+    E = n(n + 1)/4 (doubled: n(n + 1)/2, an integer) and the comparison exact integers."""
+    ranks2 = doubled_midranks(nz)
+    n = int(ranks2.size)
+    total = int(ranks2.sum())  # n(n + 1)
+    centre = total // 2
+    w = int(ranks2[nz > 0].sum())
+    statistic = min(w, total - w) / 2.0
+    k = abs(w - centre)
+    if k == 0:
+        return statistic, 1.0
+    # The distribution is symmetric about the centre (flip every sign), and for k > 0 the two tails
+    # are disjoint: P(|W+ - E| >= k) = 2 P(W+ <= E - k).
+    lower = sign_flip_lower_tail(ranks2, centre - k)
+    return statistic, float(Fraction(2 * lower, 2 ** n))
+
+
 def wilcoxon(d: np.ndarray) -> WilcoxonResult:
     """Two-sided Wilcoxon signed-rank test of paired differences, zero differences dropped
-    (zero_method="wilcox"). Exact null distribution when the non-zero |d| are untied and at most
-    EXACT_MAX_N, else the normal approximation with tie and continuity correction."""
+    (zero_method="wilcox"). Exact: the sign-flip distribution conditional on the midranks (ties
+    and all) up to EXACT_MAX_N non-zero differences; above, the normal approximation with tie and
+    continuity correction."""
     d = np.asarray(d, dtype=float)
     if d.size == 0:
         return WilcoxonResult(None, None, "none", 0)
     nz = nonzero_differences(d)
     if nz.size == 0:
         return WilcoxonResult(0.0, 1.0, "none", 0)  # no difference at all: no evidence against H0
-    tied = np.unique(np.abs(nz)).size < nz.size
-    method = "exact" if not tied and nz.size <= EXACT_MAX_N else "approx"
+    if nz.size <= EXACT_MAX_N:
+        statistic, p = exact_signed_rank_p(nz)
+        return WilcoxonResult(statistic, p, "exact", int(nz.size))
     with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # "sample size too small for normal approximation"
-        res = scipy.stats.wilcoxon(nz, zero_method="wilcox", correction=(method == "approx"),
-                                   alternative="two-sided", method=method)
-    p = min(1.0, float(res.pvalue))
-    return WilcoxonResult(float(res.statistic), p, "exact" if method == "exact" else "normal", int(nz.size))
+        warnings.simplefilter("ignore")
+        res = scipy.stats.wilcoxon(nz, zero_method="wilcox", correction=True, alternative="two-sided",
+                                   method="approx")
+    return WilcoxonResult(float(res.statistic), min(1.0, float(res.pvalue)), "normal", int(nz.size))
 
 
 def rank_biserial(d: np.ndarray) -> Optional[float]:
@@ -173,6 +227,9 @@ class Comparison:
     p: Optional[float]
     rank_biserial: Optional[float]
     p_holm: Optional[float] = None
+    # Holm-adjusted p < ALPHA while the CI of the mean difference contains 0: the rank test sees a
+    # consistent shift in most pairs, the mean is pulled by a few large differences (footnoted).
+    significant_but_ci_contains_0: bool = False
 
     def as_dict(self) -> Dict[str, object]:
         d = asdict(self)
@@ -214,7 +271,14 @@ def comparisons(data: Dataset, measure_key: str) -> List[Comparison]:
                 out.append(compare(data, n, m.name, measure_key))
     for c, adj in zip(out, holm([c.p for c in out])):
         c.p_holm = adj
+        c.significant_but_ci_contains_0 = ci_disagrees(c)
     return out
+
+
+def ci_disagrees(c: Comparison, alpha: float = ALPHA) -> bool:
+    """The Wilcoxon test is significant after Holm but the bootstrap CI of the mean contains 0."""
+    return (c.p_holm is not None and c.p_holm < alpha and c.ci95 is not None
+            and c.ci95[0] <= 0.0 <= c.ci95[1])
 
 
 # --- the headline claim (Section V-B, Table II) -------------------------------------------------

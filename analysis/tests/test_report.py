@@ -6,7 +6,7 @@ import os
 import pytest
 
 from conftest import CLAIM, FIXTURES, MOTION, PAPER_DIR, TASK, cli, header, run, write_jsonl
-from duet_analysis.report import OUTPUTS, build
+from duet_analysis.report import OUTPUTS, build, write_outputs
 
 EXPECTED = ["table1.md", "table1.tex", "table2.md", "table2.tex", "statistics.md", "statistics.json",
             "claim.md", "fig7.png", "fig7.svg", "fig8.png", "fig8.svg", "report.md"]
@@ -114,11 +114,14 @@ def _bad_cases(tmp):
     cases["no runs"] = (write_jsonl(tmp / "empty.jsonl", [header()]), ":1: (document): no run records", [])
     first = write_jsonl(tmp / "good.jsonl", good)
     cases["duplicate across files"] = (write_jsonl(tmp / "dup2.jsonl", good), ":2: /instance: duplicate run", [first])
+    r = run(success=False, failure="internal error: vector::_M_range_check")
+    cases["internal error"] = (write_jsonl(tmp / "internal.jsonl", [header(), r]),
+                               ":2: /failure: is an internal error of duet; rerun the sweep with --resume", [])
     return cases
 
 
 @pytest.mark.parametrize("case", ["missing file", "not JSON", "wrong format", "missing field", "ill-typed",
-                                  "duplicate", "no runs", "duplicate across files"])
+                                  "duplicate", "no runs", "duplicate across files", "internal error"])
 def test_bad_input_exits_2_with_one_line_and_writes_nothing(tmp_path, case):
     bad, where, before = _bad_cases(tmp_path)[case]
     out = tmp_path / "out"
@@ -149,3 +152,147 @@ def test_a_bad_paper_dir_and_a_file_as_out_are_bad_input(tmp_path):
 
 def test_fixtures_stay_small():
     assert sum(os.path.getsize(os.path.join(FIXTURES, n)) for n in os.listdir(FIXTURES)) < 200_000
+
+
+# --- the footnote on tests that disagree ------------------------------------------------------
+
+
+def _shift_with_an_outlier(tmp_path):
+    """SEARCH slightly longer than GREEDY on 19 instances and 40 s shorter on one."""
+    recs = [header(objects=20)]
+    for i in range(20):
+        recs.append(run(f"i{i:02d}", "search", makespan=20.0))
+        recs.append(run(f"i{i:02d}", "greedy", makespan=19.5 + i * 0.01 if i else 60.0))
+    return write_jsonl(tmp_path / "r.jsonl", recs)
+
+
+def test_a_significant_shift_with_a_ci_containing_0_is_footnoted(tmp_path):
+    out = build([_shift_with_an_outlier(tmp_path)], PAPER_DIR)
+    stats = out["statistics.md"].decode()
+    row = [line for line in stats.splitlines() if line.startswith("| 20 | GREEDY |")][1]  # the makespan row
+    assert "-1.62 [" in row and " † |" in row
+    assert stats.count("†") == 2  # the marker and its note
+    note = [line for line in stats.splitlines() if line.startswith("† ")]
+    assert len(note) == 1 and "the two tests disagree" in note[0].lower()
+    assert "consistent shift in most pairs" in note[0] and "a few large differences" in note[0]
+    assert note[0] in out["report.md"].decode()
+    assert " † |" in out["report.md"].decode()
+    rows = json.loads(out["statistics.json"])["comparisons"]
+    assert [c["significant_but_ci_contains_0"] for c in rows["makespan"]] == [True]
+    assert [c["significant_but_ci_contains_0"] for c in rows["switching_rate"]] == [False]
+
+
+def test_no_footnote_when_the_tests_agree(motion_outputs):
+    files = _files(motion_outputs[0][0])
+    assert "†" not in files["statistics.md"].decode() and "†" not in files["report.md"].decode()
+
+
+# --- writing: all outputs appear together -----------------------------------------------------
+
+
+@pytest.fixture
+def outputs():
+    return {name: f"new {name}\n".encode() for name in OUTPUTS}
+
+
+@pytest.fixture
+def moves(monkeypatch):
+    """Records os.rename and os.replace calls (source, destination); fail_at=k makes the k-th raise."""
+    calls = {"rename": [], "replace": [], "fail_at": None}
+    real_rename, real_replace = os.rename, os.replace
+
+    def rename(src, dst):
+        calls["rename"].append((src, dst))
+        return real_rename(src, dst)
+
+    def replace(src, dst):
+        calls["replace"].append((src, dst))
+        if calls["fail_at"] == len(calls["replace"]):
+            raise OSError(28, "No space left on device")
+        return real_replace(src, dst)
+
+    monkeypatch.setattr(os, "rename", rename)
+    monkeypatch.setattr(os, "replace", replace)
+    return calls
+
+
+def _umask():
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def _no_temporaries(*folders):
+    return not [n for f in folders for n in os.listdir(f) if n.startswith(".duet-analysis-")]
+
+
+def test_a_new_folder_appears_in_one_rename(tmp_path, outputs, moves):
+    target = tmp_path / "a" / "report"
+    written = write_outputs(str(target), outputs)
+    assert written == [os.path.join(str(target), n) for n in OUTPUTS]
+    assert len(moves["rename"]) == 1 and moves["replace"] == []
+    src, dst = moves["rename"][0]
+    assert dst == str(target) and os.path.basename(src).startswith(".duet-analysis-")
+    assert _files(str(target)) == outputs
+    assert _no_temporaries(str(tmp_path / "a"))
+    assert (os.stat(target).st_mode & 0o777) == 0o777 & ~_umask()  # not mkdtemp's 0700
+    assert (os.stat(target / "report.md").st_mode & 0o777) == 0o666 & ~_umask()
+
+
+def test_an_existing_folder_gets_report_md_last_and_keeps_other_files(tmp_path, outputs, moves):
+    target = tmp_path / "reproduction"
+    target.mkdir()
+    (target / "results-n20.jsonl").write_bytes(b"results\n")
+    (target / "run-info.json").write_bytes(b"{}\n")
+    (target / "report.md").write_bytes(b"old report\n")
+    (target / "table1.md").write_bytes(b"old table\n")
+    write_outputs(str(target), outputs)
+    assert moves["rename"] == []
+    assert [os.path.basename(d) for _, d in moves["replace"]] == [n for n in OUTPUTS if n != "report.md"] + ["report.md"]
+    assert all(os.path.dirname(s) == str(target) for s, _ in moves["replace"])  # staged inside the folder
+    files = _files(str(target))
+    assert files.pop("results-n20.jsonl") == b"results\n" and files.pop("run-info.json") == b"{}\n"
+    assert files == outputs
+    assert _no_temporaries(str(target), str(tmp_path))
+
+
+def test_an_interrupted_replace_leaves_the_old_report_md(tmp_path, outputs, moves):
+    target = tmp_path / "out"
+    target.mkdir()
+    old = {n: f"old {n}\n".encode() for n in OUTPUTS}
+    for n, content in old.items():
+        (target / n).write_bytes(content)
+    (target / "results-n12.jsonl").write_bytes(b"results\n")
+    moves["fail_at"] = 3
+    with pytest.raises(OSError):
+        write_outputs(str(target), outputs)
+    files = _files(str(target))
+    assert files["report.md"] == old["report.md"]  # the analysis is not marked complete
+    assert files["results-n12.jsonl"] == b"results\n"
+    assert [n for n in OUTPUTS if files[n] == outputs[n]] == OUTPUTS[:2]
+    assert sorted(files) == sorted(OUTPUTS + ["results-n12.jsonl"])
+    assert _no_temporaries(str(target))
+
+
+def test_a_failure_while_staging_changes_nothing(tmp_path, outputs, monkeypatch):
+    import duet_analysis.report as report_module
+    target = tmp_path / "out"
+    target.mkdir()
+    (target / "report.md").write_bytes(b"old report\n")
+    real, count = report_module._write_file, []
+
+    def write_file(path, content):
+        count.append(path)
+        if len(count) == 5:
+            raise OSError(28, "No space left on device")
+        return real(path, content)
+
+    monkeypatch.setattr(report_module, "_write_file", write_file)
+    with pytest.raises(OSError):
+        write_outputs(str(target), outputs)
+    assert _files(str(target)) == {"report.md": b"old report\n"}
+    count.clear()
+    with pytest.raises(OSError):
+        write_outputs(str(tmp_path / "fresh"), outputs)
+    assert not (tmp_path / "fresh").exists()
+    assert _no_temporaries(str(tmp_path))

@@ -160,3 +160,15 @@ def test_labels_must_agree_across_files(tmp_path):
     with pytest.raises(InputError) as e:
         load_results([a, b])
     assert str(e.value).startswith(f"{b}:1: /header/methods/1/label: ")
+
+
+def test_internal_error_runs_are_bad_input(tmp_path):
+    # An exception inside duet (sweep.cpp's "internal error: ..."), not a failure of the method.
+    bad = run(instance="b", success=False, failure="internal error: std::bad_alloc")
+    text, p = _error(tmp_path, [header(), run(instance="a"), bad])
+    assert text == (f"{p}:3: /failure: is an internal error of duet; rerun the sweep with --resume to redo "
+                    f"it, then analyse")
+    # Only the prefix counts, as in sweep.cpp; other failures stay method failures.
+    ok = write_jsonl(tmp_path / "ok.jsonl", [header(), run(instance="a", success=False, failure="no plan"),
+                                             run(instance="b", success=False, failure="no internal error here")])
+    assert [r.failure for r in load_results([ok]).runs] == ["no plan", "no internal error here"]

@@ -5,21 +5,31 @@ import math
 
 import numpy as np
 import pytest
+import scipy.stats
 
 from conftest import MOTION, TASK, header, read_records, run, write_jsonl
 from duet_analysis.results import load_results
-from duet_analysis.stats import (bootstrap_mean_ci, bootstrap_reduction_ci, comparisons, holm, rank_biserial,
-                                 relative_reduction, wilcoxon)
+from duet_analysis.stats import (EXACT_MAX_N, bootstrap_mean_ci, bootstrap_reduction_ci, comparisons,
+                                 doubled_midranks, holm, rank_biserial, relative_reduction, sign_flip_lower_tail,
+                                 ci_disagrees, wilcoxon)
+
+
+def midranks(a):
+    """Ranks of a, ties averaged, by definition (no scipy)."""
+    s = sorted(a)
+    return np.asarray([np.mean([j + 1 for j, y in enumerate(s) if y == x]) for x in a])
 
 
 def exact_two_sided(d):
-    """Wilcoxon's exact null: every sign pattern of the ranks 1..n is equally likely."""
-    n = len(d)
-    ranks = np.argsort(np.argsort(np.abs(d))) + 1
-    t = ranks[np.asarray(d) > 0].sum()
-    sums = np.asarray([sum(r for r, s in zip(range(1, n + 1), signs) if s)
-                       for signs in itertools.product([0, 1], repeat=n)])
-    return min(1.0, 2 * min(np.mean(sums <= t), np.mean(sums >= t)))
+    """Brute force: every sign pattern of the observed (mid)ranks of the non-zero |d| is equally
+    likely; p = P(|W+ - E| >= |w - E|)."""
+    d = np.asarray([x for x in d if x != 0], dtype=float)
+    ranks = midranks(np.abs(d))
+    e = ranks.sum() / 2
+    w = ranks[d > 0].sum()
+    hits = sum(abs(sum(r for r, s in zip(ranks, signs) if s) - e) >= abs(w - e) - 1e-9
+               for signs in itertools.product([0, 1], repeat=d.size))
+    return hits / 2 ** d.size
 
 
 def normal_two_sided(d):
@@ -27,7 +37,7 @@ def normal_two_sided(d):
     d = np.asarray([x for x in d if x != 0], dtype=float)
     n = d.size
     a = np.abs(d)
-    ranks = np.asarray([np.mean([j + 1 for j, y in enumerate(sorted(a)) if y == x]) for x in a])
+    ranks = midranks(a)
     r_plus = ranks[d > 0].sum()
     mean = n * (n + 1) / 4
     _, counts = np.unique(a, return_counts=True)
@@ -51,18 +61,75 @@ def test_zeros_are_dropped_before_the_exact_test():
     assert w.p == pytest.approx(exact_two_sided([1.0, 2.0, -3.0, 4.0]))
 
 
-def test_ties_use_the_normal_approximation():
-    d = [100.0, 100.0, 100.0, 0.0, 50.0, -50.0, 25.0]
-    w = wilcoxon(np.asarray(d))
-    assert w.method == "normal"
-    assert w.p == pytest.approx(normal_two_sided(d), rel=1e-12)
+def test_exact_matches_scipy_for_untied_samples():
+    d = np.asarray([0.7, -1.9, 2.4, 3.1, -0.2, 5.6, 4.05, 6.3])
+    w = wilcoxon(d)
+    ref = scipy.stats.wilcoxon(d, method="exact")
+    assert w.method == "exact"
+    assert w.p == pytest.approx(ref.pvalue, rel=1e-12)
+    assert w.statistic == ref.statistic
+    rng = np.random.default_rng(3)
+    for n in (1, 2, 5, 12, 25, 40):
+        d = rng.normal(0.4, 1.0, size=n)
+        assert wilcoxon(d).p == pytest.approx(scipy.stats.wilcoxon(d, method="exact").pvalue, rel=1e-12), n
+
+
+def test_exact_with_ties():
+    assert wilcoxon(np.full(5, 12.5)).p == 0.0625  # 2 of the 2^5 patterns are as extreme: all + or all -
+    assert wilcoxon(np.full(5, -3.0)).p == 0.0625
+    assert wilcoxon(np.asarray([1.0, -1.0, 2.0, -2.0, 0.0])).p == 1.0  # symmetric: W+ = E
+    assert wilcoxon(np.asarray([3.0, -3.0])).p == 1.0
+    w = wilcoxon(np.asarray([100.0, 100.0, 100.0, 0.0, 50.0, -50.0, 25.0]))
+    assert (w.method, w.n_nonzero) == ("exact", 6)
+    assert w.statistic == 2.5  # R- = midrank of |-50| (2.5 over 2 and 3)
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_exact_with_ties_matches_enumeration(seed):
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(1, 11))
+    d = rng.integers(-3, 4, size=n).astype(float) * 12.5  # heavily tied, zeros included
+    w = wilcoxon(d)
+    if not np.any(d):
+        assert w.p == 1.0 and w.method == "none"
+    else:
+        assert w.method == "exact" and w.n_nonzero == np.count_nonzero(d)
+        assert w.p == pytest.approx(exact_two_sided(d), rel=1e-12, abs=0.0)
+
+
+def test_lower_tail_counts_are_exact_integers():
+    # Against a plain dynamic programme over Python integers, with ties and more than 64 items
+    # (counts beyond any float or int64).
+    rng = np.random.default_rng(7)
+    nz = rng.integers(1, 9, size=90).astype(float)
+    ranks2 = doubled_midranks(nz)
+    assert np.all(ranks2 == np.rint(2 * midranks(nz)))
+    counts = [1] + [0] * int(ranks2.sum())
+    for r in ranks2:
+        counts = [c + (counts[k - r] if k >= r else 0) for k, c in enumerate(counts)]
+    for m in (-1, 0, 5, 100, 2000, int(ranks2.sum()) // 2, int(ranks2.sum())):
+        assert sign_flip_lower_tail(ranks2, m) == sum(counts[:m + 1]), m
+    assert sum(counts) == 2 ** 90
+
+
+def test_exact_up_to_400_then_normal():
+    rng = np.random.default_rng(11)
+    d = rng.integers(1, 30, size=EXACT_MAX_N + 1).astype(float) * rng.choice([-1.0, 1.0], size=EXACT_MAX_N + 1)
+    d[:60] = np.abs(d[:60])
+    w = wilcoxon(d[:EXACT_MAX_N])
+    assert w.method == "exact" and w.n_nonzero == EXACT_MAX_N
+    assert w.p == pytest.approx(normal_two_sided(d[:EXACT_MAX_N]), rel=0.05)  # large n: close to normal
+    big = wilcoxon(d)
+    assert big.method == "normal" and big.n_nonzero == EXACT_MAX_N + 1
+    assert big.p == pytest.approx(normal_two_sided(d), rel=1e-12)
 
 
 def test_float_noise_neither_breaks_ties_nor_hides_zeros():
     third = 1.0 / 3.0
     d = np.asarray([1.0 - 2 * third, third, 2 * third - third, 0.1 + 0.2 - 0.3])
     w = wilcoxon(d)
-    assert w.n_nonzero == 3 and w.method == "normal"  # three tied thirds, one zero
+    assert w.n_nonzero == 3 and w.method == "exact"  # three tied thirds, one zero
+    assert w.p == 0.25
 
 
 def test_degenerate_cases_do_not_crash():
@@ -148,3 +215,23 @@ def test_a_hand_made_family(tmp_path):
     assert r.p == 1.0 and r.rank_biserial is None and r.mean_difference == 0.0
     assert g.p_holm == pytest.approx(min(1.0, 2 * g.p))  # family of two
     assert r.p_holm == 1.0
+
+
+def _shift_with_an_outlier(tmp_path):
+    """SEARCH 0.5 s longer than GREEDY on 19 instances and 40 s shorter on one: Wilcoxon sees the
+    shift, the mean difference's CI contains 0. RANDOM is 2 s faster everywhere: both agree."""
+    recs = [header(objects=20)]
+    for i in range(20):
+        recs.append(run(f"i{i:02d}", "search", makespan=20.0))
+        recs.append(run(f"i{i:02d}", "greedy", makespan=19.5 + i * 0.01 if i else 60.0))
+        recs.append(run(f"i{i:02d}", "random", makespan=22.0 + i * 0.01))
+    return load_results([write_jsonl(tmp_path / "r.jsonl", recs)])
+
+
+def test_significant_rank_test_with_a_ci_containing_0_is_flagged(tmp_path):
+    rows = {c.method: c for c in comparisons(_shift_with_an_outlier(tmp_path), "makespan")}
+    g, r = rows["greedy"], rows["random"]
+    assert g.p_holm < 0.05 and g.ci95[0] <= 0.0 <= g.ci95[1]
+    assert g.significant_but_ci_contains_0 and ci_disagrees(g)
+    assert r.p_holm < 0.05 and r.ci95[1] < 0 and not r.significant_but_ci_contains_0
+    assert g.as_dict()["significant_but_ci_contains_0"] is True

@@ -2,13 +2,21 @@
 
 namespace duet {
 
+// Every method, in the paper's column order: name, label, offline, description.
+// A new method is one file in this folder defining make_<name>(std::uint64_t),
+// plus one X(...) line here, which also declares its factory.
+#define DUET_ALLOCATORS(X)                                                                         \
+  X(search, "SEARCH", true, "uniform-cost search maximizing switches (paper §IV-B1)")              \
+  X(greedy, "GREEDY", false, "online: switch robots whenever the other can access (paper §IV-B2)") \
+  X(distance, "DISTANCE", false, "online: the closer robot that can access (paper §V)")            \
+  X(random, "RANDOM", false, "online: a random robot that can access (paper §V)")
+
+#define DUET_DECLARE_FACTORY(name, label, offline, description) std::unique_ptr<Allocator> make_##name(std::uint64_t run_seed);
+DUET_ALLOCATORS(DUET_DECLARE_FACTORY)
+
 const std::vector<AllocatorInfo>& allocator_registry() {
-  static const std::vector<AllocatorInfo> registry{
-      {"search", "SEARCH", true, "uniform-cost search maximizing switches (paper §IV-B1)", make_search},
-      {"greedy", "GREEDY", false, "online: switch robots whenever the other can access (paper §IV-B2)", make_greedy},
-      {"distance", "DISTANCE", false, "online: the closer robot that can access (paper §V)", make_distance},
-      {"random", "RANDOM", false, "online: a random robot that can access (paper §V)", make_random},
-  };
+#define DUET_ENTRY(name, label, offline, description) {#name, label, offline, description, make_##name},
+  static const std::vector<AllocatorInfo> registry{DUET_ALLOCATORS(DUET_ENTRY)};
   return registry;
 }
 

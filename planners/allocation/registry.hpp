@@ -1,6 +1,7 @@
 // The allocation methods by name (DESIGN §6, §13): the command-line tool and
 // the results header both read this table.  A new method is one new file in
-// this folder defining make_<name>(), plus one line in registry.cpp.
+// this folder defining make_<name>(), plus one line in registry.cpp (the
+// build picks up every .cpp file here).
 #pragma once
 
 #include <cstdint>
@@ -30,7 +31,7 @@ const AllocatorInfo* find_allocator(std::string_view name);
 /// "search, greedy, distance, random": for error messages.
 std::string allocator_names();
 
-// The factories, one per file.
+// The paper's factories, one per file (tests and benchmarks call them directly).
 std::unique_ptr<Allocator> make_search(std::uint64_t run_seed);
 std::unique_ptr<Allocator> make_greedy(std::uint64_t run_seed);
 std::unique_ptr<Allocator> make_distance(std::uint64_t run_seed);

@@ -332,7 +332,7 @@ TEST_F(Cli, MergeRefusesWhatIsNotOneWholeSweep) {
     ASSERT_EQ(duet("run --instances i.json --motion none" + shard + " --out s" + std::to_string(k) + ".jsonl").status, 0);
     ASSERT_EQ(duet("run --instances j.json --motion none" + shard + " --out t" + std::to_string(k) + ".jsonl").status, 0);
   }
-  expect_bad("merge --out out.jsonl s0.jsonl", "shard 1/2 is missing");
+  expect_bad("merge --out out.jsonl s0.jsonl", "s0.jsonl: /header/shard/count: is 2 but shard 1/2 is not among");
   expect_bad("merge --out out.jsonl s0.jsonl s0.jsonl", "s0.jsonl: /header/shard/index");
   expect_bad("merge --out out.jsonl s0.jsonl t1.jsonl", "t1.jsonl: /header/");
   expect_bad("merge --out out.jsonl s0.jsonl nothing.jsonl", "nothing.jsonl");
@@ -342,6 +342,31 @@ TEST_F(Cli, MergeRefusesWhatIsNotOneWholeSweep) {
   expect_bad("merge --out out.jsonl s0.jsonl s1.jsonl", "s1.jsonl: /line/9: ends in an unfinished record");
   write("s1.jsonl", s1.substr(0, s1.rfind('\n', s1.size() - 2) + 1));
   expect_bad("merge --out out.jsonl s0.jsonl s1.jsonl", "s1.jsonl: (document): misses run");
+  // A run that ended in an internal error must be rerun, not merged.
+  {
+    std::istringstream in(s1);
+    std::string text, line;
+    for (int k = 1; std::getline(in, line); ++k) {
+      if (k == 3) {
+        json r = json::parse(line);
+        r["success"] = false;
+        r["failure"] = "internal error: injected";
+        line = r.dump();
+      }
+      text += line + "\n";
+    }
+    write("s1.jsonl", text);
+  }
+  expect_bad("merge --out out.jsonl s0.jsonl s1.jsonl", "s1.jsonl: /line/3/failure: is an internal error");
+  // Shard fields that make no sense.
+  {
+    std::string text = slurp(path("s0.jsonl"));
+    const std::size_t at = text.find("\"shard\":{\"count\":2");
+    ASSERT_NE(at, std::string::npos);
+    text.replace(at, std::string("\"shard\":{\"count\":2").size(), "\"shard\":{\"count\":0");
+    write("z0.jsonl", text);
+  }
+  expect_bad("merge --out out.jsonl z0.jsonl s1.jsonl", "z0.jsonl: /header/shard: expected 0 <= index < count");
   write("s1.jsonl", s1);
   write("out.jsonl", "");
   const Result r = duet("merge --out out.jsonl s0.jsonl s1.jsonl");
