@@ -123,7 +123,11 @@ std::string python_interpreter() {
 
 int run_reproduce(const ReproduceOptions& options) {
   const auto start = std::chrono::steady_clock::now();
-  std::filesystem::create_directories(options.out);
+  std::error_code ec;
+  if (std::filesystem::exists(options.out, ec) && !std::filesystem::is_directory(options.out, ec))
+    throw InputError(options.out, "", "is not a folder; --out names the folder to write the protocol into");
+  std::filesystem::create_directories(options.out, ec);
+  if (!std::filesystem::is_directory(options.out, ec)) throw InputError(options.out, "", "cannot be created as a folder");
   const Scene scene = *scene_preset("paper");
   // The paper's four methods, whatever else the registry holds.
   const std::vector<std::string> methods(std::begin(kPaperMethods), std::end(kPaperMethods));

@@ -374,6 +374,12 @@ TEST_F(Cli, MergeRefusesWhatIsNotOneWholeSweep) {
   EXPECT_NE(r.err.find("already exists"), std::string::npos) << r.err;
 }
 
+TEST_F(Cli, ReproduceRefusesAFileAsItsFolder) {
+  write("taken", "not a folder");
+  expect_bad("reproduce --motion none --out taken", "taken: (document): is not a folder", "taken/results-n12.jsonl");
+  EXPECT_EQ(slurp(path("taken")), "not a folder");
+}
+
 TEST_F(Cli, ReproduceAtTaskLevel) {
   const Result r = duet("reproduce --motion none --out rep");
   ASSERT_EQ(r.status, 0) << r.err;

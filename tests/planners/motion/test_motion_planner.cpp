@@ -120,7 +120,9 @@ TEST(MotionPlanner, TwoArmPathsKeepTheArmsApart) {
     expect_dense_valid(planner, q, r);
   }
   EXPECT_GT(tried, 0);
-  SUCCEED() << solved << " of " << tried << " two-arm queries solved";
+  // The property must be checked on real paths: most of these queries solve
+  // (the benchmark solves 16 of 16), so a planner that returns none fails here.
+  EXPECT_GE(2 * solved, tried) << solved << " of " << tried << " two-arm queries solved";
 }
 
 TEST(MotionPlanner, SameSeedSamePathOnAnyThread) {
