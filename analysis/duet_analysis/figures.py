@@ -7,6 +7,7 @@ same PNG and SVG bytes.
 
 from __future__ import annotations
 
+import colorsys
 import io
 from typing import Dict, List, Optional, Sequence, Tuple
 
@@ -35,14 +36,22 @@ RC = {
     "savefig.dpi": DPI,
     "path.simplify": True,
 }
-COLORS = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f"]
+# One colour per method, by its place among the methods present (header order): matplotlib's tab10 (grey
+# last) and then tab20's light shades; past those, hues spread by the golden angle. Deterministic.
+COLORS = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f",
+          "#bcbd22", "#17becf", "#aec7e8", "#ffbb78", "#98df8a", "#ff9896", "#c5b0d5", "#c49c94",
+          "#f7b6d2", "#dbdb8d", "#9edae5", "#c7c7c7"]
 BREAKDOWN_LABELS = {"task_planning_time_s": "task planning", "motion_planning_time_s": "motion planning",
                     "timing_time_s": "timing", "other": "other"}
 HATCHES = ["", "///", "...", "xxx"]
 
 
 def _color(i: int) -> str:
-    return COLORS[i % len(COLORS)]
+    if i < len(COLORS):
+        return COLORS[i]
+    hue = ((i - len(COLORS)) * 0.381966) % 1.0  # golden-angle steps: distinct, never repeating
+    r, g, b = colorsys.hsv_to_rgb(hue, 0.75, 0.8)
+    return f"#{round(r * 255):02x}{round(g * 255):02x}{round(b * 255):02x}"
 
 
 def _save(fig: Figure) -> Tuple[bytes, bytes]:
@@ -80,6 +89,8 @@ def _grouped(ax: Axes, sizes: Sequence[int], labels: Sequence[str],
                 else:  # the paper alone on this axis: in the method's colour
                     ax.errorbar(x, p[0], yerr=err, fmt="D", ms=5.5, mfc=_color(j), mec="black",
                                 mew=0.6, ecolor="#333333", elinewidth=0.8, capsize=2)
+    if not ours and any(all((n, j) not in paper for n in sizes) for j in range(k)):
+        ax.set_xlim(-0.5, len(sizes) - 0.5)  # the paper alone, without a method of one's own: keep its slot
     ax.set_xticks(range(len(sizes)))
     ax.set_xticklabels([f"N = {n}" for n in sizes])
     ax.set_ylabel(ylabel)
@@ -210,6 +221,9 @@ def _per_method(ax: Axes, labels: Sequence[str], ours: Sequence[Optional[Cell]],
             if p is not None:
                 ax.bar(j, p[0], 0.6, color=_color(j), alpha=0.55, hatch="///", edgecolor=_color(j),
                        yerr=p[1], capsize=3, error_kw={"elinewidth": 0.8, "ecolor": "#333333"})
+            else:  # a method the paper does not have (one's own): keep its slot, say why it is empty
+                ax.bar(j, 0.0, 0.6, color="none")
+                ax.text(j, 0.0, "not in\nthe paper", ha="center", va="bottom", fontsize=7.5, color="#555555")
             continue
         c = ours[j]
         if c is not None and c.mean is not None:

@@ -17,8 +17,8 @@ import sys
 from typing import Any, Dict, List, Optional, Sequence
 
 from .results import Dataset, InputError, PaperTable, load_paper_tables, load_results
-from .stats import (ALPHA, BOOTSTRAP_RESAMPLES, BOOTSTRAP_SEED, EXACT_MAX_N, PAIRED_MEASURES, Claim, Comparison,
-                    claim_check, paper_reduction, comparisons, measure_available)
+from .stats import (ALPHA, BOOTSTRAP_RESAMPLES, BOOTSTRAP_SEED, EXACT_MAX_N, PAIRED_MEASURES, REFERENCE, Claim,
+                    Comparison, claim_check, paper_reduction, comparisons, measure_available)
 from .tables import DASH, MEASURES, TABLE2_OBJECTS, render_latex, render_markdown, table1, table2
 
 OUTPUTS = ["table1.md", "table1.tex", "table2.md", "table2.tex", "statistics.md", "statistics.json",
@@ -69,9 +69,10 @@ def _rounded(value: Any) -> Any:
 # --- statistics.md ----------------------------------------------------------------------------
 
 
-def statistics_definitions() -> str:
+def statistics_definitions(ref: str = "SEARCH") -> str:
+    """ref: the reference method's label."""
     return (f"Runs pair by instance: every method ran the same instances (Section V-A). Difference = "
-            f"SEARCH − other. 95 % CI: percentile bootstrap of the mean difference over pairs "
+            f"{ref} − other. 95 % CI: percentile bootstrap of the mean difference over pairs "
             f"({_thousands(BOOTSTRAP_RESAMPLES)} resamples, numpy `default_rng({BOOTSTRAP_SEED})`). p: two-sided "
             f"Wilcoxon signed-rank test with zero differences dropped (`zero_method=\"wilcox\"`). Test "
             f"\"exact\" (up to {EXACT_MAX_N} non-zero differences): the exact null distribution given the "
@@ -82,7 +83,7 @@ def statistics_definitions() -> str:
             f"p is n/a when there are no pairs, 1 when every difference is zero. p (Holm): Holm's "
             f"step-down adjustment over all comparisons of that measure in this report (every other "
             f"method × every N). r: matched-pairs rank-biserial correlation (R+ − R−)/(R+ + R−) over the "
-            f"non-zero differences; +1 means SEARCH is larger in every pair that differs.")
+            f"non-zero differences; +1 means {ref} is larger in every pair that differs.")
 
 
 DISAGREE_MARK = "†"
@@ -94,8 +95,10 @@ def disagreement_note() -> str:
             f"a shift of the median); the mean is pulled by a few large differences, which widen its interval.")
 
 
-def render_statistics(data: Dataset, results: Dict[str, List[Comparison]], heading: str = "#") -> str:
-    lines = [f"{heading} Paired comparisons: SEARCH against each other method", "", statistics_definitions(), ""]
+def render_statistics(data: Dataset, results: Dict[str, List[Comparison]], heading: str = "#",
+                      reference: str = REFERENCE) -> str:
+    ref = data.label(reference)
+    lines = [f"{heading} Paired comparisons: {ref} against each other method", "", statistics_definitions(ref), ""]
     for key in PAIRED_MEASURES:
         m = MEASURES[key]
         title = "Switching rate (%)" if key == "switching_rate" else "Makespan (s)"
@@ -105,17 +108,17 @@ def render_statistics(data: Dataset, results: Dict[str, List[Comparison]], headi
             continue
         rows = results[key]
         if not rows:
-            lines += ["No comparison: SEARCH and another method never ran at the same N.", ""]
+            lines += [f"No comparison: {ref} and another method never ran at the same N.", ""]
             continue
         dec = _decimals(m.unit)
-        lines.append("| N | SEARCH vs | pairs | non-zero | SEARCH mean | other mean | difference [95 % CI] "
+        lines.append(f"| N | {ref} vs | pairs | non-zero | {ref} mean | other mean | difference [95 % CI] "
                      "| test | p | p (Holm) | r |")
         lines.append("|---:|---|---:|---:|---:|---:|---|---|---:|---:|---:|")
         for c in rows:
             ci = f" [{_fixed(c.ci95[0], dec, True)}, {_fixed(c.ci95[1], dec, True)}]" if c.ci95 else ""
             diff = _fixed(c.mean_difference, dec, True) + ci
             mark = f" {DISAGREE_MARK}" if c.significant_but_ci_contains_0 else ""
-            lines.append(f"| {c.objects} | {c.label} | {c.n_pairs} | {c.n_nonzero} | {_fixed(c.mean_search, dec)} "
+            lines.append(f"| {c.objects} | {c.label} | {c.n_pairs} | {c.n_nonzero} | {_fixed(c.mean_reference, dec)} "
                          f"| {_fixed(c.mean_other, dec)} | {diff} | {c.wilcoxon_method} | {_p(c.p)} "
                          f"| {_p(c.p_holm)}{mark} | {_fixed(c.rank_biserial, 2, True)} |")
         lines.append("")
@@ -168,11 +171,12 @@ def render_claim(claim: Claim, paper: PaperTable, heading: str = "#") -> str:
 # --- statistics.json --------------------------------------------------------------------------
 
 
-def statistics_json(data: Dataset, results: Dict[str, List[Comparison]], claim: Claim) -> bytes:
+def statistics_json(data: Dataset, results: Dict[str, List[Comparison]], claim: Claim,
+                    reference: str = REFERENCE) -> bytes:
     doc = {
         "format": "duet.statistics/1",
         "definitions": {
-            "difference": "SEARCH - other, paired by instance",
+            "difference": f"{data.label(reference)} - other, paired by instance",
             "bootstrap": {"kind": "percentile", "confidence": 0.95, "resamples": BOOTSTRAP_RESAMPLES,
                           "rng": f"numpy.random.default_rng({BOOTSTRAP_SEED})"},
             "wilcoxon": {"zero_method": "wilcox", "alternative": "two-sided",
@@ -228,12 +232,34 @@ def render_report(data: Dataset, parts: Dict[str, str]) -> str:
 # --- the whole run ----------------------------------------------------------------------------
 
 
-def build(result_paths: Sequence[str], paper_dir: str) -> Dict[str, bytes]:
-    """Every output file's bytes; raises InputError for bad input before anything is written."""
+class OptionError(InputError):
+    """A bad command-line value: "--reference nearest: ..." rather than a file position."""
+
+    def __str__(self) -> str:
+        return f"{self.file}: {self.message}"
+
+
+def resolve_reference(data: Dataset, reference: Optional[str]) -> str:
+    """The method name of --reference (a name or a label among the methods with runs). None: SEARCH,
+    unchecked, so that results without SEARCH still give tables and figures (and no comparisons)."""
+    if reference is None:
+        return REFERENCE
+    present = data.methods_present()
+    for m in present:
+        if reference in (m.name, m.label):
+            return m.name
+    known = ", ".join(m.name for m in present)
+    raise OptionError(f"--reference {reference}", f"not among the methods in the results ({known})")
+
+
+def build(result_paths: Sequence[str], paper_dir: str, reference: Optional[str] = None) -> Dict[str, bytes]:
+    """Every output file's bytes; raises InputError for bad input before anything is written.
+    reference: the method compared with every other in the statistics (default SEARCH)."""
     data = load_results(result_paths)
+    reference = resolve_reference(data, reference)
     paper1, paper2 = load_paper_tables(paper_dir)
     t1, t2 = table1(data, paper1), table2(data, paper2)
-    results = {key: comparisons(data, key) for key in PAIRED_MEASURES}
+    results = {key: comparisons(data, key, reference) for key in PAIRED_MEASURES}
     claim = claim_check(data, paper2)
     from . import figures  # matplotlib only once the inputs are known to be good
 
@@ -242,13 +268,15 @@ def build(result_paths: Sequence[str], paper_dir: str) -> Dict[str, bytes]:
     out = {
         "table1.md": render_markdown(t1), "table1.tex": render_latex(t1),
         "table2.md": render_markdown(t2), "table2.tex": render_latex(t2),
-        "statistics.md": render_statistics(data, results), "claim.md": render_claim(claim, paper2),
+        "statistics.md": render_statistics(data, results, reference=reference),
+        "claim.md": render_claim(claim, paper2),
     }
     parts = {"table1": render_markdown(t1, "##"), "table2": render_markdown(t2, "##"),
-             "statistics": render_statistics(data, results, "##"), "claim": render_claim(claim, paper2, "##")}
+             "statistics": render_statistics(data, results, "##", reference),
+             "claim": render_claim(claim, paper2, "##")}
     out["report.md"] = render_report(data, parts)
     encoded = {k: v.encode("utf-8") for k, v in out.items()}
-    encoded.update({"statistics.json": statistics_json(data, results, claim), "fig7.png": fig7_png,
+    encoded.update({"statistics.json": statistics_json(data, results, claim, reference), "fig7.png": fig7_png,
                     "fig7.svg": fig7_svg, "fig8.png": fig8_png, "fig8.svg": fig8_svg})
     return {name: encoded[name] for name in OUTPUTS}
 
@@ -367,13 +395,16 @@ def main(argv: Optional[Sequence[str]] = None, default_paper_dir: Optional[str] 
     parser.add_argument("--out", required=True, help="output folder (created if needed)")
     parser.add_argument("--paper-dir", default=default_paper_dir,
                         help="folder with paper_table1.json and paper_table2.json (default: %(default)s)")
+    parser.add_argument("--reference", metavar="NAME",
+                        help="the method compared with every other in the paired statistics: a method name "
+                             "(or label) in the results, e.g. your own (default: search)")
     args = parser.parse_args(argv)
     if args.paper_dir is None:
         parser.error("--paper-dir is needed")
     try:
         if os.path.exists(args.out) and not os.path.isdir(args.out):
             raise InputError(args.out, "exists and is not a folder (--out)")
-        files = build(args.results, args.paper_dir)
+        files = build(args.results, args.paper_dir, args.reference)
         try:
             written = write_outputs(args.out, files)
         except OSError as e:

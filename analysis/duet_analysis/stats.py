@@ -1,4 +1,5 @@
-"""Paired comparisons of SEARCH with each other method, and the paper's headline claim.
+"""Paired comparisons of a reference method (SEARCH by default) with each other method, and the
+paper's headline claim (always SEARCH against DISTANCE, RANDOM and GREEDY).
 
 The paper compares means only (Section V); the instances are shared by all methods ("the set
 of test instances is identical across all methods", Section V-A), so runs pair by instance and
@@ -18,7 +19,8 @@ import scipy.stats
 from .results import Dataset, PaperTable
 from .tables import MEASURES, TABLE2_OBJECTS, Measure
 
-REFERENCE = "search"  # the paper's proposed method, compared with every other
+REFERENCE = "search"  # the paper's proposed method: the default reference, and the claim's subject
+CLAIM_OTHERS = ("greedy", "distance", "random")  # the paper's other methods, the claim's comparisons
 BOOTSTRAP_RESAMPLES = 10_000
 BOOTSTRAP_SEED = 2022  # a fresh numpy default_rng(2022) for every interval: same inputs, same bytes
 CONFIDENCE = 0.95
@@ -36,14 +38,15 @@ PAPER_TEXT_CLAIMS = {"distance": "27.3 %", "random": "22.9 %", "greedy": "–"}
 @dataclass
 class Pairs:
     instances: List[str]
-    reference: np.ndarray  # SEARCH's values
+    reference: np.ndarray  # the reference method's values
     other: np.ndarray
 
 
-def paired_values(data: Dataset, objects: int, other: str, measure: Measure) -> Pairs:
+def paired_values(data: Dataset, objects: int, other: str, measure: Measure,
+                  reference: str = REFERENCE) -> Pairs:
     """Instances where both runs count for the measure (both successful if the measure says so) and
     both values exist; values scaled as in the tables (switching rate in %)."""
-    ref = {r.instance: r for r in data.group(objects, REFERENCE)}
+    ref = {r.instance: r for r in data.group(objects, reference)}
     instances, a, b = [], [], []
     for r in data.group(objects, other):
         s = ref.get(r.instance)
@@ -217,9 +220,9 @@ class Comparison:
     method: str
     label: str
     n_pairs: int
-    mean_search: Optional[float]
+    mean_reference: Optional[float]  # in statistics.json: "mean_<reference name>" (mean_search by default)
     mean_other: Optional[float]
-    mean_difference: Optional[float]  # SEARCH - other
+    mean_difference: Optional[float]  # reference - other
     ci95: Optional[Tuple[float, float]]
     wilcoxon_statistic: Optional[float]
     wilcoxon_method: str
@@ -230,26 +233,36 @@ class Comparison:
     # Holm-adjusted p < ALPHA while the CI of the mean difference contains 0: the rank test sees a
     # consistent shift in most pairs, the mean is pulled by a few large differences (footnoted).
     significant_but_ci_contains_0: bool = False
+    reference: str = REFERENCE  # the method compared with `method`
 
     def as_dict(self) -> Dict[str, object]:
         d = asdict(self)
         d["ci95"] = list(self.ci95) if self.ci95 is not None else None
+        del d["reference"]  # named by the key of its mean, and by definitions/difference
+        d[reference_mean_key(self.reference)] = d.pop("mean_reference")
         return d
 
 
-def compare(data: Dataset, objects: int, other: str, measure_key: str) -> Comparison:
+def reference_mean_key(reference: str) -> str:
+    """statistics.json's key of the reference's mean: "mean_search" for SEARCH, "mean_mine" for a method
+    "mine"; "mean_reference" if that would clash with another key (a method named "other" or "difference")."""
+    key = f"mean_{reference}"
+    return "mean_reference" if key in ("mean_other", "mean_difference") else key
+
+
+def compare(data: Dataset, objects: int, other: str, measure_key: str, reference: str = REFERENCE) -> Comparison:
     m = MEASURES[measure_key]
-    pairs = paired_values(data, objects, other, m)
+    pairs = paired_values(data, objects, other, m, reference)
     d = pairs.reference - pairs.other
     w = wilcoxon(d)
     n = len(pairs.instances)
     return Comparison(
         measure=measure_key, unit=m.unit, objects=objects, method=other, label=data.label(other), n_pairs=n,
-        mean_search=float(np.mean(pairs.reference)) if n else None,
+        mean_reference=float(np.mean(pairs.reference)) if n else None,
         mean_other=float(np.mean(pairs.other)) if n else None,
         mean_difference=float(np.mean(d)) if n else None,
         ci95=bootstrap_mean_ci(d), wilcoxon_statistic=w.statistic, wilcoxon_method=w.method,
-        n_nonzero=w.n_nonzero, p=w.p, rank_biserial=rank_biserial(d))
+        n_nonzero=w.n_nonzero, p=w.p, rank_biserial=rank_biserial(d), reference=reference)
 
 
 def measure_available(data: Dataset, measure_key: str) -> bool:
@@ -257,18 +270,18 @@ def measure_available(data: Dataset, measure_key: str) -> bool:
     return measure_key != "makespan" or data.has_makespan()
 
 
-def comparisons(data: Dataset, measure_key: str) -> List[Comparison]:
-    """SEARCH vs every other method at every N where both ran; Holm over this list (one measure's
-    family: the other methods × every N in the report)."""
+def comparisons(data: Dataset, measure_key: str, reference: str = REFERENCE) -> List[Comparison]:
+    """The reference vs every other method at every N where both ran; Holm over this list (one
+    measure's family: the other methods × every N in the report)."""
     out = []
     if not measure_available(data, measure_key):
         return out
     for n in data.sizes():
-        if not data.group(n, REFERENCE):
+        if not data.group(n, reference):
             continue
         for m in data.methods_present():
-            if m.name != REFERENCE and data.group(n, m.name):
-                out.append(compare(data, n, m.name, measure_key))
+            if m.name != reference and data.group(n, m.name):
+                out.append(compare(data, n, m.name, measure_key, reference))
     for c, adj in zip(out, holm([c.p for c in out])):
         c.p_holm = adj
         c.significant_but_ci_contains_0 = ci_disagrees(c)
@@ -355,12 +368,14 @@ def claim_check(data: Dataset, paper: PaperTable) -> Claim:
         return Claim("no_makespan", f"The claim check needs motion results (makespan) at N = {n}; these "
                                     f"results have no makespan: {why}.", [], "not checked")
     if not data.group(n, REFERENCE):
-        return Claim("no_search", f"The claim check needs SEARCH's runs at N = {n}.", [], "not checked")
+        return Claim("no_search", f"The claim check needs SEARCH's runs (method name search) at N = {n}, beside "
+                                  "DISTANCE's, RANDOM's or GREEDY's.", [], "not checked")
     rows = []
-    order = [m for m in data.methods_present() if m.name != REFERENCE and data.group(n, m.name)]
+    # The paper's claim: SEARCH against its other methods only; a method of one's own is not part of it.
+    order = [m for m in data.methods_present() if m.name in CLAIM_OTHERS and data.group(n, m.name)]
     if not order:
-        return Claim("no_others", f"The claim check needs another method's runs beside SEARCH's at N = {n}.",
-                     [], "not checked")
+        return Claim("no_others", f"The claim check needs the runs of DISTANCE, RANDOM or GREEDY (method names "
+                                  f"distance, random, greedy) beside SEARCH's at N = {n}.", [], "not checked")
     for m in order:
         pairs = paired_values(data, n, m.name, MEASURES["makespan"])
         k = len(pairs.instances)

@@ -20,6 +20,7 @@ sys.path.insert(0, ANALYSIS)
 MOTION = [os.path.join(FIXTURES, f"motion-n{n}.jsonl") for n in (12, 16, 20)]
 TASK = [os.path.join(FIXTURES, f"task-n{n}.jsonl") for n in (12, 16, 20)]
 CLAIM = os.path.join(FIXTURES, "claim-n20.jsonl")
+FIVE = os.path.join(FIXTURES, "five-n20.jsonl")  # motion-n20 plus "mine" (MINE): a copy of GREEDY's runs
 
 METHODS = [{"label": "SEARCH", "name": "search", "offline": True},
            {"label": "GREEDY", "name": "greedy", "offline": False},
