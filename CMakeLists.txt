@@ -30,7 +30,6 @@ endif()
 
 include(GNUInstallDirs)
 include(cmake/duet_deps.cmake)
-include(cmake/duet_version.cmake)
 
 # One library target per folder (DESIGN §1); arrows point one way:
 # experiments -> planners -> core.

@@ -3,13 +3,22 @@ add_library(duet_experiments build_info.cpp sweep.cpp merge.cpp reproduce.cpp sh
 add_library(duet::experiments ALIAS duet_experiments)
 set_target_properties(duet_experiments PROPERTIES EXPORT_NAME experiments)
 target_link_libraries(duet_experiments PUBLIC duet_planners CLI11::CLI11 Threads::Threads)
-target_compile_definitions(duet_experiments PRIVATE DUET_GIT_COMMIT="${DUET_GIT_COMMIT}" DUET_VERSION="${PROJECT_VERSION}"
-                           DUET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(duet_experiments PRIVATE DUET_VERSION="${PROJECT_VERSION}" DUET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The git commit, refreshed at every build (cmake/duet_commit.cmake).
+set(DUET_GENERATED ${CMAKE_CURRENT_BINARY_DIR}/generated)
+add_custom_target(duet_commit ALL
+                  COMMAND ${CMAKE_COMMAND} -DSOURCE=${PROJECT_SOURCE_DIR} -DOUT=${DUET_GENERATED}/duet_commit.hpp
+                          -P ${PROJECT_SOURCE_DIR}/cmake/duet_commit.cmake
+                  BYPRODUCTS ${DUET_GENERATED}/duet_commit.hpp VERBATIM)
+add_dependencies(duet_experiments duet_commit)
+target_include_directories(duet_experiments PRIVATE ${DUET_GENERATED})
 target_compile_options(duet_experiments PRIVATE ${DUET_WARNINGS})
 
 add_executable(duet duet/main.cpp)
 target_link_libraries(duet PRIVATE duet_experiments)
-target_compile_definitions(duet PRIVATE DUET_GIT_COMMIT="${DUET_GIT_COMMIT}" DUET_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(duet PRIVATE DUET_VERSION="${PROJECT_VERSION}")
+add_dependencies(duet duet_commit)
+target_include_directories(duet PRIVATE ${DUET_GENERATED})
 target_compile_options(duet PRIVATE ${DUET_WARNINGS})
 install(TARGETS duet_experiments EXPORT duetTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS duet RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -7,10 +7,7 @@
 #include <string>
 
 #include "core/versions.hpp"
-
-#ifndef DUET_GIT_COMMIT
-#define DUET_GIT_COMMIT "unknown"
-#endif
+#include "duet_commit.hpp"  // generated at build time: DUET_GIT_COMMIT
 #ifndef DUET_VERSION
 #define DUET_VERSION "unknown"
 #endif

@@ -11,6 +11,7 @@
 #include <iostream>
 
 #include "core/json_io.hpp"
+#include "duet_commit.hpp"  // generated at build time: DUET_GIT_COMMIT
 #include "core/sampler.hpp"
 #include "experiments/merge.hpp"
 #include "experiments/reproduce.hpp"

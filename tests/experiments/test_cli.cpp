@@ -374,6 +374,24 @@ TEST_F(Cli, MergeRefusesWhatIsNotOneWholeSweep) {
   EXPECT_NE(r.err.find("already exists"), std::string::npos) << r.err;
 }
 
+// Results headers carry the commit that was built (read at build time, not
+// at configure time), with a digest of the diff when the tree is dirty.
+TEST_F(Cli, VersionNamesTheCommitBuilt) {
+  const std::string git = "git -C '" DUET_SOURCE_DIR "' ";
+  if (std::system((git + "rev-parse HEAD >'" + path("head.txt").string() + "' 2>/dev/null").c_str()) != 0)
+    GTEST_SKIP() << "not a git checkout";
+  std::string head = slurp(path("head.txt"));
+  head.erase(head.find_last_not_of("\n") + 1);
+  const bool dirty = std::system((git + "diff HEAD --quiet").c_str()) != 0;
+  const Result r = duet("--version");
+  ASSERT_EQ(r.status, 0);
+  EXPECT_NE(r.out.find("(" + head + (dirty ? "-dirty-" : ")")), std::string::npos) << r.out << " vs " << head;
+  generate("i.json", 12, 1);
+  ASSERT_EQ(duet("run --instances i.json --motion none --methods search --out r.jsonl").status, 0);
+  const json header = json::parse(slurp(path("r.jsonl")).substr(0, slurp(path("r.jsonl")).find('\n')))["header"];
+  EXPECT_EQ(header["commit"].get<std::string>().substr(0, head.size()), head);
+}
+
 TEST_F(Cli, ReproduceRefusesAFileAsItsFolder) {
   write("taken", "not a folder");
   expect_bad("reproduce --motion none --out taken", "taken: (document): is not a folder", "taken/results-n12.jsonl");
