@@ -3,9 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
-#include <fstream>
 #include <map>
-#include <sstream>
 
 #include "core/json_io.hpp"
 #include "experiments/sweep.hpp"
@@ -20,56 +18,28 @@ struct Part {
   std::string path;
   json header;
   int shard_index = 0, shard_count = 1;
-  std::vector<std::pair<int, std::string>> lines;  // (line number, record text)
+  std::vector<ResultsFile::Run> runs;
 };
 
 Part read_part(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "", "cannot be read");
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  const std::string text = buffer.str();
+  ResultsFile file = read_results_file(path);
+  if (file.unfinished)
+    throw InputError(path, "/line/" + std::to_string(file.header.is_null() ? 1 : file.runs.empty() ? 2 : file.runs.back().line + 1),
+                     "ends in an unfinished record: finish that sweep with --resume first");
   Part part;
   part.path = path;
-  std::size_t pos = 0;
-  int line_no = 0;
-  while (pos < text.size()) {
-    const std::size_t end = text.find('\n', pos);
-    const std::string line = text.substr(pos, end == std::string::npos ? std::string::npos : end - pos);
-    pos = end == std::string::npos ? text.size() : end + 1;
-    ++line_no;
-    const std::string where = "/line/" + std::to_string(line_no);
-    json record;
-    try {
-      record = json::parse(line);
-    } catch (const json::exception&) {
-      throw InputError(path, where, end == std::string::npos
-                                        ? "ends in an unfinished record: finish that sweep with --resume first"
-                                        : "not a JSON record");
-    }
-    if (line_no == 1) {
-      if (!record.is_object() || record.value("format", "") != kResultsFormat || !record.contains("header") ||
-          !record["header"].is_object())
-        throw InputError(path, where, "not a duet.results/1 file");
-      part.header = record["header"];
-      if (part.header.contains("shard")) {
-        const json& shard = part.header["shard"];
-        if (!shard.is_object() || !shard.value("index", json()).is_number_integer() ||
-            !shard.value("count", json()).is_number_integer())
-          throw InputError(path, "/header/shard", "expected {\"index\": i, \"count\": n}");
-        part.shard_index = shard["index"].get<int>();
-        part.shard_count = shard["count"].get<int>();
-        if (part.shard_count < 1 || part.shard_index < 0 || part.shard_index >= part.shard_count)
-          throw InputError(path, "/header/shard", "expected 0 <= index < count");
-      }
-      continue;
-    }
-    if (!record.is_object() || !record.value("instance", json()).is_string() ||
-        !record.value("method", json()).is_string() || !record.value("success", json()).is_boolean())
-      throw InputError(path, where, "not a run record");
-    part.lines.emplace_back(line_no, line);
+  part.header = std::move(file.header);
+  if (part.header.contains("shard")) {
+    const json& shard = part.header["shard"];
+    if (!shard.is_object() || !shard.value("index", json()).is_number_integer() ||
+        !shard.value("count", json()).is_number_integer())
+      throw InputError(path, "/header/shard", "expected {\"index\": i, \"count\": n}");
+    part.shard_index = shard["index"].get<int>();
+    part.shard_count = shard["count"].get<int>();
+    if (part.shard_count < 1 || part.shard_index < 0 || part.shard_index >= part.shard_count)
+      throw InputError(path, "/header/shard", "expected 0 <= index < count");
   }
-  if (line_no == 0) throw InputError(path, "", "is empty");
+  part.runs = std::move(file.runs);
   return part;
 }
 
@@ -130,10 +100,10 @@ MergeSummary merge_results(const std::vector<std::string>& inputs, const std::st
   std::vector<std::string> where(index_of.size());
   MergeSummary summary;
   for (const Part& p : parts)
-    for (const auto& [line_no, text] : p.lines) {
-      const json record = json::parse(text);
+    for (const ResultsFile::Run& run : p.runs) {
+      const json& record = run.record;
       const RunKey key{record["instance"].get<std::string>(), record["method"].get<std::string>()};
-      const std::string at = "/line/" + std::to_string(line_no);
+      const std::string at = "/line/" + std::to_string(run.line);
       const auto it = index_of.find(key);
       if (it == index_of.end())
         throw InputError(p.path, at, "run " + key.first + " / " + key.second + " is not in the sweep's header");
@@ -145,7 +115,7 @@ MergeSummary merge_results(const std::vector<std::string>& inputs, const std::st
       if (record.value("failure", json()).is_string() &&
           record["failure"].get<std::string>().rfind("internal error", 0) == 0)
         throw InputError(p.path, at + "/failure", "is an internal error of duet: rerun that shard with --resume first");
-      runs[it->second] = text;
+      runs[it->second] = run.text;
       where[it->second] = p.path;
       if (!record["success"].get<bool>()) ++summary.failures;
     }

@@ -44,6 +44,47 @@ json comparable_header(json header) {
   return header;
 }
 
+ResultsFile read_results_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, "", "cannot be read");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  const std::string text = buffer.str();
+  if (text.empty()) throw InputError(path, "", "is empty");
+  ResultsFile file;
+  std::size_t pos = 0;
+  for (int line_no = 1; pos < text.size(); ++line_no) {
+    const std::size_t end = text.find('\n', pos);
+    const bool complete = end != std::string::npos;
+    std::string line = text.substr(pos, complete ? end - pos : std::string::npos);
+    pos = complete ? end + 1 : text.size();
+    const std::string where = "/line/" + std::to_string(line_no);
+    json record;
+    try {
+      record = json::parse(line);
+    } catch (const json::exception&) {
+      if (!complete) {  // the line in flight when a sweep was killed (even the header)
+        file.unfinished = true;
+        break;
+      }
+      throw InputError(path, where, "not a JSON record");
+    }
+    if (line_no == 1) {
+      if (!record.is_object() || record.value("format", "") != kResultsFormat || !record.contains("header") ||
+          !record["header"].is_object())
+        throw InputError(path, where, "not a duet.results/1 file");
+      file.header = std::move(record["header"]);
+      continue;
+    }
+    if (!record.is_object() || !record.value("instance", json()).is_string() ||
+        !record.value("method", json()).is_string() || !record.value("success", json()).is_boolean() ||
+        !record.contains("failure"))
+      throw InputError(path, where, "not a run record");
+    file.runs.push_back({line_no, std::move(line), std::move(record)});
+  }
+  return file;
+}
+
 std::string header_difference(const json& a, const json& b) {
   const json patch = json::diff(a, b);
   return patch.empty() ? "/header" : "/header" + patch[0]["path"].get<std::string>();
@@ -94,57 +135,28 @@ namespace {
 
 using RunKey = std::pair<std::string, std::string>;  // (instance id, method)
 
-bool internal_error(const std::string& line) {
-  const json r = json::parse(line);
+bool internal_error(const json& r) {
   return r["failure"].is_string() && r["failure"].get<std::string>().rfind("internal error", 0) == 0;
 }
 
 // Reads a results file left by an earlier (possibly killed) sweep.
 std::map<RunKey, std::string> read_finished(const std::string& path, const json& expected_header,
                                            const std::set<RunKey>& in_sweep) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "", "cannot open the results file to resume");
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  const std::string text = buffer.str();
+  const ResultsFile file = read_results_file(path);
+  if (file.unfinished) std::fprintf(stderr, "duet: %s: dropping the unfinished last line\n", path.c_str());
+  if (file.header.is_null()) return {};  // killed while writing its header: start afresh
+  if (comparable_header(file.header) != comparable_header(expected_header))
+    throw InputError(path, header_difference(comparable_header(expected_header), comparable_header(file.header)),
+                     "differs: the file was written for other inputs, parameters, shard or build; "
+                     "resume needs the same ones (or remove the file)");
   std::map<RunKey, std::string> finished;
-  std::size_t pos = 0;
-  int line_no = 0;
-  while (pos < text.size()) {
-    const std::size_t end = text.find('\n', pos);
-    const bool complete = end != std::string::npos;
-    const std::string line = text.substr(pos, complete ? end - pos : std::string::npos);
-    pos = complete ? end + 1 : text.size();
-    ++line_no;
-    const std::string where = "/line/" + std::to_string(line_no);
-    json record;
-    try {
-      record = json::parse(line);
-    } catch (const json::exception&) {
-      if (!complete) {  // the line in flight when the sweep was killed
-        std::fprintf(stderr, "duet: %s: dropping the unfinished last line\n", path.c_str());
-        break;
-      }
-      throw InputError(path, where, "not a JSON record");
-    }
-    if (line_no == 1) {
-      if (!record.is_object() || record.value("format", "") != kResultsFormat || !record.contains("header"))
-        throw InputError(path, where, "not a duet.results/1 file");
-      if (comparable_header(record["header"]) != comparable_header(expected_header))
-        throw InputError(path, header_difference(comparable_header(expected_header), comparable_header(record["header"])),
-                         "differs: the file was written for other inputs, parameters, shard or build; "
-                         "resume needs the same ones (or remove the file)");
-      continue;
-    }
-    if (!record.is_object() || !record.contains("instance") || !record.contains("method") ||
-        !record["instance"].is_string() || !record["method"].is_string() || !record.contains("success") ||
-        !record["success"].is_boolean() || !record.contains("failure"))
-      throw InputError(path, where, "not a run record");
-    const RunKey key{record["instance"].get<std::string>(), record["method"].get<std::string>()};
+  for (const ResultsFile::Run& run : file.runs) {
+    const RunKey key{run.record["instance"].get<std::string>(), run.record["method"].get<std::string>()};
     if (!in_sweep.count(key))
-      throw InputError(path, where, "holds run " + key.first + " / " + key.second + ", which is not in this sweep or shard");
-    if (internal_error(line)) continue;  // run again
-    finished[key] = line;
+      throw InputError(path, "/line/" + std::to_string(run.line),
+                       "holds run " + key.first + " / " + key.second + ", which is not in this sweep or shard");
+    if (internal_error(run.record)) continue;  // run again
+    finished[key] = run.text;
   }
   return finished;
 }

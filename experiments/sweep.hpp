@@ -58,6 +58,23 @@ struct SweepSummary {
 /// The header record of a results file for these inputs.
 nlohmann::json results_header(const InstanceSet& set, const SweepOptions& options);
 
+/// A results file as records (DESIGN §12), for resume and merge.
+struct ResultsFile {
+  struct Run {
+    int line = 0;          // 1-based line number in the file
+    std::string text;      // the record as written
+    nlohmann::json record;
+  };
+  nlohmann::json header;
+  std::vector<Run> runs;
+  bool unfinished = false;  // the last line lacks its newline and is no JSON: a kill's leftover, dropped
+};
+
+/// Reads and checks the file's shape: a duet.results/1 header, then run
+/// records with instance, method, success and failure.  InputError names the
+/// file and "/line/k" otherwise.
+ResultsFile read_results_file(const std::string& path);
+
 /// What must match between two results headers for their runs to belong to
 /// one sweep (resume, merge): everything but when, where, and how the
 /// instances file was spelled (its content digest must match).
