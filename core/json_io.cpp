@@ -110,12 +110,16 @@ std::string JsonCursor::string() const {
   return value_->get<std::string>();
 }
 
-json read_json_file(const std::string& path) {
+std::string read_text_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, "", "cannot open the file");
   std::stringstream buffer;
   buffer << in.rdbuf();
-  const std::string text = buffer.str();
+  return buffer.str();
+}
+
+json read_json_file(const std::string& path) {
+  const std::string text = read_text_file(path);
   try {
     return json::parse(text);
   } catch (const json::parse_error& e) {

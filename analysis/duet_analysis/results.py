@@ -295,13 +295,18 @@ def _generator_objects(header: Dict[str, Any]) -> Optional[int]:
     return n if isinstance(n, int) and not isinstance(n, bool) else None
 
 
-def load_results_file(path: str) -> ResultsFile:
-    """Reads one results file; raises InputError at the first problem."""
+def _read_bytes(path: str) -> bytes:
+    """The whole file; InputError (file, "cannot open the file") if it cannot be read."""
     try:
         with open(path, "rb") as f:
-            data = f.read()
+            return f.read()
     except OSError as e:
         raise InputError(path, f"cannot open the file ({e.strerror or e})") from None
+
+
+def load_results_file(path: str) -> ResultsFile:
+    """Reads one results file; raises InputError at the first problem."""
+    data = _read_bytes(path)
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError as e:
@@ -375,11 +380,7 @@ class PaperTable:
 
 
 def load_paper_table(path: str) -> PaperTable:
-    try:
-        with open(path, "rb") as f:
-            data = f.read()
-    except OSError as e:
-        raise InputError(path, f"cannot open the file ({e.strerror or e})") from None
+    data = _read_bytes(path)
     try:
         doc = json.loads(data.decode("utf-8"), parse_constant=_reject_constant)
     except (UnicodeDecodeError, ValueError) as e:
