@@ -36,6 +36,11 @@ inline constexpr JointVector kUpper{2.8973, 1.7628, 2.8973, -0.0698, 2.8973, 3.7
 
 bool within_limits(const JointVector& q);
 
+/// How far a standby configuration keeps from every joint position limit:
+/// it is a rest pose that every step starts or ends at, so a timed
+/// trajectory leaving it must not graze a limit (DESIGN §8).
+inline constexpr double kStandbyLimitMargin = 0.10;  // rad
+
 template <class T>
 using Transform = Eigen::Transform<T, 3, Eigen::Isometry>;
 

@@ -8,10 +8,11 @@ namespace {
 // Franka datasheet limits (shared/reference/panda.md, "Joint limits").
 constexpr JointVector kPandaVelocity{2.1750, 2.1750, 2.1750, 2.1750, 2.6100, 2.6100, 2.6100};
 constexpr JointVector kPandaAcceleration{15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0};
-// The calibrated standby of both arms (the same in each base frame): IK of a
-// horizontal TCP above the robot node at the standby height, seeded from
-// Franka's "ready" pose (planners/motion/reachability, calibrate_scene).
-constexpr JointVector kStandby{-0.15068182836782626, -1.409260809309972, 0.36332349279991893, -2.921532281054782, 1.3833273456059076, 3.0561911189516855, 2.8973};
+// The calibrated standby of both arms (the same in each base frame): the
+// closed-form IK solution of a horizontal TCP above the robot node at the
+// standby height that keeps 0.10 rad from every joint limit, nearest the
+// first calibration's (planners/motion/reachability, calibrate_scene).
+constexpr JointVector kStandby{0.3400818634956835, -1.2175395013416075, 0.1808952907642867, -2.7815702397095503, 1.743623461881359, 3.545100841638548, 2.3527000000000005};
 
 // The reach grid of the calibrated scene: 5 cm spacing over the shelf floor,
 // '#' where a horizontal grasp from the robot node has a collision-free IK

@@ -13,6 +13,7 @@
 #include "planners/motion/grasps.hpp"
 #include "planners/motion/ik.hpp"
 #include "planners/motion/motion_planner.hpp"
+#include "planners/motion/numeric_ik.hpp"
 #include "planners/pipeline/pipeline.hpp"
 
 namespace {
@@ -76,29 +77,75 @@ void BM_CollisionCheckBothArms(benchmark::State& state) {
 }
 BENCHMARK(BM_CollisionCheckBothArms)->Unit(benchmark::kMicrosecond);
 
-void BM_IkGraspPose(benchmark::State& state) {
-  // Collision-free IK of the first grasp candidate that has one, per pick problem.
-  const IkSolver ik(scene());
-  const auto& list = picks();
+// IK for one grasp (DESIGN §11): the complete closed-form sweep and the
+// collision checks until the nearest collision-free solution, per pick problem.
+// Per pose: each grasp candidate alone; per grasp: all candidates of the pick
+// pooled, as the pipeline does; numeric: the first version's seeded Ceres IK
+// (first candidate that has a solution), the "before" of DESIGN §11.
+void ik_counters(benchmark::State& state, std::vector<double> ms, int found) {
+  std::sort(ms.begin(), ms.end());
+  state.counters["problems"] = static_cast<double>(ms.size());
+  state.counters["solved"] = found;
+  state.counters["median_ms"] = ms[ms.size() / 2];
+  state.counters["p95_ms"] = ms[std::min(ms.size() - 1, ms.size() * 95 / 100)];
+}
+
+template <class Solve>
+void time_picks(benchmark::State& state, Solve solve) {
   std::vector<double> ms;
-  for (auto _ : state) {
-    for (const Pick& p : list) {
+  int found = 0;
+  for (auto _ : state)
+    for (const Pick& p : picks()) {
       const CollisionWorld world(scene(), p.instance);
       const auto check = [&](const JointVector& q) {
-        const ArmPose arms[] = {{p.robot, q}, {3 - p.robot, scene().robot(3 - p.robot).standby}};
+        const ArmPose arms[] = {{3 - p.robot, scene().robot(3 - p.robot).standby}, {p.robot, q}};
         return world.valid(arms, p.robot, p.object);
       };
+      const auto poses = grasp_candidates(scene(), p.instance.objects[static_cast<std::size_t>(p.object)], scene().robot(p.robot).node);
+      found += solve(p, poses, check, ms);
+    }
+  ik_counters(state, ms, found);
+}
+
+void BM_IkGraspPose(benchmark::State& state) {
+  const IkSolver ik(scene());
+  time_picks(state, [&](const Pick& p, const auto& poses, const auto& check, std::vector<double>& ms) {
+    int found = 0;
+    for (const auto& pose : poses) {
       const auto t0 = Clock::now();
-      for (const auto& pose : grasp_candidates(scene(), p.instance.objects[static_cast<std::size_t>(p.object)], scene().robot(p.robot).node))
-        if (ik.solve(p.robot, pose, scene().robot(p.robot).standby, check)) break;
+      found += ik.solve(p.robot, pose, scene().robot(p.robot).standby, check).has_value();
       ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
     }
-  }
-  std::sort(ms.begin(), ms.end());
-  state.counters["median_ms"] = ms[ms.size() / 2];
-  state.counters["p95_ms"] = ms[ms.size() * 95 / 100];
+    return found;
+  });
 }
 BENCHMARK(BM_IkGraspPose)->Iterations(1)->Unit(benchmark::kMillisecond);
+
+void BM_IkGraspAllCandidates(benchmark::State& state) {
+  const IkSolver ik(scene());
+  time_picks(state, [&](const Pick& p, const auto& poses, const auto& check, std::vector<double>& ms) {
+    const auto t0 = Clock::now();
+    bool found = false;
+    for (const IkSolution& s : ik.solutions(p.robot, poses, scene().robot(p.robot).standby))
+      if ((found = check(s.q))) break;
+    ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    return static_cast<int>(found);
+  });
+}
+BENCHMARK(BM_IkGraspAllCandidates)->Iterations(1)->Unit(benchmark::kMillisecond);
+
+void BM_IkGraspNumeric(benchmark::State& state) {
+  const NumericIkSolver ik(scene());
+  time_picks(state, [&](const Pick& p, const auto& poses, const auto& check, std::vector<double>& ms) {
+    const auto t0 = Clock::now();
+    bool found = false;
+    for (const auto& pose : poses)
+      if ((found = ik.solve(p.robot, pose, scene().robot(p.robot).standby, check).has_value())) break;
+    ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    return static_cast<int>(found);
+  });
+}
+BENCHMARK(BM_IkGraspNumeric)->Iterations(1)->Unit(benchmark::kMillisecond);
 
 void report(benchmark::State& state, std::vector<double> ms, int solved, int total) {
   std::sort(ms.begin(), ms.end());
@@ -142,7 +189,7 @@ void BM_RRTConnectTwoArms(benchmark::State& state) {
     for (const Pick& p : picks()) {
       if (p.robot != 1) continue;
       const CollisionWorld world(scene(), p.instance);
-      const auto place = place_candidates(scene(), 2, scene().robot(2).place_slots.front());
+      const auto place = place_candidates(scene(), 2, scene().robot(2).place_slots.front(), false);
       const auto check = [&](const JointVector& q) {
         const ArmPose arms[] = {{1, p.grasp}, {2, q}};
         return world.valid(arms, 1, p.object);

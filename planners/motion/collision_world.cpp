@@ -15,14 +15,13 @@ namespace duet {
 namespace {
 
 using Object3 = fcl::CollisionObjectd;
-constexpr double kLift = 0.003;  // m: how far a grasp lifts an object off its support
 using GeometryPtr = std::shared_ptr<fcl::CollisionGeometryd>;
 
-enum class Kind { shelf, object, link, hand };
+enum class Kind { shelf, floor, object, link, hand };
 
 struct Tag {
   Kind kind = Kind::shelf;
-  int robot = 0;   // for link/hand
+  int robot = 0;   // for link/hand; for an object, the robot carrying it (0: none)
   int object = -1; // for object
 };
 
@@ -50,11 +49,32 @@ Eigen::Isometry3d capsule_local(const panda::Capsule& c) {
 std::string describe(const Tag& t, int link) {
   switch (t.kind) {
     case Kind::shelf: return "shelf";
+    case Kind::floor: return "shelf floor";
     case Kind::object: return "object " + std::to_string(t.object) + (t.robot ? " (carried)" : "");
     case Kind::link: return "robot " + std::to_string(t.robot) + " link " + std::to_string(link);
     case Kind::hand: return "robot " + std::to_string(t.robot) + " hand";
   }
   return "?";
+}
+
+// What the arm of `robot` touched, seen from it.
+Contact make_contact(const Tag& a, int link_a, const Tag& b, int link_b, int robot) {
+  Contact c;
+  c.text = describe(a, link_a) + " / " + describe(b, link_b);
+  const auto is_arm = [](const Tag& t) { return t.kind == Kind::link || t.kind == Kind::hand; };
+  const auto mine = [&](const Tag& t) { return (is_arm(t) || t.kind == Kind::object) && t.robot == robot; };
+  const Tag& other = mine(a) ? b : a;
+  if (other.kind == Kind::shelf || other.kind == Kind::floor) {
+    c.kind = Contact::Kind::shelf;
+  } else if (other.kind == Kind::object && other.robot == 0) {
+    c.kind = Contact::Kind::object;
+    c.object = other.object;
+  } else if (mine(a) && mine(b)) {
+    c.kind = Contact::Kind::self;
+  } else {
+    c.kind = Contact::Kind::other_arm;
+  }
+  return c;
 }
 
 struct Query {
@@ -103,6 +123,14 @@ bool capsules_touch(const Piece& x, double rx, const Piece& y, double ry) {
 }
 
 bool allowed_contact(const Tag& a, const Tag& b, const Query& q) {
+  // The lift right after a grasp: the carried object leaves the floor it stands on.
+  auto support = [&](const Tag& obj, const Tag& floor) {
+    if (obj.kind != Kind::object || obj.robot == 0 || floor.kind != Kind::floor) return false;
+    for (const Exemption& e : q.exempt)
+      if (e.object == Exemption::kSupport && e.robot == obj.robot) return true;
+    return false;
+  };
+  if (support(a, b) || support(b, a)) return true;
   auto pair = [&](const Tag& arm, const Tag& obj) {
     if (obj.kind != Kind::object) return false;
     // A carried object touches its own hand and fingers.
@@ -139,6 +167,7 @@ struct CollisionWorld::Impl {
   CollisionMargins margins;
   std::vector<std::unique_ptr<Object3>> shelf;
   std::vector<std::unique_ptr<Object3>> objects;  // by id
+  std::vector<std::unique_ptr<Object3>> carried_geometry;  // by id: inflated by the hand's margin, used while carried
   std::vector<Tag> object_tags;
   std::vector<Eigen::Isometry3d> object_pose;      // world pose of each cylinder's centre
   std::vector<char> in_manager;
@@ -177,6 +206,7 @@ CollisionWorld::CollisionWorld(const Scene& scene, const Instance& instance, Col
       {{0, s.depth + t / 2, s.height / 2}, {s.width, t, s.height}},                       // back wall
   };
   w.shelf_tags.assign(std::size(slabs), Tag{Kind::shelf, 0, -1});
+  w.shelf_tags[0].kind = Kind::floor;  // a carried object may leave it during a lift
   for (std::size_t i = 0; i < std::size(slabs); ++i) {
     auto geometry = std::make_shared<fcl::Boxd>(slabs[i].size);
     Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
@@ -202,6 +232,11 @@ CollisionWorld::CollisionWorld(const Scene& scene, const Instance& instance, Col
     obj->setUserData(&w.object_tags[i]);
     w.env->registerObject(obj.get());
     w.objects.push_back(std::move(obj));
+    // A carried object keeps the hand's safety margin (DESIGN §8).
+    auto carried = std::make_unique<Object3>(
+        std::make_shared<fcl::Cylinderd>(o.r + margins.hand, o.h + 2 * margins.hand), w.object_pose[i]);
+    carried->setUserData(&w.object_tags[i]);
+    w.carried_geometry.push_back(std::move(carried));
   }
   w.env->setup();
 
@@ -278,10 +313,7 @@ void CollisionWorld::grasp(int robot, int object, const JointVector& q) {
   Impl& w = *impl_;
   const auto r = static_cast<std::size_t>(robot - 1);
   const auto i = static_cast<std::size_t>(object);
-  // Grasping lifts the object clear of its support (it stood on the shelf floor).
-  Eigen::Isometry3d lifted = w.object_pose[i];
-  lifted.translation().z() += kLift;
-  w.grasp[r] = w.tcp(robot, q).inverse() * lifted;
+  w.grasp[r] = w.tcp(robot, q).inverse() * w.object_pose[i];
   w.carried[r] = object;
   w.object_tags[i].robot = robot;
   if (w.in_manager[i]) {
@@ -316,11 +348,12 @@ int CollisionWorld::carried_by(int robot) const { return impl_->carried[static_c
 Eigen::Isometry3d CollisionWorld::tcp_in_world(int robot, const JointVector& q) const { return impl_->tcp(robot, q); }
 
 bool CollisionWorld::valid(std::span<const ArmPose> arms, std::span<const Exemption> exempt) const {
-  return first_contact(arms, exempt).empty();
+  return !contact(arms, exempt);
 }
 
-std::string CollisionWorld::first_contact(std::span<const ArmPose> arms, std::span<const Exemption> exempt) const {
+Contact CollisionWorld::contact(std::span<const ArmPose> arms, std::span<const Exemption> exempt) const {
   const Impl& w = *impl_;
+  const int robot = arms.empty() ? 0 : arms.back().robot;
   Query query;
   query.exempt = exempt;
   // Place every piece of every arm (and its carried object) in the world.
@@ -343,7 +376,7 @@ std::string CollisionWorld::first_contact(std::span<const ArmPose> arms, std::sp
     }
     const int object = w.carried[r];
     if (object >= 0) {
-      Object3* obj = w.objects[static_cast<std::size_t>(object)].get();
+      Object3* obj = w.carried_geometry[static_cast<std::size_t>(object)].get();
       obj->setTransform(w.bases[r] * frames[10] * w.grasp[r]);
       obj->computeAABB();
       carried.push_back(obj);
@@ -364,9 +397,7 @@ std::string CollisionWorld::first_contact(std::span<const ArmPose> arms, std::sp
         fcl::CollisionResultd result;
         touch = a->getAABB().overlap(b->getAABB()) && fcl::collide(a, b, query.request, result) > 0;
       }
-      if (touch)
-        return describe(pieces[static_cast<std::size_t>(i)].tag, pieces[static_cast<std::size_t>(i)].link) + " / " +
-               describe(pieces[static_cast<std::size_t>(j)].tag, pieces[static_cast<std::size_t>(j)].link);
+      if (touch) return make_contact(pi.tag, pi.link, pj.tag, pj.link, robot);
     }
   }
   // Arm against arm (and carried objects against the other arm).
@@ -380,28 +411,27 @@ std::string CollisionWorld::first_contact(std::span<const ArmPose> arms, std::sp
           fcl::CollisionResultd result;
           const bool touch = a.capsule && b.capsule ? capsules_touch(a, a.radius_env, b, b.radius_env)
                                                     : fcl::collide(a.env.get(), b.env.get(), query.request, result) > 0;
-          if (touch)
-            return describe(a.tag, a.link) + " / " + describe(b.tag, b.link);
+          if (touch) return make_contact(a.tag, a.link, b.tag, b.link, robot);
         }
     }
   // Everything against the environment, and carried objects against the arms.
   for (const ArmPose& arm : arms)
     for (const Piece& p : w.arms[static_cast<std::size_t>(arm.robot - 1)]) {
       w.env->collide(p.env.get(), &query, collide_callback);
-      if (query.hit) return describe(p.tag, p.link) + " / " + describe(query.a == &p.tag ? *query.b : *query.a, 0);
+      if (query.hit) return make_contact(p.tag, p.link, query.a == &p.tag ? *query.b : *query.a, 0, robot);
       for (Object3* obj : carried) {
         if (!p.env->getAABB().overlap(obj->getAABB())) continue;
         if (allowed_contact(p.tag, *static_cast<const Tag*>(obj->getUserData()), query)) continue;
         fcl::CollisionResultd result;
         if (fcl::collide(p.env.get(), obj, query.request, result) > 0)
-          return describe(p.tag, p.link) + " / " + describe(*static_cast<const Tag*>(obj->getUserData()), 0);
+          return make_contact(p.tag, p.link, *static_cast<const Tag*>(obj->getUserData()), 0, robot);
       }
     }
   for (Object3* obj : carried) {
     w.env->collide(obj, &query, collide_callback);
-    if (query.hit) return describe(*query.a, 0) + " / " + describe(*query.b, 0);
+    if (query.hit) return make_contact(*query.a, 0, *query.b, 0, robot);
   }
-  return "";
+  return Contact{};
 }
 
 }  // namespace duet

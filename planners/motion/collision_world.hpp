@@ -29,16 +29,29 @@ struct ArmPose {
 };
 
 /// A contact that is allowed: the hand and fingers of `robot` may touch
-/// `object` (the approach of a pick, the retreat after a place).
+/// `object` (the approach of a pick, the retreat after a place); with
+/// `object` = kSupport, the object `robot` carries may touch the shelf floor
+/// it stands on (the vertical lift right after a grasp).
 struct Exemption {
+  static constexpr int kSupport = -2;
   int robot = 0;
   int object = -1;
+};
+
+/// The first contact found in a configuration, for diagnostics: what the
+/// arm of interest (the last one given) touched.
+struct Contact {
+  enum class Kind { none, self, other_arm, shelf, object };
+  Kind kind = Kind::none;
+  int object = -1;   // for Kind::object: the object's id
+  std::string text;  // e.g. "robot 1 link 3 / robot 1 hand"; "" when free
+  explicit operator bool() const { return kind != Kind::none; }
 };
 
 /// Safety margins (metres) added to the collision geometry.
 struct CollisionMargins {
   double links = 0.005; // arm capsules (franka_ros's are coarse already), against the environment and the other arm
-  double hand = 0.002;  // hand capsules and finger boxes, against the environment and the other arm
+  double hand = 0.002;  // hand capsules, finger boxes and a carried object, against everything but their own hand
 };
 
 class CollisionWorld {
@@ -51,7 +64,8 @@ class CollisionWorld {
   /// Takes objects out of the world altogether (relocated, not modelled further).
   void remove_objects(const ObjectSet& objects);
   /// `robot` grasps `object` with its hand at configuration q: from now on the
-  /// object keeps its pose relative to the hand.
+  /// object keeps its pose relative to the hand (it still stands on its
+  /// support; the lift is a motion of its own).
   void grasp(int robot, int object, const JointVector& q);
   /// `robot` opens its hand at configuration q: the object stays where it is
   /// and is an obstacle from then on.
@@ -69,9 +83,13 @@ class CollisionWorld {
     const Exemption e{exempt_robot, exempt_object};
     return valid(arms, std::span(&e, 1));
   }
-  /// As valid(), but names the first contact found ("" if none): for
-  /// diagnostics and tests, e.g. "robot 1 link 3 / robot 1 hand".
-  std::string first_contact(std::span<const ArmPose> arms, std::span<const Exemption> exempt = {}) const;
+  /// As valid(), but says what the first contact found is (none if free),
+  /// seen from the last arm of `arms`: for diagnostics and tests.
+  Contact contact(std::span<const ArmPose> arms, std::span<const Exemption> exempt = {}) const;
+  /// contact().text: e.g. "robot 1 link 3 / robot 1 hand", "" if free.
+  std::string first_contact(std::span<const ArmPose> arms, std::span<const Exemption> exempt = {}) const {
+    return contact(arms, exempt).text;
+  }
   std::string first_contact(std::span<const ArmPose> arms, int exempt_robot, int exempt_object) const {
     const Exemption e{exempt_robot, exempt_object};
     return first_contact(arms, std::span(&e, 1));

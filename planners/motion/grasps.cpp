@@ -32,14 +32,21 @@ std::vector<Eigen::Isometry3d> grasp_candidates(const Scene& scene, const Object
   return out;
 }
 
-std::vector<Eigen::Isometry3d> place_candidates(const Scene& scene, int robot, const Vec3& slot) {
+std::vector<Eigen::Isometry3d> place_candidates(const Scene& scene, int robot, const Vec3& slot, bool flip) {
   const RobotSetup& r = scene.robot(robot);
   const Vec2 approach{slot.x - r.base.x, slot.y - r.base.y};
   std::vector<Eigen::Isometry3d> out;
   for (double yaw : grasp_yaws())
-    for (bool flip : {false, true})
-      out.push_back(horizontal_pose({slot.x, slot.y, slot.z + scene.grasp_height}, approach, yaw, flip));
+    out.push_back(horizontal_pose({slot.x, slot.y, slot.z + scene.grasp_height}, approach, yaw, flip));
   return out;
+}
+
+bool flipped(const Eigen::Isometry3d& pose) { return pose.linear()(2, 0) > 0.0; }
+
+Eigen::Isometry3d raised(const Eigen::Isometry3d& pose, double dz) {
+  Eigen::Isometry3d t = pose;
+  t.translation().z() += dz;
+  return t;
 }
 
 Eigen::Isometry3d standby_pose(const Scene& scene, int robot) {

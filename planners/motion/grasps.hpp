@@ -21,13 +21,27 @@ Eigen::Isometry3d horizontal_pose(const Eigen::Vector3d& position, Vec2 approach
 /// Yaw perturbations tried for each grasp, in order (rad).
 const std::vector<double>& grasp_yaws();
 
+/// How far a grasped object is lifted straight up before it is carried, and
+/// lowered straight down onto its slot: clear of the hand's safety margin.
+inline constexpr double kLiftHeight = 0.02;  // m
+
+/// Whether a horizontal pose has the hand turned half a turn about its
+/// approach axis (its x axis up): the roll, which a pick fixes for the place.
+bool flipped(const Eigen::Isometry3d& pose);
+
 /// Grasp candidates of object `o` approached from `from` (the previous node
-/// of the robot's T-graph path): at the object's centre, at grasp height.
+/// of the robot's T-graph path): at the object's centre, at grasp height,
+/// each yaw perturbation with both rolls.
 std::vector<Eigen::Isometry3d> grasp_candidates(const Scene& scene, const Object& o, Vec2 from);
 
-/// Place candidates at a slot (its table top at slot.z): the object's base on
-/// the table, approached from the robot's base.
-std::vector<Eigen::Isometry3d> place_candidates(const Scene& scene, int robot, const Vec3& slot);
+/// Place candidates at a slot (its table top at slot.z), approached from the
+/// robot's base, with the hand's roll of the grasp (`flip`): the object held
+/// at grasp height keeps its axis vertical, pointing up, and its base rests
+/// on the table (DESIGN §8).
+std::vector<Eigen::Isometry3d> place_candidates(const Scene& scene, int robot, const Vec3& slot, bool flip);
+
+/// A pose moved straight up by `dz`.
+Eigen::Isometry3d raised(const Eigen::Isometry3d& pose, double dz);
 
 /// The standby pose of a robot: above its robot node at grasp height, facing into the shelf.
 Eigen::Isometry3d standby_pose(const Scene& scene, int robot);

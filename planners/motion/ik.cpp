@@ -1,44 +1,22 @@
 #include "planners/motion/ik.hpp"
 
-#include <ceres/ceres.h>
-
+#include <algorithm>
 #include <cmath>
-#include <limits>
 
 #include "core/panda.hpp"
-#include "core/random.hpp"
+#include "core/panda_ik.hpp"
 
 namespace duet {
-namespace {
 
-// Orientation residuals are the differences of the rotation matrices' columns,
-// weighted so that 1 rad weighs about like 0.2 m.
-constexpr double kRotationWeight = 0.2;
-
-struct PoseResidual {
-  Eigen::Vector3d position;
-  Eigen::Matrix3d rotation;
-  template <class T>
-  bool operator()(const T* q, T* r) const {
-    const panda::Transform<T> tcp = panda::tcp_pose(q);
-    for (int i = 0; i < 3; ++i) r[i] = tcp.translation()(i) - T(position(i));
-    for (int c = 0; c < 3; ++c)
-      for (int i = 0; i < 3; ++i) r[3 + 3 * c + i] = T(kRotationWeight) * (tcp.linear()(i, c) - T(rotation(i, c)));
-    return true;
+IkSolver::IkSolver(const Scene& scene, IkOptions options) : options_(options) {
+  for (const RobotSetup& r : scene.robots) {
+    bases_.push_back(panda::base_in_world(r));
+    bases_inverse_.push_back(bases_.back().inverse());
   }
-};
-
-}  // namespace
-
-IkSolver::IkSolver(const Scene& scene, IkOptions options) : scene_(scene), options_(options) {
-  RandomStream rng(0x1D5EED);  // fixed: the same seeds on every machine
-  for (int k = 0; k < options_.random_seeds; ++k) {
-    JointVector q{};
-    for (std::size_t i = 0; i < q.size(); ++i)
-      q[i] = panda::kLower[i] + (0.1 + 0.8 * rng.uniform01()) * (panda::kUpper[i] - panda::kLower[i]);
-    seeds_.push_back(q);
-  }
-  for (const RobotSetup& r : scene_.robots) bases_.push_back(panda::base_in_world(r));
+  const double lo = panda::kLower[6] + options_.limit_margin, hi = panda::kUpper[6] - options_.limit_margin;
+  const int steps = static_cast<int>(std::floor((hi - lo) / options_.q7_step + 1e-9));
+  for (int k = 0; k <= steps; ++k) q7_grid_.push_back(lo + k * options_.q7_step);
+  if (q7_grid_.back() < hi - 1e-12) q7_grid_.push_back(hi);
 }
 
 std::pair<double, double> IkSolver::error(int robot, const Eigen::Isometry3d& tcp_world, const JointVector& q) const {
@@ -48,56 +26,42 @@ std::pair<double, double> IkSolver::error(int robot, const Eigen::Isometry3d& tc
   return {position, angle};
 }
 
-std::optional<JointVector> IkSolver::solve_from(int robot, const Eigen::Isometry3d& tcp_world, const JointVector& seed) const {
-  const Eigen::Isometry3d target = bases_[static_cast<std::size_t>(robot - 1)].inverse() * tcp_world;
-  JointVector q = seed;
-  for (std::size_t i = 0; i < q.size(); ++i) q[i] = std::clamp(q[i], panda::kLower[i], panda::kUpper[i]);
-  // A seed that already reaches the pose is kept as it is: no needless motion.
-  if (const auto [p0, a0] = error(robot, tcp_world, q);
-      q == seed && p0 <= options_.position_tolerance && a0 <= options_.angle_tolerance)
-    return q;
-  ceres::Problem problem;
-  auto* cost = new ceres::AutoDiffCostFunction<PoseResidual, 12, 7>(new PoseResidual{target.translation(), target.linear()});
-  problem.AddResidualBlock(cost, nullptr, q.data());
-  for (int i = 0; i < 7; ++i) {
-    problem.SetParameterLowerBound(q.data(), i, panda::kLower[static_cast<std::size_t>(i)]);
-    problem.SetParameterUpperBound(q.data(), i, panda::kUpper[static_cast<std::size_t>(i)]);
+std::vector<IkSolution> IkSolver::solutions(int robot, std::span<const Eigen::Isometry3d> poses,
+                                            const JointVector& current) const {
+  const Eigen::Isometry3d& to_base = bases_inverse_[static_cast<std::size_t>(robot - 1)];
+  const double m = options_.limit_margin;
+  const auto inside = [m](const JointVector& q) {
+    for (std::size_t i = 0; i < q.size(); ++i)
+      if (!(q[i] >= panda::kLower[i] + m && q[i] <= panda::kUpper[i] - m)) return false;
+    return true;
+  };
+  std::vector<double> q7s = q7_grid_;
+  if (current[6] >= panda::kLower[6] + m && current[6] <= panda::kUpper[6] - m) q7s.push_back(current[6]);
+  std::vector<IkSolution> out;
+  for (std::size_t p = 0; p < poses.size(); ++p) {
+    const Eigen::Isometry3d tcp = to_base * poses[p];
+    for (double q7 : q7s)
+      for (const JointVector& q : panda::ik_closed_form(tcp, q7, current[0])) {
+        if (!inside(q)) continue;
+        double d2 = 0.0;
+        for (std::size_t i = 0; i < q.size(); ++i) d2 += (q[i] - current[i]) * (q[i] - current[i]);
+        out.push_back(IkSolution{q, static_cast<int>(p), d2});
+      }
   }
-  ceres::Solver::Options options;
-  options.linear_solver_type = ceres::DENSE_QR;
-  options.max_num_iterations = options_.max_iterations;
-  options.function_tolerance = 1e-14;
-  options.gradient_tolerance = 1e-14;
-  options.parameter_tolerance = 1e-12;
-  options.num_threads = 1;
-  options.logging_type = ceres::SILENT;
-  ceres::Solver::Summary summary;
-  ceres::Solve(options, &problem, &summary);
-  const auto [position, angle] = error(robot, tcp_world, q);
-  if (position > options_.position_tolerance || angle > options_.angle_tolerance || !panda::within_limits(q))
-    return std::nullopt;
-  return q;
+  // Deterministic order: distance, then pose, then the configuration itself.
+  std::sort(out.begin(), out.end(), [](const IkSolution& a, const IkSolution& b) {
+    if (a.distance2 != b.distance2) return a.distance2 < b.distance2;
+    if (a.pose != b.pose) return a.pose < b.pose;
+    return a.q < b.q;
+  });
+  return out;
 }
 
 std::optional<JointVector> IkSolver::solve(int robot, const Eigen::Isometry3d& tcp_world, const JointVector& current,
                                            const ConfigurationCheck& check) const {
-  std::vector<JointVector> seeds{current, scene_.robot(robot).standby};
-  seeds.insert(seeds.end(), seeds_.begin(), seeds_.end());
-  std::optional<JointVector> best;
-  double best_distance = std::numeric_limits<double>::infinity();
-  int found = 0;
-  for (const JointVector& seed : seeds) {
-    const auto q = solve_from(robot, tcp_world, seed);
-    if (!q || (check && !check(*q))) continue;
-    double d2 = 0;
-    for (std::size_t i = 0; i < q->size(); ++i) d2 += ((*q)[i] - current[i]) * ((*q)[i] - current[i]);
-    if (d2 < best_distance) {
-      best = q;
-      best_distance = d2;
-    }
-    if (++found >= options_.enough_solutions) break;
-  }
-  return best;
+  for (const IkSolution& s : solutions(robot, std::span(&tcp_world, 1), current))
+    if (!check || check(s.q)) return s.q;
+  return std::nullopt;
 }
 
 }  // namespace duet

@@ -1,13 +1,17 @@
-// Inverse kinematics of one Panda (DESIGN §8): bounded nonlinear least
-// squares over the templated forward kinematics, solved with Ceres from
-// several deterministic seeds; the valid solution nearest the current
-// configuration is kept.
+// Complete inverse kinematics of one Panda (DESIGN §8): the closed form of
+// core/panda_ik swept over a grid of q7, every branch inside the joint
+// limits kept, ordered by distance to the current configuration.  Complete at
+// the grid's resolution: an empty answer means no configuration with q7 on
+// the grid reaches the pose inside the limits, not that a seed missed one.
+// The solutions are exact (the closed form; no numerical refinement needed),
+// so a grasp's tool centre point is where the grasp pose says.
 #pragma once
 
 #include <Eigen/Geometry>
 
 #include <functional>
 #include <optional>
+#include <span>
 #include <vector>
 
 #include "core/scene.hpp"
@@ -15,11 +19,15 @@
 namespace duet {
 
 struct IkOptions {
-  int random_seeds = 40;             // fixed pseudo-random seeds after the given ones
-  double position_tolerance = 1e-3;  // m
-  double angle_tolerance = 0.01;     // rad
-  int max_iterations = 20;            // converged solves take about 8; stuck ones are cut short
-  int enough_solutions = 3;          // stop after this many acceptable solutions
+  double q7_step = 0.05;  // rad: the q7 grid spacing over its range (plus the current q7)
+  double limit_margin = 0.0;  // rad kept from every joint limit (the standby uses panda::kStandbyLimitMargin)
+};
+
+/// One solution: the configuration, and which of the poses it reaches.
+struct IkSolution {
+  JointVector q{};
+  int pose = 0;
+  double distance2 = 0.0;  // squared joint-space distance to the current configuration
 };
 
 /// A solution check (collision test); true = acceptable.
@@ -29,24 +37,25 @@ class IkSolver {
  public:
   explicit IkSolver(const Scene& scene, IkOptions options = {});
 
-  /// One local solve from `seed`: a joint-limited configuration whose TCP is
-  /// at `tcp_world` within the tolerances, or nullopt.
-  std::optional<JointVector> solve_from(int robot, const Eigen::Isometry3d& tcp_world, const JointVector& seed) const;
+  /// Every solution inside the limits for any of `poses` (world frame), on
+  /// the q7 grid and at the current q7, nearest to `current` first (ties: the
+  /// earlier pose, then the smaller q7).
+  std::vector<IkSolution> solutions(int robot, std::span<const Eigen::Isometry3d> poses, const JointVector& current) const;
 
-  /// Solves from `current`, the standby configuration and the fixed seeds, in
-  /// that order, until `enough_solutions` pass `check`; returns the one
-  /// nearest to `current` (Euclidean in joint space; ties to the earlier seed).
+  /// The nearest solution that passes `check`, or nullopt.
   std::optional<JointVector> solve(int robot, const Eigen::Isometry3d& tcp_world, const JointVector& current,
                                    const ConfigurationCheck& check = {}) const;
 
   /// Position (m) and angle (rad) error of configuration q for the target.
   std::pair<double, double> error(int robot, const Eigen::Isometry3d& tcp_world, const JointVector& q) const;
 
+  const IkOptions& options() const { return options_; }
+
  private:
-  Scene scene_;
   IkOptions options_;
-  std::vector<JointVector> seeds_;
+  std::vector<Eigen::Isometry3d> bases_inverse_;
   std::vector<Eigen::Isometry3d> bases_;
+  std::vector<double> q7_grid_;
 };
 
 }  // namespace duet

@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "planners/motion/collision_world.hpp"
+#include "core/panda.hpp"
 #include "planners/motion/grasps.hpp"
 
 namespace duet {
@@ -33,7 +34,9 @@ bool grasp_reachable(const Scene& scene, const IkSolver& ik, int robot, Vec2 p) 
   return false;
 }
 
-std::optional<JointVector> calibrate_standby(const Scene& scene, const IkSolver& ik, int robot) {
+std::optional<JointVector> calibrate_standby(const Scene& scene, int robot) {
+  // Strictly inside the joint limits, by panda::kStandbyLimitMargin.
+  const IkSolver ik(scene, IkOptions{IkOptions{}.q7_step, panda::kStandbyLimitMargin});
   const CollisionWorld world(scene, empty_shelf());
   const auto check = [&](const JointVector& q) { return world.valid(arms_with(scene, robot, q)); };
   return ik.solve(robot, standby_pose(scene, robot), scene.robot(robot).standby, check);
@@ -41,9 +44,8 @@ std::optional<JointVector> calibrate_standby(const Scene& scene, const IkSolver&
 
 Scene calibrate_scene(Scene scene, double spacing) {
   {
-    const IkSolver ik(scene);
     for (RobotSetup& r : scene.robots) {
-      const auto q = calibrate_standby(scene, ik, r.id);
+      const auto q = calibrate_standby(scene, r.id);
       if (!q) throw std::runtime_error("robot " + std::to_string(r.id) + " has no collision-free standby configuration");
       r.standby = *q;
     }

@@ -17,9 +17,10 @@ namespace duet {
 /// at their standby configurations, nothing in the shelf.
 bool grasp_reachable(const Scene& scene, const IkSolver& ik, int robot, Vec2 p);
 
-/// The standby configuration of a robot: IK of its standby pose, seeded from
-/// the scene's current standby, collision-free with the other arms' standby.
-std::optional<JointVector> calibrate_standby(const Scene& scene, const IkSolver& ik, int robot);
+/// The standby configuration of a robot: the IK solution of its standby pose
+/// nearest the scene's current standby that keeps panda::kStandbyLimitMargin
+/// from every joint limit and is collision-free with the other arms' standby.
+std::optional<JointVector> calibrate_standby(const Scene& scene, int robot);
 
 /// The scene with calibrated standby configurations and a reach grid of the
 /// given spacing over the shelf floor.  Throws std::runtime_error if a robot

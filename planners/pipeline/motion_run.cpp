@@ -10,6 +10,7 @@
 #include "planners/motion/collision_world.hpp"
 #include "planners/motion/grasps.hpp"
 #include "planners/motion/ik.hpp"
+#include "planners/motion/numeric_ik.hpp"
 #include "planners/motion/motion_planner.hpp"
 #include "planners/sequencing/mmas.hpp"
 #include "planners/timing/time_parametrization.hpp"
@@ -22,8 +23,33 @@ struct StepOutcome {
   enum Kind { done, pick_failed, failed } kind = done;
   Task task;           // the pick that failed
   int task_index = -1;
-  std::string reason;  // for `failed`; for `pick_failed`: "ik", "motion" or "injected"
+  std::string reason;  // for `failed`
+  ReplanEntry diagnosis;  // for `pick_failed`
 };
+
+// A goal configuration found by IK, with what the search saw.
+struct GoalSearch {
+  std::optional<JointVector> q;         // the accepted goal
+  std::optional<JointVector> approach;  // a place's pre-place configuration (kLiftHeight above)
+  int pose = -1;                        // index of the accepted pose
+  int solutions = 0;                    // IK solutions inside the limits
+  std::map<std::string, int> collisions;
+  std::map<int, int> objects;
+
+  void count(const Contact& c) {
+    switch (c.kind) {
+      case Contact::Kind::object: ++objects[c.object]; break;
+      case Contact::Kind::shelf: ++collisions["shelf"]; break;
+      case Contact::Kind::other_arm: ++collisions["other_arm"]; break;
+      case Contact::Kind::self: ++collisions["self"]; break;
+      case Contact::Kind::none: break;
+    }
+  }
+};
+
+// A lift or a lowering is a straight move of the hand: along its joint
+// segment the tool centre point stays this close to the vertical line.
+constexpr double kStraightTolerance = 0.002;  // m
 
 class MotionRun {
  public:
@@ -34,11 +60,13 @@ class MotionRun {
         clutter_(instance, scene),
         world_(scene, instance),
         ik_(scene),
+        local_ik_(scene, NumericIkOptions{0, 1e-7, 1e-7, 50, 1}),
         planner_(world_, options.planner),
         seeds_(derive_seed(seed, hash_name("motion"))) {
     for (const RobotSetup& r : scene.robots) {
       config_.push_back(r.standby);
       next_slot_.push_back(0);
+      flip_.push_back(false);
     }
   }
 
@@ -63,68 +91,115 @@ class MotionRun {
       for (int m : query.robots) moving = moving || m == r.id;
       if (!moving) query.fixed.push_back(ArmPose{r.id, config_[static_cast<std::size_t>(r.id - 1)]});
     }
-    if (pick && options_.feasible && !options_.feasible(*pick, injected_++))
-      return StepOutcome{StepOutcome::pick_failed, *pick, pick_task, "injected"};
+    const auto pick_failure = [&](std::string cause) {
+      StepOutcome out{StepOutcome::pick_failed, *pick, pick_task, "", {}};
+      const Object& o = instance_.objects[static_cast<std::size_t>(pick->object)];
+      out.diagnosis = ReplanEntry{s, pick->robot, pick->object, o.x, o.y, o.r, std::move(cause), 0, {}, {}};
+      return out;
+    };
+    if (pick && options_.feasible && !options_.feasible(*pick, injected_++)) return pick_failure("injected");
     // Allowed hand contacts: the pick's target, and the object a robot has
     // just released (the retreat of a standby after a place).
     if (pick) query.exempt.push_back(Exemption{pick->robot, pick->object});
     for (const Action& a : step)
       if (a.kind == ActionKind::standby_empty) query.exempt.push_back(Exemption{a.robot, a.object});
-    // Goals, one action at a time, each checked against the arms already placed.
+    // Goals, one action at a time, each checked against the arms already
+    // placed.  A carrying standby starts with a straight lift off the floor,
+    // a place ends with a straight lowering onto the slot (DESIGN §8).
     std::vector<ArmPose> placed_arms = query.fixed;
-    for (const Action& a : step) {
-      std::optional<JointVector> goal;
-      const auto check = [&](const JointVector& q) {
-        std::vector<ArmPose> arms = placed_arms;
-        arms.push_back(ArmPose{a.robot, q});
-        return world_.valid(arms, query.exempt);
-      };
-      const JointVector& current = config_[static_cast<std::size_t>(a.robot - 1)];
+    std::vector<JointVector> lifted = query.start, lowered_from;  // per moving robot
+    bool lifts = false, lowers = false;
+    for (std::size_t k = 0; k < step.size(); ++k) {
+      const Action& a = step[k];
+      const auto r = static_cast<std::size_t>(a.robot - 1);
+      const JointVector& current = config_[r];
+      std::optional<JointVector> goal, approach;
       switch (a.kind) {
         case ActionKind::pick: {
           const auto from = clutter_.approach_from(a.robot, a.object, state.removed, state.failed_of(a.robot));
           const Object& o = instance_.objects[static_cast<std::size_t>(a.object)];
-          for (const Eigen::Isometry3d& pose : grasp_candidates(scene_, o, from.value_or(scene_.robot(a.robot).node)))
-            if ((goal = ik_.solve(a.robot, pose, current, check))) break;
-          if (!goal) return StepOutcome{StepOutcome::pick_failed, *pick, pick_task, "ik"};
+          const auto poses = grasp_candidates(scene_, o, from.value_or(scene_.robot(a.robot).node));
+          const GoalSearch found = search(a.robot, poses, current, placed_arms, query.exempt, {});
+          if (!found.q) {
+            StepOutcome out = pick_failure(found.solutions == 0 ? "unreachable" : "collision");
+            out.diagnosis.solutions = found.solutions;
+            out.diagnosis.collisions = found.collisions;
+            out.diagnosis.objects = found.objects;
+            return out;
+          }
+          goal = found.q;
+          flip_[r] = flipped(poses[static_cast<std::size_t>(found.pose)]);
           break;
         }
-        case ActionKind::standby_carrying:
+        case ActionKind::standby_carrying: {
+          goal = scene_.robot(a.robot).standby;
+          // The object leaves the floor straight up before anything else moves.
+          std::vector<Exemption> exempt = query.exempt;
+          exempt.push_back(Exemption{a.robot, Exemption::kSupport});
+          std::vector<ArmPose> others;  // during the lift every other arm is where it starts
+          for (const RobotSetup& o : scene_.robots)
+            if (o.id != a.robot) others.push_back(ArmPose{o.id, config_[static_cast<std::size_t>(o.id - 1)]});
+          const auto up = straight_move(a.robot, current, kLiftHeight, others, exempt);
+          if (!up) return StepOutcome{StepOutcome::failed, {}, -1, "no lift for robot " + std::to_string(a.robot) + " in step " + std::to_string(s), {}};
+          lifted[k] = *up;
+          lifts = true;
+          break;
+        }
         case ActionKind::standby_empty:
           goal = scene_.robot(a.robot).standby;
           break;
         case ActionKind::place: {
           const auto& slots = scene_.robot(a.robot).place_slots;
-          for (std::size_t k = next_slot_[static_cast<std::size_t>(a.robot - 1)]; k < slots.size() && !goal; ++k)
-            for (const Eigen::Isometry3d& pose : place_candidates(scene_, a.robot, slots[k]))
-              if ((goal = ik_.solve(a.robot, pose, current, check))) {
-                placed.push_back({a.robot, k});
-                break;
-              }
-          if (!goal) return StepOutcome{StepOutcome::failed, {}, -1, "no place slot reachable for robot " + std::to_string(a.robot)};
+          for (std::size_t slot = next_slot_[r]; slot < slots.size() && !goal; ++slot) {
+            const auto poses = place_candidates(scene_, a.robot, slots[slot], flip_[r]);
+            const GoalSearch found = search(a.robot, poses, current, placed_arms, query.exempt, true);
+            if (found.q) {
+              goal = found.q;
+              approach = found.approach;
+              placed.push_back({a.robot, slot});
+            }
+          }
+          if (!goal) return StepOutcome{StepOutcome::failed, {}, -1, "no place slot reachable for robot " + std::to_string(a.robot), {}};
+          lowers = true;
           break;
         }
       }
       goals.push_back(*goal);
+      lowered_from.push_back(approach.value_or(*goal));
       placed_arms.push_back(ArmPose{a.robot, *goal});
     }
-    query.goal = goals;
-    query.seed = derive_seed(seeds_, static_cast<std::uint64_t>(record.motion_queries));
+    // The path: lifts, then RRTConnect between the lifted starts and the
+    // pre-place goals, then the lowerings.
+    MotionQuery main = query;
+    main.start = lifted;
+    main.goal = lowered_from;
+    main.seed = derive_seed(seeds_, static_cast<std::uint64_t>(record.motion_queries));
     ++record.motion_queries;
-    const MotionResult result = planner_.plan(query);
+    MotionResult result = planner_.plan(main);
     if (!result.success) {
-      if (pick) return StepOutcome{StepOutcome::pick_failed, *pick, pick_task, "motion"};
-      return StepOutcome{StepOutcome::failed, {}, -1, "no motion for step " + std::to_string(s) + " (" + result.failure + ")"};
+      if (pick) return pick_failure("no_path");
+      return StepOutcome{StepOutcome::failed, {}, -1, "no motion for step " + std::to_string(s) + " (" + result.failure + ")", {}};
     }
     if (options_.verify_motions)
       for (std::size_t i = 0; i + 1 < result.path.waypoints.size(); ++i)
-        if (!planner_.segment_valid(query, result.path.waypoints[i], result.path.waypoints[i + 1],
+        if (!planner_.segment_valid(main, result.path.waypoints[i], result.path.waypoints[i + 1],
                                     options_.planner.resolution_m / 4))
           ++record.verification_failures;
+    // The lifts and lowerings of all moving arms together, re-checked with
+    // every arm where it is then (each goal was found against earlier ones only).
+    const std::vector<double> start_all = concat(query.start), lifted_all = concat(lifted);
+    const std::vector<double> approach_all = concat(lowered_from), goal_all = concat(goals);
+    MotionQuery lift_query = main;
+    for (int robot : query.robots) lift_query.exempt.push_back(Exemption{robot, Exemption::kSupport});
+    if ((lifts && !planner_.segment_valid(lift_query, start_all, lifted_all, options_.planner.resolution_m)) ||
+        (lowers && !planner_.segment_valid(main, approach_all, goal_all, options_.planner.resolution_m)))
+      return StepOutcome{StepOutcome::failed, {}, -1, "no motion for step " + std::to_string(s) + " (lift or lowering blocked)", {}};
     // Timing (DESIGN §8): the step lasts its motion plus the gripper's actuation.
     const auto timing_start = std::chrono::steady_clock::now();
-    const TimingResult timing = time_step(query, result);
+    const TimingResult timing = time_step(main, result, lifts ? &start_all : nullptr, lowers ? &goal_all : nullptr);
     record.timing_time_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - timing_start).count();
+    if (lifts) result.path.waypoints.insert(result.path.waypoints.begin(), start_all);
+    if (lowers) result.path.waypoints.push_back(goal_all);
     double gripper = 0.0;
     for (const Action& a : step) {
       if (a.kind == ActionKind::pick) gripper = std::max(gripper, scene_.gripper.close_s);
@@ -145,7 +220,84 @@ class MotionRun {
   }
 
  private:
-  TimingResult time_step(const MotionQuery& query, const MotionResult& result) const {
+  static std::vector<double> concat(const std::vector<JointVector>& qs) {
+    std::vector<double> v;
+    for (const JointVector& q : qs) v.insert(v.end(), q.begin(), q.end());
+    return v;
+  }
+
+  // The arms of `placed` with `robot` at q.
+  static std::vector<ArmPose> with(const std::vector<ArmPose>& placed, int robot, const JointVector& q) {
+    std::vector<ArmPose> arms = placed;
+    arms.push_back(ArmPose{robot, q});
+    return arms;
+  }
+
+  // A straight vertical move of robot's hand by dz from q: a configuration
+  // whose joint segment from q keeps the tool centre point within
+  // kStraightTolerance of the vertical line (checked at eight points) and is
+  // collision-free with the placed arms.  First the local (numerical)
+  // solution seeded at q, which follows the arm's branch continuously; then
+  // the closed-form solutions, nearest first (near the edge of a q7 branch the
+  // nearest closed-form solution may lie on another branch).
+  std::optional<JointVector> straight_move(int robot, const JointVector& q, double dz, const std::vector<ArmPose>& placed,
+                                           const std::vector<Exemption>& exempt) const {
+    const Eigen::Isometry3d target = raised(world_.tcp_in_world(robot, q), dz);
+    MotionQuery segment;
+    segment.robots = {robot};
+    segment.fixed = placed;
+    segment.exempt = exempt;
+    const Eigen::Vector3d from = world_.tcp_in_world(robot, q).translation();
+    const auto straight = [&](const JointVector& to) {
+      for (int k = 1; k < 8; ++k) {
+        JointVector mid;
+        for (std::size_t j = 0; j < 7; ++j) mid[j] = q[j] + (to[j] - q[j]) * k / 8.0;
+        const Eigen::Vector3d p = world_.tcp_in_world(robot, mid).translation();
+        if (std::hypot(p.x() - from.x(), p.y() - from.y()) > kStraightTolerance) return false;
+      }
+      return true;
+    };
+    std::vector<JointVector> candidates;
+    if (const auto local = local_ik_.solve_from(robot, target, q)) candidates.push_back(*local);
+    for (const IkSolution& s : ik_.solutions(robot, std::span(&target, 1), q)) candidates.push_back(s.q);
+    for (const JointVector& c : candidates) {
+      if (!straight(c)) continue;
+      const std::vector<double> a(q.begin(), q.end()), b(c.begin(), c.end());
+      if (planner_.segment_valid(segment, a, b, options_.planner.resolution_m)) return c;
+    }
+    return std::nullopt;
+  }
+
+  // The nearest IK solution for any of `poses` that is clear of the placed
+  // arms; for a place (`lowered`), also with a pre-place configuration
+  // kLiftHeight above it from which the lowering is collision-free.
+  GoalSearch search(int robot, const std::vector<Eigen::Isometry3d>& poses, const JointVector& current,
+                    const std::vector<ArmPose>& placed, const std::vector<Exemption>& exempt, bool lowered) const {
+    GoalSearch out;
+    const std::vector<IkSolution> solutions = ik_.solutions(robot, poses, current);
+    out.solutions = static_cast<int>(solutions.size());
+    for (const IkSolution& s : solutions) {
+      const Contact c = world_.contact(with(placed, robot, s.q), exempt);
+      if (c) {
+        out.count(c);
+        continue;
+      }
+      if (lowered) {
+        const auto above = straight_move(robot, s.q, kLiftHeight, placed, exempt);
+        if (!above) continue;
+        out.approach = above;
+      }
+      out.q = s.q;
+      out.pose = s.pose;
+      return out;
+    }
+    return out;
+  }
+
+  // Times the planned path, with the straight lift from `lift_from` before
+  // it and the straight lowering to `lower_to` after it (each rest to rest).
+  TimingResult time_step(const MotionQuery& query, const MotionResult& result, const std::vector<double>* lift_from,
+                         const std::vector<double>* lower_to) const {
     const std::size_t arms = query.robots.size();
     const PathLimits limits = path_limits(scene_.limits, arms);
     const auto displacement = [arms](const double* dq) {
@@ -155,7 +307,19 @@ class MotionRun {
     };
     TimingOptions options;
     options.check_resolution_m = options_.planner.resolution_m;
-    return time_parametrize(result.path.waypoints, limits, planner_.state_check(query), displacement, options);
+    TimingResult t = time_parametrize(result.path.waypoints, limits, planner_.state_check(query), displacement, options);
+    std::vector<std::shared_ptr<const TimedPath>> pieces;
+    const auto straight = [&](const std::vector<double>& a, const std::vector<double>& b) {
+      auto piece = stop_and_go({a, b}, limits);
+      t.duration_s += piece->duration();
+      t.trapezoid_s += piece->duration();
+      pieces.push_back(std::move(piece));
+    };
+    if (lift_from) straight(*lift_from, result.path.waypoints.front());
+    pieces.push_back(t.trajectory);
+    if (lower_to) straight(result.path.waypoints.back(), *lower_to);
+    t.trajectory = chain(std::move(pieces));
+    return t;
   }
 
   StepMotion describe(const Step& step, const MotionResult& result, const TimingResult& timing, double gripper) const {
@@ -199,10 +363,12 @@ class MotionRun {
   Clutter clutter_;
   CollisionWorld world_;
   IkSolver ik_;
+  NumericIkSolver local_ik_;  // local solves for straight lifts and lowerings
   MotionPlanner planner_;
   std::uint64_t seeds_;
   std::vector<JointVector> config_;
   std::vector<std::size_t> next_slot_;
+  std::vector<bool> flip_;  // per robot: the roll of its last grasp, kept to the place
   int injected_ = 0;
 
  public:
@@ -264,7 +430,8 @@ RunRecord run_with_motion(const Scene& scene, const Instance& instance, const st
       if (out.kind == StepOutcome::pick_failed) {
         state.failed[static_cast<std::size_t>(out.task.robot - 1)].insert(out.task.object);
         ++record.replans;
-        ++record.replan_causes[out.reason];
+        ++record.replan_causes[out.diagnosis.cause];
+        record.replan_log.push_back(out.diagnosis);
         state.replanning = true;
         while (static_cast<int>(seq.tasks().size()) > out.task_index) seq.remove_last();
         if (record.replans > options.max_replans) record.failure = "replan limit";

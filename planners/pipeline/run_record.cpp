@@ -53,6 +53,16 @@ json run_record_to_json(const RunRecord& r) {
   if (r.motion) {
     j["motion_queries"] = r.motion_queries;
     j["replan_causes"] = r.replan_causes;
+    json log = json::array();
+    for (const ReplanEntry& e : r.replan_log) {
+      json objects = json::object();
+      for (const auto& [id, n] : e.objects) objects[std::to_string(id)] = n;
+      json collisions = e.collisions;
+      collisions["objects"] = objects;
+      log.push_back({{"step", e.step}, {"robot", e.robot}, {"object", e.object}, {"x", e.x}, {"y", e.y}, {"r", e.r},
+                     {"cause", e.cause}, {"solutions", e.solutions}, {"collisions", collisions}});
+    }
+    j["replan_log"] = log;
     j["task_planning_time_s"] = r.task_planning_time_s;
     j["motion_planning_time_s"] = r.motion_planning_time_s;
     j["timing_time_s"] = r.timing_time_s;

@@ -22,6 +22,22 @@ struct StepMotion {
   double duration_s = 0.0;                   // the step: motion plus gripper actuation
 };
 
+/// One replan (DESIGN §6) and why the motion layer refused the pick.
+struct ReplanEntry {
+  int step = -1;      // the MMAS step being planned
+  int robot = 0;
+  int object = -1;
+  double x = 0.0, y = 0.0, r = 0.0;  // where the object stands
+  // "unreachable": no IK solution inside the joint limits for any grasp pose;
+  // "collision": solutions exist, every one collides (counted by first contact);
+  // "no_path": a goal exists but RRTConnect found no path within its budget;
+  // "injected": a test's failure model.
+  std::string cause;
+  int solutions = 0;                      // IK solutions inside the limits, over all grasp poses
+  std::map<std::string, int> collisions;  // first contact of each: "shelf", "other_arm", "self"
+  std::map<int, int> objects;             // first contact with a present object: id -> solutions
+};
+
 struct RunRecord {
   std::string instance;
   int objects = 0;                  // N
@@ -42,7 +58,8 @@ struct RunRecord {
   std::vector<double> step_durations_s;        // per executed step: motion plus gripper actuation
   std::string failure;              // "" on success
   bool motion = false;              // planned with motion
-  std::map<std::string, int> replan_causes;  // with motion: "ik" (no grasp solution), "motion" (no path), "injected"
+  std::map<std::string, int> replan_causes;  // with motion: replans by ReplanEntry::cause
+  std::vector<ReplanEntry> replan_log;       // with motion: every replan, in order
   int verification_failures = 0;    // with RunOptions::verify_motions: paths that failed the dense re-check
   int motion_queries = 0;           // RRTConnect queries (with motion)
   std::vector<StepMotion> motions;  // with RunOptions::keep_motions

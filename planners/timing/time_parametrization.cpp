@@ -8,6 +8,8 @@
 #include <cstdlib>
 #include <limits>
 
+#include "core/panda.hpp"
+
 namespace duet {
 namespace {
 
@@ -157,6 +159,40 @@ class Spline final : public TimedPath {
       if (qd) qd[j] = v0 + s * (2 * a2 + 3 * a3 * s);
       if (qdd) qdd[j] = 2 * a2 + 6 * a3 * s;
     }
+  }
+  // The first segment whose position leaves [lower, upper] anywhere (exact:
+  // a cubic's extrema are its ends and the roots of its derivative), or -1.
+  int first_out_of_limits(const std::vector<double>& lower, const std::vector<double>& upper) const {
+    if (lower.empty()) return -1;
+    for (std::size_t i = 0; i < h_.size(); ++i) {
+      const double h = h_[i];
+      for (std::size_t j = 0; j < dof_; ++j) {
+        const double q0 = points_[i][j], dq = points_[i + 1][j] - q0, v0 = v_[j][i], v1 = v_[j][i + 1];
+        const double a2 = (3 * dq / h - 2 * v0 - v1) / h, a3 = (v0 + v1 - 2 * dq / h) / (h * h);
+        const auto at = [&](double t) { return q0 + t * (v0 + t * (a2 + t * a3)); };
+        double lo = std::min(q0, points_[i + 1][j]), hi = std::max(q0, points_[i + 1][j]);
+        // Roots of v0 + 2 a2 t + 3 a3 t^2 inside (0, h).
+        const double qa = 3 * a3, qb = 2 * a2, qc = v0;
+        const auto consider = [&](double t) {
+          if (t > 0 && t < h) {
+            lo = std::min(lo, at(t));
+            hi = std::max(hi, at(t));
+          }
+        };
+        if (std::abs(qa) < 1e-300) {
+          if (qb != 0) consider(-qc / qb);
+        } else {
+          const double disc = qb * qb - 4 * qa * qc;
+          if (disc >= 0) {
+            const double root = std::sqrt(disc);
+            consider((-qb + root) / (2 * qa));
+            consider((-qb - root) / (2 * qa));
+          }
+        }
+        if (lo < lower[j] || hi > upper[j]) return static_cast<int>(i);
+      }
+    }
+    return -1;
   }
   // The largest ratios |qd| / v_max and |qdd| / a_max anywhere (exact: the
   // acceleration is linear on a segment, the velocity quadratic).
@@ -322,8 +358,37 @@ PathLimits path_limits(const JointLimits& limits, std::size_t arms) {
     for (std::size_t j = 0; j < limits.velocity.size(); ++j) {
       out.velocity.push_back(limits.velocity[j] * limits.velocity_scaling);
       out.acceleration.push_back(limits.acceleration[j] * limits.acceleration_scaling);
+      out.lower.push_back(panda::kLower[j]);
+      out.upper.push_back(panda::kUpper[j]);
     }
   return out;
+}
+
+namespace {
+
+class Chain final : public TimedPath {
+ public:
+  explicit Chain(std::vector<std::shared_ptr<const TimedPath>> pieces) : pieces_(std::move(pieces)) {
+    for (const auto& p : pieces_) duration_ += p->duration();
+  }
+  double duration() const override { return duration_; }
+  std::size_t dof() const override { return pieces_.front()->dof(); }
+  void sample(double t, double* q, double* qd, double* qdd) const override {
+    std::size_t i = 0;
+    while (i + 1 < pieces_.size() && t > pieces_[i]->duration()) t -= pieces_[i++]->duration();
+    pieces_[i]->sample(std::min(t, pieces_[i]->duration()), q, qd, qdd);
+  }
+
+ private:
+  std::vector<std::shared_ptr<const TimedPath>> pieces_;
+  double duration_ = 0.0;
+};
+
+}  // namespace
+
+std::shared_ptr<const TimedPath> chain(std::vector<std::shared_ptr<const TimedPath>> pieces) {
+  if (pieces.size() == 1) return pieces.front();
+  return std::make_shared<Chain>(std::move(pieces));
 }
 
 std::shared_ptr<const TimedPath> stop_and_go(const Path& waypoints, const PathLimits& limits) {
@@ -375,7 +440,8 @@ TimingResult time_parametrize(const Path& waypoints, const PathLimits& limits, c
     if (std::getenv("DUET_TIMING_DEBUG")) std::fprintf(stderr, "scale %.3f (rv %.3f ra %.3f)\n", scale, rv, ra);
     for (double& x : h) x *= scale;
     auto spline = std::make_shared<Spline>(points, h);
-    const int bad = check ? first_colliding_segment(*spline, h, check, displacement, options.check_resolution_m) : -1;
+    int bad = spline->first_out_of_limits(limits.lower, limits.upper);
+    if (bad < 0 && check) bad = first_colliding_segment(*spline, h, check, displacement, options.check_resolution_m);
     if (bad < 0) {
       result.spline_s = spline->duration();
       result.refinements = round;

@@ -7,8 +7,10 @@
 // - the Ceres profile: a clamped cubic spline through the waypoints (and a
 //   few collinear points inserted on long segments), its knot intervals
 //   minimized by Ceres with squared-hinge penalties on the limits, then
-//   scaled uniformly so that every limit holds exactly.  Where the spline
-//   leaves the checked path it is re-checked densely; a colliding segment is
+//   scaled uniformly so that every velocity and acceleration limit holds
+//   exactly.  Where the spline leaves the checked path it is re-checked
+//   densely, and its position is checked against the joint limits exactly
+//   (a cubic's extrema); a segment that collides or overshoots a limit is
 //   refined with the path's midpoint and solved again.
 // The faster of the two is kept, so Ceres is never slower than the baseline.
 #pragma once
@@ -25,9 +27,11 @@ namespace duet {
 struct PathLimits {
   std::vector<double> velocity;
   std::vector<double> acceleration;
+  std::vector<double> lower, upper;  // position limits (empty: none)
 };
 
-/// The limits of `arms` Pandas moving together: the scene's, with their scaling.
+/// The limits of `arms` Pandas moving together: the scene's velocity and
+/// acceleration limits with their scaling, and the Panda's position limits.
 PathLimits path_limits(const JointLimits& limits, std::size_t arms);
 
 /// A timed trajectory: position, velocity and acceleration at any time.
@@ -60,6 +64,9 @@ struct TimingResult {
   bool fallback = false;       // the baseline was kept
   int refinements = 0;
 };
+
+/// Pieces played one after the other (each from rest to rest).
+std::shared_ptr<const TimedPath> chain(std::vector<std::shared_ptr<const TimedPath>> pieces);
 
 /// The baseline alone.
 std::shared_ptr<const TimedPath> stop_and_go(const std::vector<std::vector<double>>& waypoints, const PathLimits& limits);

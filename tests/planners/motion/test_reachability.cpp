@@ -18,7 +18,7 @@ TEST(Reachability, PresetIsCalibrated) {
   const Scene preset = *scene_preset("paper");
   const IkSolver ik(preset);
   for (int r = 1; r <= 2; ++r) {
-    const auto standby = calibrate_standby(preset, ik, r);
+    const auto standby = calibrate_standby(preset, r);
     ASSERT_TRUE(standby);
     for (std::size_t j = 0; j < 7; ++j) EXPECT_NEAR((*standby)[j], preset.robot(r).standby[j], 1e-9);
   }
