@@ -16,8 +16,15 @@ namespace {
 
 using Path = std::vector<std::vector<double>>;
 
-// The paper scene's limits: Franka's datasheet, scaling 1.0.
-PathLimits panda_limits(std::size_t arms) { return path_limits(scene_preset("paper")->limits, arms); }
+// The paper scene's velocity and acceleration limits: Franka's datasheet,
+// scaling 1.0.  The synthetic paths here are not Panda configurations, so
+// the position limits are left out (PositionLimitsHoldOnTheSpline has them).
+PathLimits panda_limits(std::size_t arms) {
+  PathLimits l = path_limits(scene_preset("paper")->limits, arms);
+  l.lower.clear();
+  l.upper.clear();
+  return l;
+}
 
 Path random_path(RandomStream& rng, std::size_t dof, std::size_t points) {
   Path p(points, std::vector<double>(dof));
@@ -105,6 +112,41 @@ TEST(Timing, CeresBeatsTheBaselineWhereThePathFlows) {
   }
   EXPECT_GE(faster, total * 9 / 10);
   EXPECT_LT(ratio_sum / total, 0.85);  // at least 15% faster on average
+}
+
+TEST(Timing, PositionLimitsHoldOnTheSpline) {
+  // The first reproduction's standby sat on q7's upper limit and a spline
+  // through it overshot by 0.028 rad (n12-s2022-0023, search, step 4).
+  // Gently turning paths (where the spline beats stop-and-go) shifted so that
+  // one joint's largest waypoint lies exactly on its upper limit: every sample
+  // of the chosen trajectory stays inside the limits.
+  const PathLimits l = path_limits(scene_preset("paper")->limits, 1);
+  RandomStream rng(15);
+  int splines = 0;
+  for (int k = 0; k < 40; ++k) {
+    Path p = gentle_path(rng, 7, 3 + static_cast<std::size_t>(k % 6));
+    const std::size_t joint = static_cast<std::size_t>(k % 7);
+    bool inside = true;  // the waypoints themselves inside the limits
+    for (std::size_t j = 0; j < 7; ++j) {
+      double top = -1e9, bottom = 1e9;
+      for (const auto& w : p) top = std::max(top, w[j]), bottom = std::min(bottom, w[j]);
+      const double shift = j == joint ? l.upper[j] - top : 0.5 * (l.lower[j] + l.upper[j] - top - bottom);
+      for (auto& w : p) w[j] += shift;
+      inside = inside && bottom + shift >= l.lower[j];
+    }
+    if (!inside) continue;
+    const TimingResult r = time_parametrize(p, l);
+    splines += !r.fallback;
+    std::vector<double> q(7);
+    for (double t = 0; t <= r.duration_s; t += 1e-3) {
+      r.trajectory->sample(t, q.data(), nullptr, nullptr);
+      for (std::size_t j = 0; j < 7; ++j) {
+        EXPECT_GE(q[j], l.lower[j]) << k << " joint " << j << " t " << t;
+        EXPECT_LE(q[j], l.upper[j]) << k << " joint " << j << " t " << t;
+      }
+    }
+  }
+  EXPECT_GT(splines, 0);  // refinement keeps splines that stay inside, not only the baseline
 }
 
 TEST(Timing, SplineStaysWhereTheCheckAllows) {
