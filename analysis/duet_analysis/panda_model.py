@@ -209,29 +209,32 @@ GSS_ITERATIONS = 25
 _INVPHI = (math.sqrt(5.0) - 1.0) / 2.0
 
 
-def segment_min(p0: np.ndarray, p1: np.ndarray, f) -> np.ndarray:
-    """min over t ∈ [0, 1] of f(p0 + t (p1 − p0)) for each row, f convex along the segment (a signed
-    distance to a convex solid is). Golden-section search, GSS_ITERATIONS steps: the bracket ends at
-    0.618^25 ≈ 5.9e-6 of the segment, and f is 1-Lipschitz, so the result exceeds the true minimum by
-    at most 5.9e-6 × the segment length (under 2 µm for the 0.3 m of the longest capsule)."""
-    d = p1 - p0
-    k = p0.shape[0]
-    lo, hi = np.zeros(k), np.ones(k)
+def golden_min(lo: np.ndarray, hi: np.ndarray, g) -> np.ndarray:
+    """min of g(x) over x ∈ [lo, hi] per row (GSS_ITERATIONS golden-section steps, the end points
+    included); exact up to the final bracket, 0.618^25 ≈ 5.9e-6 of the interval, for g unimodal on
+    it (g convex is)."""
     c = hi - _INVPHI * (hi - lo)
     e = lo + _INVPHI * (hi - lo)
-    fc = f(p0 + c[:, None] * d)
-    fe = f(p0 + e[:, None] * d)
-    best = np.minimum(np.minimum(f(p0), f(p1)), np.minimum(fc, fe))
+    fc, fe = g(c), g(e)
+    best = np.minimum(np.minimum(g(lo), g(hi)), np.minimum(fc, fe))
     for _ in range(GSS_ITERATIONS):
         left = fc < fe  # the minimum lies in [lo, e]
         hi = np.where(left, e, hi)
         lo = np.where(left, lo, c)
-        new_t = np.where(left, hi - _INVPHI * (hi - lo), lo + _INVPHI * (hi - lo))
-        fn = f(p0 + new_t[:, None] * d)
-        c, fc, e, fe = (np.where(left, new_t, e), np.where(left, fn, fe),
-                        np.where(left, c, new_t), np.where(left, fc, fn))
-        best = np.minimum(best, fn)
+        x = np.where(left, hi - _INVPHI * (hi - lo), lo + _INVPHI * (hi - lo))
+        fx = g(x)
+        c, fc, e, fe = (np.where(left, x, e), np.where(left, fx, fe), np.where(left, c, x), np.where(left, fc, fx))
+        best = np.minimum(best, fx)
     return best
+
+
+def segment_min(p0: np.ndarray, p1: np.ndarray, f) -> np.ndarray:
+    """min over t ∈ [0, 1] of f(p0 + t (p1 − p0)) for each row, f convex along the segment (a signed
+    distance to a convex solid is): golden_min, so at most 5.9e-6 × the segment length above the true
+    minimum (f is 1-Lipschitz), under 2 µm for the 0.3 m of the longest capsule."""
+    d = p1 - p0
+    k = p0.shape[0]
+    return golden_min(np.zeros(k), np.ones(k), lambda t: f(p0 + t[:, None] * d))
 
 
 def segment_segment_distance(p1, q1, p2, q2) -> np.ndarray:
@@ -253,16 +256,22 @@ def segment_segment_distance(p1, q1, p2, q2) -> np.ndarray:
     return np.sqrt(_dot(w, w))
 
 
-CYLINDER_LINES = 24  # a cylinder's side lines (and rim points) in cylinder–box and cylinder–cylinder distances
-CYLINDER_RIM_ERROR = 1.0 - math.cos(math.pi / CYLINDER_LINES)  # × r: what the sampled rim can miss
+CYLINDER_LINES = 32  # side lines (and rim points) of a cylinder in cylinder–box and cylinder–cylinder distances
+CYLINDER_CHORD = 2.0 * math.sin(math.pi / (2 * CYLINDER_LINES))  # × r: the farthest a rim point is from a sample
+
+
+def _cylinder_frame(axis: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+    """Unit vectors u, v with (u, v, axis) right-handed; for a vertical axis u = +y, v = −x, so that
+    the sampled angles include the world's axis directions (the shelf's faces and edges)."""
+    helper = np.where(np.abs(axis[:, :1]) < 0.9, np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0]))
+    u = np.cross(axis, helper)
+    u /= np.linalg.norm(u, axis=-1, keepdims=True)
+    return u, np.cross(axis, u)
 
 
 def cylinder_lines(base: np.ndarray, axis: np.ndarray, r: np.ndarray, h: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
     """CYLINDER_LINES side lines of cylinders (K,) → bottom and top end points, each (K, L, 3)."""
-    helper = np.where(np.abs(axis[:, :1]) < 0.9, np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0]))
-    u = np.cross(axis, helper)
-    u /= np.linalg.norm(u, axis=-1, keepdims=True)
-    v = np.cross(axis, u)
+    u, v = _cylinder_frame(axis)
     ang = np.arange(CYLINDER_LINES) * (2 * math.pi / CYLINDER_LINES)
     ring = (np.cos(ang)[None, :, None] * u[:, None, :] + np.sin(ang)[None, :, None] * v[:, None, :]) * r[:, None, None]
     bottom = base[:, None, :] + ring
@@ -270,10 +279,58 @@ def cylinder_lines(base: np.ndarray, axis: np.ndarray, r: np.ndarray, h: np.ndar
     return bottom, top
 
 
-def lines_min(bottom: np.ndarray, top: np.ndarray, f_rows) -> np.ndarray:
-    """min over the L side lines of each of K cylinders of a convex f; f_rows(points (K·L, 3), row
-    index (K·L,)) evaluates row k's function. Returns (K,)."""
-    k, n = bottom.shape[:2]
+def cylinder_min(base: np.ndarray, axis: np.ndarray, r: np.ndarray, h: np.ndarray, f_rows) -> np.ndarray:
+    """min over the surface of each of K cylinders of a convex f (the signed distance to another solid);
+    f_rows(points (N, 3), rows (N,)) evaluates row k's f. The CYLINDER_LINES side lines are searched
+    exactly (segment_min), then both rims by golden_min over ±one sampling step around the best line.
+    The result is never below the true minimum and at most CYLINDER_CHORD × r above it; it is exact
+    (to the searches' µm) when the minimum lies on a rim inside that arc, or on a side line for an
+    upright cylinder facing an axis-aligned face."""
+    k, n = base.shape[0], CYLINDER_LINES
+    bottom, top = cylinder_lines(base, axis, r, h)
     rows = np.repeat(np.arange(k), n)
-    vals = segment_min(bottom.reshape(-1, 3), top.reshape(-1, 3), lambda p: f_rows(p, rows))
-    return vals.reshape(k, n).min(axis=1)
+    vals = segment_min(bottom.reshape(-1, 3), top.reshape(-1, 3), lambda p: f_rows(p, rows)).reshape(k, n)
+    best = vals.min(axis=1)
+    step = 2 * math.pi / n
+    centre = np.argmin(vals, axis=1) * step
+    u, v = _cylinder_frame(axis)
+    rk = np.arange(k)
+    for lift in (0.0, 1.0):
+        def rim(theta, lift=lift):
+            p = base + (np.cos(theta)[:, None] * u + np.sin(theta)[:, None] * v) * r[:, None] + (lift * h)[:, None] * axis
+            return f_rows(p, rk)
+        best = np.minimum(best, golden_min(centre - step, centre + step, rim))
+    return best
+
+
+def box_edges(centre: np.ndarray, half: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+    """The 12 edges of axis-aligned boxes (K,) → end points, each (K, 12, 3)."""
+    signs = np.array([(sx, sy, sz) for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], float)
+    pairs = [(i, j) for i in range(8) for j in range(i + 1, 8) if np.sum(signs[i] != signs[j]) == 1]
+    corners = centre[:, None, :] + signs[None] * half[:, None, :]
+    return corners[:, [p[0] for p in pairs]], corners[:, [p[1] for p in pairs]]
+
+
+def cylinder_box(base, axis, r, h, centre, half) -> np.ndarray:
+    """Signed distance between cylinders and axis-aligned boxes (K rows; the deepest point of one in
+    the other when they overlap): the cylinder's surface against the box's exact signed distance
+    (cylinder_min) and the box's 12 edges against the cylinder's (exact), the smaller. Exact for
+    contacts at the box's edges and corners and, for an upright cylinder, at its faces; otherwise at
+    most r·(1 − cos(π/32)) ≤ 0.17 mm (r ≤ 35 mm) above the true distance for a face contact and
+    CYLINDER_CHORD × r in the worst case."""
+    k = base.shape[0]
+    d1 = cylinder_min(base, axis, r, h, lambda p, rows: sd_box(p, centre[rows], half[rows]))
+    ea, eb = box_edges(centre, half)
+    rows = np.repeat(np.arange(k), 12)
+    d2 = segment_min(ea.reshape(-1, 3), eb.reshape(-1, 3),
+                     lambda p: sd_cylinder(p, base[rows], axis[rows], r[rows], h[rows])).reshape(k, 12).min(axis=1)
+    return np.minimum(d1, d2)
+
+
+def cylinder_cylinder(b1, a1, r1, h1, b2, a2, r2, h2) -> np.ndarray:
+    """Signed distance between two cylinders (K rows): each one's surface (cylinder_min) against the
+    other's exact signed distance, the smaller. Exact for parallel axes (one rim always lies within
+    the other's height range) and for rim contacts; otherwise at most CYLINDER_CHORD × r above it."""
+    d1 = cylinder_min(b1, a1, r1, h1, lambda p, rows: sd_cylinder(p, b2[rows], a2[rows], r2[rows], h2[rows]))
+    d2 = cylinder_min(b2, a2, r2, h2, lambda p, rows: sd_cylinder(p, b1[rows], a1[rows], r1[rows], h1[rows]))
+    return np.minimum(d1, d2)

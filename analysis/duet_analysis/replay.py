@@ -46,8 +46,7 @@ SUPPORT_ALLOWANCE = 0.02  # m: a carried object may touch the surface it rests o
 COLLISION_TOL = 1e-3  # m of penetration (--tolerance)
 MAKESPAN_TOL = 1e-9  # s
 NEAR = 0.02  # m: pairs closer than this get an exact distance (deepest penetration, clearance)
-LIFT = 1e-3  # m: a carried object has left its support once it has been this far above it
-SUPPORT_RADIUS = 0.01  # m: ... or has moved this far sideways from where it stood
+SUPPORT_RADIUS = 0.01  # m: min_clearance counts the support once the object is this far (sideways) from where it stood
 
 KINDS = ("position_limit", "velocity_limit", "acceleration_limit", "continuity", "grasp", "upright_place",
          "slot_reuse", "collision", "makespan")
@@ -796,9 +795,10 @@ class RunChecker:
             self._collide_step(k, step, a, b)
 
     def _support_masks(self) -> None:
-        """Per robot and sample: the carried object's clearance to the slab it rests on, and whether
-        that slab is exempt, for the collision check (within SUPPORT_ALLOWANCE of it) and for the
-        clearance (before it has first left the support, and after its last approach to it)."""
+        """Per robot and sample, whether the slabs an object rests on (the shelf floor, the tables) are
+        exempt for its carried object: in the collision check while its lowest point is within
+        SUPPORT_ALLOWANCE of the slab's top; in min_clearance while it is within SUPPORT_RADIUS
+        (sideways) of where it was picked or where it is released."""
         centre, half = self.slabs
         support = np.flatnonzero(~np.isnan(self.slab_support))
         self.support_exempt: Dict[int, np.ndarray] = {}  # (n, slabs) collision exemptions
@@ -820,14 +820,14 @@ class RunChecker:
                 r, h = self._radii(c["obj"][sl])
                 low = self._lowest(base, c["axis"][sl], r, h)
                 start, end = base[0, :2], base[-1, :2]
+                # still beside where it was picked (it has not yet moved SUPPORT_RADIUS sideways), or
+                # already beside where it is released (it will not move that far from it again)
+                near = ~np.logical_or.accumulate(np.linalg.norm(base[:, :2] - start, axis=1) > SUPPORT_RADIUS)
+                if carry["placed"]:
+                    far = np.linalg.norm(base[:, :2] - end, axis=1) > SUPPORT_RADIUS
+                    near |= ~np.logical_or.accumulate(far[::-1])[::-1]
                 for j in support:
-                    up = low - self.slab_support[j] > LIFT
-                    # still standing where it was picked: not yet lifted nor moved sideways
-                    left = np.logical_or.accumulate(up | (np.linalg.norm(base[:, :2] - start, axis=1) > SUPPORT_RADIUS))
-                    exc[sl, j] |= ~left
-                    if carry["placed"]:  # already coming to rest where it is released
-                        away = up | (np.linalg.norm(base[:, :2] - end, axis=1) > SUPPORT_RADIUS)
-                        exc[sl, j] |= ~np.logical_or.accumulate(away[::-1])[::-1]
+                    exc[sl, j] |= near
             self.support_exempt[rid] = ex
             self.support_exempt_clear[rid] = exc
 
@@ -965,12 +965,11 @@ class RunChecker:
         names, sbase, saxis, sr, sh = statics
         bound = np.sqrt(r ** 2 + (h / 2) ** 2)  # the carried cylinder's bounding sphere
         cmid = base + axis * (h / 2)[:, None]
-        bottom, top = pm.cylinder_lines(base, axis, r, h)
         what = f"object {oid} (carried by robot {rid})"
         # vs the shelf's slabs and the tables
         lb = pm.sd_box(cmid[:, None, :], centre, half) - bound[:, None]
-        sd = self._exact(lb, lambda idx: pm.lines_min(
-            bottom[idx[0]], top[idx[0]], lambda p, rows: pm.sd_box(p, centre[idx[1]][rows], half[idx[1]][rows])))
+        sd = self._exact(lb, lambda idx: pm.cylinder_box(base[idx[0]], axis[idx[0]], r[idx[0]], h[idx[0]],
+                                                         centre[idx[1]], half[idx[1]]))
         for category, cols in (("carried-shelf", self.shelf_cols), ("carried-table", self.table_cols)):
             self._report_pairs(k, category, sd[:, cols], t, lambda x, cols=cols: f"{what} and the {self.slab_names[cols[x]]}",
                                exempt=self.support_exempt[rid][a:b][:, cols],
@@ -986,7 +985,7 @@ class RunChecker:
             oh = np.stack([o[4] for o in others], axis=1)
             omid = ob + oa * (oh / 2)[..., None]
             lb = np.linalg.norm(omid - cmid[:, None], axis=-1) - bound[:, None] - np.sqrt(orad ** 2 + (oh / 2) ** 2)
-            sd = self._exact(lb, lambda idx: self._cyl_cyl(
+            sd = self._exact(lb, lambda idx: pm.cylinder_cylinder(
                 base[idx[0]], axis[idx[0]], r[idx[0]], h[idx[0]], ob[idx], oa[idx], orad[idx], oh[idx]))
             self._report_pairs(k, "carried-object", sd, t, lambda x: f"{what} and {others[x][0]}")
         # vs the arms' pieces: the other arms whole, its own arm but the hand and fingers
@@ -1003,16 +1002,6 @@ class RunChecker:
             category = "carried-self" if rid2 == rid else "carried-arm"
             self._report_pairs(k, category, sd, t,
                                lambda x, rid2=rid2: f"{what} and robot {rid2} {pm.PIECE_NAME[x]}")
-
-    @staticmethod
-    def _cyl_cyl(b1, a1, r1, h1, b2, a2, r2, h2) -> np.ndarray:
-        """Signed distance between two cylinders (K rows): the side lines (and rims) of each against
-        the exact signed distance of the other, the smaller of the two directions."""
-        bot1, top1 = pm.cylinder_lines(b1, a1, r1, h1)
-        bot2, top2 = pm.cylinder_lines(b2, a2, r2, h2)
-        d1 = pm.lines_min(bot1, top1, lambda p, rows: pm.sd_cylinder(p, b2[rows], a2[rows], r2[rows], h2[rows]))
-        d2 = pm.lines_min(bot2, top2, lambda p, rows: pm.sd_cylinder(p, b1[rows], a1[rows], r1[rows], h1[rows]))
-        return np.minimum(d1, d2)
 
     # -- all --
 
@@ -1078,7 +1067,7 @@ def summary_dict(report: Report) -> Dict[str, Any]:
                        "grasp_m": GRASP_POS_TOL, "angle_rad": ANGLE_TOL, "slot_m": SLOT_TOL,
                        "slot_match_m": SLOT_MATCH, "support_allowance_m": SUPPORT_ALLOWANCE,
                        "collision_m": report.tolerance, "makespan_s": MAKESPAN_TOL, "near_m": NEAR,
-                       "lift_m": LIFT, "support_radius_m": SUPPORT_RADIUS},
+                       "support_radius_m": SUPPORT_RADIUS},
         "model": {"capsules": "panda.md's franka_ros capsules, raw radii",
                   "fingers": "two capsules per finger box (inside it; at most "
                              f"{pm.FINGER_UNDERESTIMATE_M * 1000:.1f} mm short at its corners)",

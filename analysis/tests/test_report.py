@@ -151,7 +151,10 @@ def test_a_bad_paper_dir_and_a_file_as_out_are_bad_input(tmp_path):
 
 
 def test_fixtures_stay_small():
-    assert sum(os.path.getsize(os.path.join(FIXTURES, n)) for n in os.listdir(FIXTURES)) < 200_000
+    # results files under 200 KB; the two gzipped trajectories of the replay tests (about 230 KB) on top
+    sizes = {n: os.path.getsize(os.path.join(FIXTURES, n)) for n in os.listdir(FIXTURES)}
+    assert sum(v for n, v in sizes.items() if not n.endswith(".json.gz")) < 200_000
+    assert sum(sizes.values()) < 450_000
 
 
 # --- the footnote on tests that disagree ------------------------------------------------------

@@ -1,0 +1,539 @@
+"""The replay checker (analysis/replay.py): its own Panda model against panda.md, its distance
+primitives against brute force, the known violations of the old fixtures, one synthetic case per
+kind built from a clean real run, and bad input (exit 2, one line, nothing written)."""
+
+import copy
+import gzip
+import json
+import math
+import os
+import subprocess
+
+import numpy as np
+import pytest
+
+from conftest import ANALYSIS, FIXTURES, header, run, write_jsonl
+from duet_analysis import panda_model as pm
+from duet_analysis.replay import (KINDS, Report, RunChecker, check, load_instances, load_trajectory,
+                                  summary_dict)
+from duet_analysis.results import InputError
+
+REPLAY = os.path.join(ANALYSIS, "replay.py")
+INSTANCES = os.path.join(FIXTURES, "instances-n12-s2022.json")
+GREEDY = os.path.join(FIXTURES, "n12-s2022-0001__greedy.json.gz")  # places object 10 upside down in step 6
+SEARCH = os.path.join(FIXTURES, "n12-s2022-0023__search.steps0-4.json.gz")  # q7 beyond its limit in step 4
+
+READY = [0.0, -math.pi / 4, 0.0, -3 * math.pi / 4, 0.0, math.pi / 2, math.pi / 4]
+
+
+def cli(args, cwd=None):
+    return subprocess.run(["/usr/bin/python3", REPLAY] + list(args), cwd=cwd, capture_output=True, text=True,
+                          timeout=300)
+
+
+def read_doc(path):
+    with open(path, "rb") as f:
+        data = f.read()
+    return json.loads(gzip.decompress(data) if path.endswith(".gz") else data)
+
+
+def instances_doc():
+    with open(INSTANCES) as f:
+        return json.load(f)
+
+
+def clean_doc():
+    """The first task of the greedy fixture (robot 2 picks object 2, carries it out, places it on slot
+    0 and returns): every check holds on it."""
+    doc = read_doc(GREEDY)
+    doc["steps"] = doc["steps"][:4]
+    doc["makespan_s"] = math.fsum(s["duration_s"] for s in doc["steps"])
+    return doc
+
+
+def as_v2(doc):
+    """The same run as a duet.trajectory/2 file: scene, objects and target embedded, standby flags."""
+    inst = instances_doc()
+    v2 = copy.deepcopy(doc)
+    v2["format"] = "duet.trajectory/2"
+    v2["scene"] = inst["scene"]
+    found = next(i for i in inst["instances"] if i["id"] == doc["instance"])
+    v2["objects"], v2["target"] = found["objects"], found["target"]
+    last = {}
+    for step in v2["steps"]:
+        for a in step["actions"]:
+            if a["action"] == "standby":
+                a["carrying"] = last.get(a["robot"]) == "pick"
+            last[a["robot"]] = a["action"]
+    return v2
+
+
+def write(tmp_path, doc, name="n12-s2022-0001__greedy.json"):
+    p = tmp_path / name
+    p.write_text(json.dumps(doc))
+    return str(p)
+
+
+def replay(tmp_path, doc, **kw):
+    """Violations of one run, in process."""
+    path = write(tmp_path, doc)
+    sets = [] if doc["format"] == "duet.trajectory/2" else [load_instances(INSTANCES)]
+    return check([load_trajectory(path, sets)], **kw)
+
+
+def kinds(report):
+    return sorted({v.kind for v in report.violations})
+
+
+# --- the model --------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("q,position", [([0.0] * 7, (0.088, 0.0, 0.8226)), (READY, (0.3069, 0.0, 0.4869))])
+def test_fk_check_values_of_panda_md(q, position):
+    tcp = pm.fk(np.array([q]))[0, pm.TCP]
+    assert tcp[:3, 3] == pytest.approx(position, abs=5e-5)
+    assert tcp[:3, 2] == pytest.approx((0.0, 0.0, -1.0), abs=1e-12)  # TCP z = −z
+
+
+def test_base_pose_moves_the_whole_arm():
+    base = pm.base_transform((-0.3, -0.35, -0.4), math.pi / 2)
+    tcp = pm.fk(np.array([READY]), base)[0, pm.TCP]
+    # the robot's x is the world's y: the "ready" TCP 0.3069 m ahead of a base facing +y
+    assert tcp[:3, 3] == pytest.approx((-0.3, -0.35 + 0.3069, -0.4 + 0.4869), abs=5e-5)
+
+
+def test_finger_capsules_lie_inside_the_finger_boxes_within_the_stated_bound():
+    half = np.array(pm.FINGER_HALF)
+    rng = np.random.default_rng(3)
+    fingers = [p for p in pm.PIECES if p.name == "finger"]
+    for sign in (1.0, -1.0):
+        centre = np.array([0.0, sign * pm.FINGER_Y, pm.TCP_Z])
+        caps = [p for p in fingers if p.a[1] * sign > 0]
+        assert len(caps) == 2
+        # points of the capsules are inside the box
+        t = rng.random((2000, 1))
+        dirs = rng.normal(size=(2000, 3))
+        dirs /= np.linalg.norm(dirs, axis=1, keepdims=True)
+        for c in caps:
+            p = np.array(c.a) + t * (np.array(c.b) - np.array(c.a)) + dirs * c.radius * rng.random((2000, 1))
+            assert (np.abs(p - centre) <= half + 1e-12).all()
+        # every point of the box is within FINGER_UNDERESTIMATE_M of the capsules' union
+        box = centre + (rng.random((20000, 3)) * 2 - 1) * half
+        corners = centre + np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * half
+        box = np.vstack([box, corners])
+        gap = np.min([_point_segment(box, np.array(c.a), np.array(c.b)) - c.radius for c in caps], axis=0)
+        assert gap.max() <= pm.FINGER_UNDERESTIMATE_M + 1e-12
+        assert gap.max() == pytest.approx(pm.FINGER_UNDERESTIMATE_M, abs=1e-9)  # the corners
+
+
+def _point_segment(p, a, b):
+    d = b - a
+    t = np.clip(((p - a) @ d) / (d @ d), 0, 1)
+    return np.linalg.norm(p - (a + t[:, None] * d), axis=1)
+
+
+def _segments(rng, n, scale=0.3):
+    p0 = rng.normal(size=(n, 3)) * scale
+    return p0, p0 + rng.normal(size=(n, 3)) * scale
+
+
+def _dense(p0, p1, k=2001):
+    t = np.linspace(0, 1, k)
+    return p0[:, None, :] + t[None, :, None] * (p1 - p0)[:, None, :]
+
+
+def test_segment_min_is_the_exact_minimum_over_the_segment():
+    rng = np.random.default_rng(7)
+    p0, p1 = _segments(rng, 300)
+    pts = _dense(p0, p1)
+    centre, half = np.array([0.05, -0.02, 0.1]), np.array([0.1, 0.2, 0.02])
+    gss = pm.segment_min(p0, p1, lambda p: pm.sd_box(p, centre, half))
+    brute = pm.sd_box(pts, centre, half).min(axis=1)
+    spacing = np.linalg.norm(p1 - p0, axis=1) / 2000
+    assert (gss <= brute + 1e-12).all()
+    assert (gss >= brute - spacing - 1e-12).all()  # brute's own sampling error
+    base, axis = np.array([0.0, 0.1, 0.0]), np.array([0.0, 0.0, 1.0])
+    gss = pm.segment_min(p0, p1, lambda p: pm.sd_cylinder(p, base, axis, 0.03, 0.15))
+    brute = pm.sd_cylinder(pts, base, axis, 0.03, 0.15).min(axis=1)
+    assert (gss <= brute + 1e-12).all() and (gss >= brute - spacing - 1e-12).all()
+
+
+def test_segment_segment_distance_against_brute_force():
+    rng = np.random.default_rng(11)
+    p0, p1 = _segments(rng, 200)
+    q0, q1 = _segments(rng, 200)
+    q1[:20] = q0[:20] + (p1[:20] - p0[:20])  # parallel pairs
+    exact = pm.segment_segment_distance(p0, p1, q0, q1)
+    a, b = _dense(p0, p1, 401), _dense(q0, q1, 401)
+    brute = np.array([np.min(np.linalg.norm(a[i][:, None] - b[i][None], axis=-1)) for i in range(200)])
+    assert (exact <= brute + 1e-12).all()
+    assert (brute - exact).max() < 0.003  # the brute force's grid
+
+
+def test_signed_distances_inside_and_outside():
+    assert pm.sd_box(np.array([0.0, 0.0, 0.5]), np.zeros(3), np.ones(3) * 0.25) == pytest.approx(0.25)
+    assert pm.sd_box(np.array([0.0, 0.0, 0.2]), np.zeros(3), np.ones(3) * 0.25) == pytest.approx(-0.05)
+    up = np.array([0.0, 0.0, 1.0])
+    assert pm.sd_cylinder(np.array([0.1, 0.0, 0.05]), np.zeros(3), up, 0.03, 0.1) == pytest.approx(0.07)
+    assert pm.sd_cylinder(np.array([0.0, 0.0, 0.09]), np.zeros(3), up, 0.03, 0.1) == pytest.approx(-0.01)
+    assert pm.sd_cylinder(np.array([0.0, 0.0, 0.09]), np.array([0.0, 0.0, 0.1]), -up, 0.03, 0.1) == pytest.approx(-0.01)
+
+
+def _surface(b, a, r, h, n_ang=721, n_len=81, n_rad=21):
+    """Dense points on a cylinder's surface (brute force)."""
+    u = np.cross(a, [1.0, 0.0, 0.0] if abs(a[0]) < 0.9 else [0.0, 1.0, 0.0])
+    u /= np.linalg.norm(u)
+    v = np.cross(a, u)
+    ang = np.linspace(0, 2 * np.pi, n_ang)[:, None, None]
+    ring = np.cos(ang) * u + np.sin(ang) * v
+    side = b + ring * r + np.linspace(0, 1, n_len)[None, :, None] * h * a
+    disc = ring * r * np.linspace(0, 1, n_rad)[None, :, None]
+    return np.concatenate([side.reshape(-1, 3), (b + disc).reshape(-1, 3), (b + disc + h * a).reshape(-1, 3)])
+
+
+def test_cylinder_cylinder_distance_against_brute_force():
+    rng = np.random.default_rng(5)
+    n = 40
+    b1 = rng.normal(size=(n, 3)) * 0.05
+    a1 = rng.normal(size=(n, 3)) * np.array([0.3, 0.3, 1.0])
+    a1 /= np.linalg.norm(a1, axis=1, keepdims=True)
+    a1[:10] = (0.0, 0.0, 1.0)  # parallel pairs: exact
+    b2 = b1 + rng.normal(size=(n, 3)) * np.array([0.08, 0.08, 0.05])
+    a2 = np.tile([0.0, 0.0, 1.0], (n, 1))
+    r1, h1, r2, h2 = np.full(n, 0.03), np.full(n, 0.15), np.full(n, 0.025), np.full(n, 0.12)
+    sd = pm.cylinder_cylinder(b1, a1, r1, h1, b2, a2, r2, h2)
+    for i in range(n):
+        brute = min(pm.sd_cylinder(_surface(b1[i], a1[i], r1[i], h1[i]), b2[i], a2[i], r2[i], h2[i]).min(),
+                    pm.sd_cylinder(_surface(b2[i], a2[i], r2[i], h2[i]), b1[i], a1[i], r1[i], h1[i]).min())
+        brute_error = 0.03 * 2 * math.pi / 720  # the brute force's own angular spacing
+        if brute > 0.001:  # separated: the model may miss at most its chord bound, never undercut
+            assert sd[i] >= brute - brute_error - 1e-9
+            assert sd[i] <= brute + pm.CYLINDER_CHORD * 0.03 + 1e-9
+            if i < 10:
+                assert sd[i] == pytest.approx(brute, abs=brute_error + 1e-6)
+        elif brute < -0.001:
+            assert sd[i] < 0
+
+
+def test_cylinder_box_is_exact_at_a_vertical_edge_and_at_faces():
+    # a wall's front edge (x = 0.55, y = 0) and an upright object passing it at any angle
+    centre, half = np.array([[0.56, 0.26, 0.425]]), np.array([[0.01, 0.26, 0.445]])
+    rng = np.random.default_rng(2)
+    for _ in range(50):
+        phi = rng.uniform(np.pi / 2, 2 * np.pi)  # from outside the slab's quarter
+        gap = rng.uniform(-0.004, 0.01)
+        r, h = 0.03, 0.15
+        c = np.array([0.55, 0.0, 0.0]) + (r + gap) * np.array([np.cos(phi), np.sin(phi), 0.0])
+        base = c + np.array([0.0, 0.0, 0.1])
+        d = pm.cylinder_box(base[None], np.array([[0.0, 0.0, 1.0]]), np.array([r]), np.array([h]), centre, half)[0]
+        inside = (c[0] > 0.55) and (c[1] > 0.0)
+        if not inside and (c[0] <= 0.55 and c[1] <= 0.0):  # nearest feature: the edge
+            assert d == pytest.approx(gap, abs=1e-5)
+    # an upright object 2 mm into the floor's top face, and 3 mm above it
+    floor_c, floor_h = np.array([[0.0, 0.26, -0.01]]), np.array([[0.57, 0.26, 0.01]])
+    for z, want in ((-0.002, -0.002), (0.003, 0.003)):
+        d = pm.cylinder_box(np.array([[0.1, 0.2, z]]), np.array([[0.0, 0.0, 1.0]]), np.array([0.03]),
+                            np.array([0.1]), floor_c, floor_h)[0]
+        assert d == pytest.approx(want, abs=1e-9)
+    # tilted by 0.2 rad: the lowest rim point, within the face bound
+    tilt = 0.2
+    axis = np.array([[np.sin(tilt), 0.0, np.cos(tilt)]])
+    d = pm.cylinder_box(np.array([[0.1, 0.2, 0.02]]), axis, np.array([0.03]), np.array([0.1]), floor_c, floor_h)[0]
+    assert d == pytest.approx(0.02 - 0.03 * np.sin(tilt), abs=1e-6)
+
+
+# --- the known violations of the old fixtures -------------------------------------------------
+
+
+def test_finds_the_upside_down_place_of_greedy_0001():
+    report = check([load_trajectory(GREEDY, [load_instances(INSTANCES)])])
+    upright = [v for v in report.violations if v.kind == "upright_place"]
+    assert upright and upright[0].step == 6
+    assert "robot 2 places object 10 upside down" in upright[0].what
+    assert upright[0].amount == pytest.approx(math.pi - 0.01, abs=1e-6)
+    places = report.runs[0]["places"]
+    assert [(p["step"], p["object"], p["slot"]) for p in places] == [(2, 2, 0), (6, 10, 2)]
+    assert places[0]["tilt_rad"] < 1e-6 and places[1]["tilt_rad"] == pytest.approx(math.pi)
+
+
+def test_finds_q7_beyond_its_limit_in_search_0023():
+    report = check([load_trajectory(SEARCH, [load_instances(INSTANCES)])])
+    q7 = [v for v in report.violations if v.kind == "position_limit"]
+    assert [(v.step, v.what.split(" = ")[0]) for v in q7] == [(4, "robot 1 q7"), (4, "robot 2 q7")]
+    assert [round(float(v.what.split(" = ")[1].split()[0]), 5) for v in q7] == [2.92488, 2.92483]
+    assert all("> q_max 2.8973" in v.what for v in q7)
+    assert q7[0].amount == pytest.approx(2.92488 - 2.8973, abs=1e-5)
+
+
+def test_command_line_on_the_fixtures_exits_1_and_writes_the_summary(tmp_path):
+    out = tmp_path / "replay.json"
+    proc = cli([GREEDY, SEARCH, "--instances", INSTANCES, "--json", str(out)])
+    assert proc.returncode == 1, proc.stderr
+    lines = proc.stdout.splitlines()
+    assert any("n12-s2022-0001__greedy.json.gz: step 6" in l and "upside down" in l for l in lines)
+    assert any("step 4" in l and "position_limit: robot 1 q7 = 2.92488 > q_max 2.8973" in l for l in lines)
+    summary = json.loads(out.read_text())
+    assert summary["format"] == "duet.replay/1"
+    assert summary["runs"] == 2 and summary["violations"]["position_limit"] == 2
+    assert summary["violations"]["upright_place"] >= 1
+    assert set(summary["violations"]) == set(KINDS)
+    assert sum(summary["violations"].values()) == len(summary["violation_list"])
+    assert [n for n in os.listdir(tmp_path) if n != "replay.json"] == []  # no temporary file left
+    assert "replay: 2 runs" in proc.stdout and "time:" in proc.stdout
+
+
+def test_a_folder_of_trajectories_is_read_whole(tmp_path):
+    folder = tmp_path / "traj"
+    folder.mkdir()
+    for p in (GREEDY, SEARCH):
+        (folder / os.path.basename(p)).write_bytes(open(p, "rb").read())
+    (folder / "notes.txt").write_text("not a trajectory")
+    proc = cli([str(folder), "--instances", INSTANCES])
+    assert proc.returncode == 1 and "replay: 2 runs" in proc.stdout
+
+
+# --- synthetic cases: each built from the clean run ------------------------------------------
+
+
+def test_the_clean_run_passes(tmp_path):
+    report = replay(tmp_path, clean_doc())
+    assert report.violations == []
+    assert report.samples == sum(len(s["samples"]) for s in clean_doc()["steps"])
+    proc = cli([write(tmp_path, clean_doc()), "--instances", INSTANCES])
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "0 violations" in proc.stdout
+
+
+def test_the_same_run_as_trajectory_2_gives_the_same_findings(tmp_path):
+    for doc in (clean_doc(), read_doc(GREEDY)):
+        a = summary_dict(replay(tmp_path, doc))
+        b = summary_dict(replay(tmp_path, as_v2(doc)))
+        assert a["violation_list"] == b["violation_list"] and a["worst"] == b["worst"]
+
+
+def test_a_sample_pushed_past_the_position_limit(tmp_path):
+    doc = clean_doc()
+    row = doc["steps"][1]["samples"][40]
+    row[14] = 2.95  # robot 2's q7
+    report = replay(tmp_path, doc)
+    pos = [v for v in report.violations if v.kind == "position_limit"]
+    assert len(pos) == 1 and pos[0].step == 1 and pos[0].t == pytest.approx(row[0])
+    assert pos[0].what.startswith("robot 2 q7 = 2.95 > q_max 2.8973")
+    assert pos[0].amount == pytest.approx(2.95 - 2.8973)
+    assert "velocity_limit" in kinds(report) and "acceleration_limit" in kinds(report)  # the spike is a jerk too
+
+
+def test_a_step_run_faster_than_the_limits(tmp_path):
+    doc = clean_doc()
+    step = doc["steps"][1]
+    for row in step["samples"]:
+        row[0] *= 0.95
+    step["duration_s"] = step["samples"][-1][0]  # a standby: no gripper time
+    doc["makespan_s"] = math.fsum(s["duration_s"] for s in doc["steps"])
+    report = replay(tmp_path, doc)
+    assert kinds(report) == ["acceleration_limit", "velocity_limit"]
+    v = [x for x in report.violations if x.kind == "velocity_limit"]
+    assert all(x.step == 1 for x in v)
+    # the clean step reaches a joint's limit exactly: 5 % less time is 1/0.95 of it
+    assert any("(×1.0526)" in x.what for x in v)
+
+
+def test_a_teleport_between_steps(tmp_path):
+    doc = clean_doc()
+    for row in doc["steps"][2]["samples"]:
+        row[8] += 0.02  # robot 2's q1 jumps at the start of step 2 and back at the start of step 3
+    report = replay(tmp_path, doc)
+    cont = [v for v in report.violations if v.kind == "continuity"]
+    assert [(v.step, v.what.split(":")[0]) for v in cont] == [(2, "robot 2"), (3, "robot 2")]
+    assert all("differs from the previous step's last" in v.what for v in cont)
+    assert all(v.amount == pytest.approx(0.02) for v in cont)
+
+
+def test_a_robot_that_moves_while_not_moving_and_a_start_away_from_standby(tmp_path):
+    doc = clean_doc()
+    for row in doc["steps"][0]["samples"][10:]:
+        row[1] += 1e-6  # robot 1 is not in step 0's moving
+    report = replay(tmp_path, doc)
+    cont = [v for v in report.violations if v.kind == "continuity"]
+    assert any(v.step == 0 and "robot 1 is not in moving but moves" in v.what for v in cont)
+    v2 = as_v2(clean_doc())
+    v2["scene"]["robots"][1]["standby"][0] += 0.001
+    report = replay(tmp_path, v2)
+    assert any(v.step == 0 and "first sample differs from the scene's standby" in v.what for v in report.violations)
+
+
+def test_a_capsule_pushed_into_the_back_wall(tmp_path):
+    doc = as_v2(clean_doc())
+    # the arm's deepest reach into the shelf: the end of the pick (step 0), from this model's FK
+    last = np.array(doc["steps"][0]["samples"][-1])
+    robot = doc["scene"]["robots"][1]
+    frames = pm.fk(last[None, 8:15], pm.base_transform(robot["base"], robot["base_yaw"]))
+    a, b = pm.pieces_world(frames)
+    reach = float(np.max(np.maximum(a[0, :, 1], b[0, :, 1]) + pm.PIECE_RADIUS))
+    doc["scene"]["shelf"]["depth"] = reach - 0.005  # the back wall 5 mm into the arm
+    report = replay(tmp_path, doc)
+    hits = [v for v in report.violations if v.kind == "collision"]
+    assert hits and {v.category for v in hits} == {"arm-shelf"}
+    assert all("and the back wall" in v.what for v in hits)
+    deepest = max(hits, key=lambda v: v.amount)
+    assert deepest.step == 0 and deepest.amount == pytest.approx(0.005, abs=2e-5)
+    assert kinds(report) == ["collision"]
+
+
+def test_an_object_placed_5_mm_above_its_slot(tmp_path):
+    doc = as_v2(clean_doc())
+    for slot in doc["scene"]["robots"][1]["place_slots"]:
+        slot[2] -= 0.005  # the table 5 mm lower: the object is released 5 mm above it
+    report = replay(tmp_path, doc)
+    assert kinds(report) == ["upright_place"]
+    (v,) = report.violations
+    assert v.step == 2 and "object 2's base is 5.00 mm above robot 2's slot 0" in v.what
+    assert v.amount == pytest.approx(0.004, abs=1e-9)
+
+
+def test_a_grasp_2_mm_off_the_object(tmp_path):
+    doc = as_v2(clean_doc())
+    doc["objects"][2]["x"] += 0.002
+    report = replay(tmp_path, doc)
+    grasp = [v for v in report.violations if v.kind == "grasp"]
+    assert len(grasp) == 1 and grasp[0].step == 0 and "2.00 mm from object 2's grasp point" in grasp[0].what
+    # attached where it stood: the base lands 2 mm off the slot's centre
+    assert any(v.kind == "upright_place" and "2.00 mm from the centre of robot 2's slot 0" in v.what
+               for v in report.violations)
+
+
+def test_a_slot_used_twice(tmp_path):
+    path = write(tmp_path, clean_doc())
+    checker = RunChecker(load_trajectory(path, [load_instances(INSTANCES)]), Report(1e-3))
+    checker.run(None)
+    obj = checker.tr.objects[2]
+    used = {}
+    for _ in range(2):
+        checker._place(2, 2, obj, np.array([0.7, -0.15, 0.0]), np.array([0.0, 0.0, 1.0]), used)
+    reuse = [v for v in checker.found if v.kind == "slot_reuse"]
+    assert len(reuse) == 1 and "robot 2's slot 0" in reuse[0].what
+
+
+def test_makespans_against_the_steps_and_the_results(tmp_path):
+    doc = clean_doc()
+    doc["makespan_s"] += 0.1
+    report = replay(tmp_path, doc)
+    assert kinds(report) == ["makespan"]
+    assert report.violations[0].amount == pytest.approx(0.1)
+    doc = clean_doc()
+    traj = write(tmp_path, doc)
+    good = write_jsonl(tmp_path / "good.jsonl", [header(objects=12), run(instance=doc["instance"], method="greedy",
+                                                                          objects=12, makespan=doc["makespan_s"])])
+    assert cli([traj, "--instances", INSTANCES, "--results", good]).returncode == 0
+    bad = write_jsonl(tmp_path / "bad.jsonl", [header(objects=12), run(instance=doc["instance"], method="greedy",
+                                                                        objects=12, makespan=doc["makespan_s"] + 1)])
+    proc = cli([traj, "--instances", INSTANCES, "--results", bad])
+    assert proc.returncode == 1 and "differs from the results record's" in proc.stdout
+
+
+def test_a_step_duration_that_is_not_motion_plus_gripper(tmp_path):
+    doc = clean_doc()
+    doc["steps"][0]["duration_s"] -= 0.5  # the pick's gripper time forgotten
+    doc["makespan_s"] = math.fsum(s["duration_s"] for s in doc["steps"])
+    report = replay(tmp_path, doc)
+    assert kinds(report) == ["makespan"] and report.violations[0].step == 0
+
+
+def test_tolerance_flag_and_tables_flag(tmp_path):
+    path = write(tmp_path, read_doc(GREEDY))
+    with_tables = cli([path, "--instances", INSTANCES])
+    assert "arm-table" in with_tables.stdout
+    no_tables = cli([path, "--instances", INSTANCES, "--no-tables"])
+    assert "and the table of robot" not in no_tables.stdout
+    assert no_tables.returncode == 1  # the upside-down place remains
+    loose = cli([path, "--instances", INSTANCES, "--tolerance", "1"])
+    assert "collision: arm-table" not in loose.stdout
+
+
+# --- bad input: one line, exit 2, nothing written ---------------------------------------------
+
+
+def _bad(tmp_path, args, expected):
+    out = tmp_path / "summary.json"
+    proc = cli(list(args) + ["--json", str(out)])
+    assert proc.returncode == 2, proc.stdout + proc.stderr
+    assert proc.stdout == ""
+    lines = proc.stderr.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("duet-replay: ")
+    assert expected in lines[0], lines[0]
+    assert not out.exists()
+    return lines[0]
+
+
+def test_bad_input_not_json(tmp_path):
+    p = tmp_path / "x.json"
+    p.write_text('{"format": "duet.trajectory/1", "steps": [')
+    line = _bad(tmp_path, [str(p), "--instances", INSTANCES], "not valid JSON")
+    assert line.startswith(f"duet-replay: {p}: (document): ")
+
+
+def test_bad_input_wrong_format(tmp_path):
+    doc = clean_doc()
+    doc["format"] = "duet.trajectory/9"
+    p = write(tmp_path, doc)
+    line = _bad(tmp_path, [p, "--instances", INSTANCES], 'expected "duet.trajectory/1" or "duet.trajectory/2"')
+    assert line.startswith(f"duet-replay: {p}: /format: ")
+
+
+def test_bad_input_missing_instance_for_a_v1_file(tmp_path):
+    p = write(tmp_path, clean_doc())
+    line = _bad(tmp_path, [p], 'instance "n12-s2022-0001" is in no --instances file')
+    assert line.startswith(f"duet-replay: {p}: /instance: ")
+
+
+def test_bad_input_after_good_files_still_writes_nothing(tmp_path):
+    doc = clean_doc()
+    doc["steps"][1]["samples"][3][5] = "fast"
+    good = write(tmp_path, clean_doc(), "a.json")
+    bad = write(tmp_path, doc, "b.json")
+    line = _bad(tmp_path, [good, bad, "--instances", INSTANCES], "expected a number, found a string")
+    assert f"{bad}: /steps/1/samples/3/5: " in line
+
+
+@pytest.mark.parametrize("edit,pointer,message", [
+    (lambda d: d["steps"][1]["samples"].__setitem__(2, [0.0] * 15), "/steps/1/samples/2/0", "sample times must increase"),
+    (lambda d: d["steps"][1]["samples"][2].pop(), "/steps/1/samples/2", "expected a sample row of 15 numbers"),
+    (lambda d: d["steps"][1]["carrying"].__setitem__("2", None), "/steps/1/carrying/2", "leave robot 2 holding 2"),
+    (lambda d: d["steps"][2]["objects_present"].append(2), "/steps/2/objects_present", "extra [2]"),
+    (lambda d: d["steps"][0]["actions"][0].__setitem__("action", "grab"), "/steps/0/actions/0/action", "expected one of"),
+    (lambda d: d["steps"][0]["actions"][0].__setitem__("robot", 3), "/steps/0/actions/0/robot", "not in the scene"),
+])
+def test_bad_input_inconsistent_files(tmp_path, edit, pointer, message):
+    doc = clean_doc()
+    edit(doc)
+    p = write(tmp_path, doc)
+    line = _bad(tmp_path, [p, "--instances", INSTANCES], message)
+    assert f"{p}: {pointer}: " in line
+
+
+def test_bad_input_v2_standby_flag_against_the_actions(tmp_path):
+    doc = as_v2(clean_doc())
+    doc["steps"][1]["actions"][0]["carrying"] = False
+    p = write(tmp_path, doc)
+    _bad(tmp_path, [p], "/steps/1/actions/0/carrying: says false")
+    del doc["steps"][1]["actions"][0]["carrying"]
+    p = write(tmp_path, doc)
+    _bad(tmp_path, [p], 'missing key "carrying"')
+
+
+def test_bad_input_results_without_the_run_and_bad_flags(tmp_path):
+    p = write(tmp_path, clean_doc())
+    other = write_jsonl(tmp_path / "r.jsonl", [header(objects=12), run(instance="n12-s2022-0099", method="greedy",
+                                                                         objects=12)])
+    _bad(tmp_path, [p, "--instances", INSTANCES, "--results", other], "no run record for instance n12-s2022-0001")
+    _bad(tmp_path, ["--instances", INSTANCES], "no trajectory files or folders given")
+    _bad(tmp_path, [p, "--instances", INSTANCES, "--tolerance", "-1"], "--tolerance")
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    _bad(tmp_path, [str(empty)], "no trajectory files")
+
+
+def test_loader_errors_are_input_errors():
+    with pytest.raises(InputError) as e:
+        load_instances(GREEDY)
+    assert "/format" in str(e.value)
