@@ -44,6 +44,37 @@ class Method:
     offline: Optional[bool] = None
 
 
+# Why a replan happened (`replan_log[].cause`, DESIGN §6 and §8): no IK solution inside the joint limits
+# for any grasp candidate; solutions, but every one collides; a goal, but no RRTConnect path within
+# the iteration budget; a test's failure model.
+REPLAN_CAUSES = ("unreachable", "collision", "no_path", "injected")
+# What a colliding solution touched first (`replan_log[].collisions`); "objects" maps object ids.
+BLOCKERS = ("shelf", "other_arm", "self", "objects")
+
+
+@dataclass(frozen=True)
+class ReplanEntry:
+    """One replan of a motion run: the failed (step, robot, object), where the object stood, why."""
+
+    step: int
+    robot: int
+    object: int
+    x: float
+    y: float
+    r: float
+    cause: str
+    solutions: Optional[int]  # IK solutions inside the limits (cause "collision": all of them collide)
+    collisions: Tuple[Tuple[str, int], ...]  # first contacts: (blocker, count), objects as "object 3"
+
+    def blocker_totals(self) -> Dict[str, int]:
+        """First contacts per blocker kind: shelf, other_arm, self, objects (all objects together)."""
+        out: Dict[str, int] = {}
+        for name, n in self.collisions:
+            kind = "objects" if name.startswith("object ") else name
+            out[kind] = out.get(kind, 0) + n
+        return out
+
+
 @dataclass(frozen=True)
 class Run:
     """One run record (one method on one instance), reduced to what the tables need."""
@@ -62,6 +93,7 @@ class Run:
     makespan_s: Optional[float]
     makespan_trapezoid_s: Optional[float]
     breakdown: Optional[Tuple[float, float, float]]  # BREAKDOWN_FIELDS, when all present
+    replan_log: Optional[Tuple[ReplanEntry, ...]] = None  # None: the record has none (older files, task level)
     file: str = field(compare=False, default="")
     line: int = field(compare=False, default=0)
 
@@ -283,8 +315,69 @@ def _parse_run(record: Any, path: str, line_no: int, methods: Sequence[Method],
     trapezoid = c.optional_number("makespan_trapezoid_s")
     parts = [c.optional_number(k) for k in BREAKDOWN_FIELDS]
     breakdown = tuple(parts) if all(p is not None for p in parts) else None
+    replan_log = _parse_replan_log(c, replans) if c.has("replan_log") else None
     return Run(objects, instance, method, success, failure_c.value, relocated, switches, rate,
-               replans, tamp, per_task, makespan, trapezoid, breakdown, path, line_no)
+               replans, tamp, per_task, makespan, trapezoid, breakdown, replan_log, path, line_no)
+
+
+def _parse_replan_log(c: _Cursor, replans: int) -> Tuple[ReplanEntry, ...]:
+    """replan_log: one entry per replan, so as many as `replans`; replan_causes (when present) must
+    count them by cause. Records without replan_log (older files, task level) keep replan_causes'
+    older keys ("ik", "motion") unchecked."""
+    log_c = c.at("replan_log")
+    entries = []
+    for e in log_c.items():
+        if not isinstance(e.value, dict):
+            e.fail(f"expected a replan entry (an object), found {_found(e.value)}")
+        cause_c = e.at("cause")
+        cause = cause_c.string()
+        if cause not in REPLAN_CAUSES:
+            cause_c.fail(f'expected one of {", ".join(REPLAN_CAUSES)}, found "{cause}"')
+        solutions = e.at("solutions").integer(0) if e.has("solutions") and e.value["solutions"] is not None else None
+        collisions: List[Tuple[str, int]] = []
+        if e.has("collisions") and e.value["collisions"] is not None:
+            col = e.at("collisions")
+            if not isinstance(col.value, dict):
+                col.fail(f"expected an object, found {_found(col.value)}")
+            for key in ("shelf", "other_arm", "self"):
+                if col.has(key):
+                    n = col.at(key).integer(0)
+                    if n:
+                        collisions.append((key, n))
+            if col.has("objects"):
+                objs = col.at("objects")
+                if not isinstance(objs.value, dict):
+                    objs.fail(f"expected an object (object id → count), found {_found(objs.value)}")
+                for key in sorted(objs.value, key=lambda k: (len(k), k)):
+                    if not key.isdigit():
+                        objs.at(key).fail(f'expected an object id as the key, found "{key}"')
+                    n = objs.at(key).integer(0)
+                    if n:
+                        collisions.append((f"object {int(key)}", n))
+            if cause != "collision" and collisions:
+                col.fail(f'counts first contacts, but the cause is "{cause}", not "collision"')
+        if cause == "collision" and solutions is not None and sum(n for _, n in collisions) > solutions:
+            e.at("collisions").fail(f"counts {sum(n for _, n in collisions)} first contacts, more than the "
+                                    f"{solutions} solutions")
+        entries.append(ReplanEntry(e.at("step").integer(0), e.at("robot").integer(1), e.at("object").integer(0),
+                                   e.at("x").number(-math.inf), e.at("y").number(-math.inf), e.at("r").number(),
+                                   cause, solutions, tuple(collisions)))
+    if len(entries) != replans:
+        log_c.fail(f"has {len(entries)} entries, but replans is {replans} (one entry per replan)")
+    if c.has("replan_causes") and c.value["replan_causes"] is not None:
+        causes_c = c.at("replan_causes")
+        if not isinstance(causes_c.value, dict):
+            causes_c.fail(f"expected an object, found {_found(causes_c.value)}")
+        for key in causes_c.value:
+            if key not in REPLAN_CAUSES:
+                causes_c.at(key).fail(f'expected one of {", ".join(REPLAN_CAUSES)} beside a replan_log, found "{key}"')
+        for cause in REPLAN_CAUSES:
+            n = causes_c.at(cause).integer(0) if causes_c.has(cause) else 0
+            logged = sum(1 for x in entries if x.cause == cause)
+            if n != logged:
+                (causes_c.at(cause) if causes_c.has(cause) else causes_c).fail(
+                    f'counts {n} "{cause}" replans, but replan_log has {logged}')
+    return tuple(entries)
 
 
 def _generator_objects(header: Dict[str, Any]) -> Optional[int]:
