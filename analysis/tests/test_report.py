@@ -9,7 +9,7 @@ from conftest import CLAIM, FIXTURES, MOTION, PAPER_DIR, TASK, cli, header, run,
 from duet_analysis.report import OUTPUTS, build, write_outputs
 
 EXPECTED = ["table1.md", "table1.tex", "table2.md", "table2.tex", "statistics.md", "statistics.json",
-            "claim.md", "fig7.png", "fig7.svg", "fig8.png", "fig8.svg", "report.md"]
+            "claim.md", "replans.md", "fig7.png", "fig7.svg", "fig8.png", "fig8.svg", "report.md"]
 
 
 def _files(folder):
