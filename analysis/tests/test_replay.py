@@ -362,6 +362,16 @@ def test_a_robot_that_moves_while_not_moving_and_a_start_away_from_standby(tmp_p
     assert any(v.step == 0 and "first sample differs from the scene's standby" in v.what for v in report.violations)
 
 
+def test_a_step_that_does_not_start_at_rest(tmp_path):
+    doc = clean_doc()
+    samples = doc["steps"][1]["samples"]
+    samples[1][8] = samples[0][8] + 0.01  # robot 2's q1 leaps 0.01 rad in the first 10 ms
+    report = replay(tmp_path, doc)
+    rest = [v for v in report.violations if v.kind == "continuity"]
+    assert len(rest) == 1 and rest[0].step == 1 and "robot 2 does not start at rest: |Δq1|" in rest[0].what
+    assert kinds(report) == ["acceleration_limit", "continuity"]  # 1 rad/s: under the velocity limit
+
+
 def test_a_capsule_pushed_into_the_back_wall(tmp_path):
     doc = as_v2(clean_doc())
     # the arm's deepest reach into the shelf: the end of the pick (step 0), from this model's FK
