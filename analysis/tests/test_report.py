@@ -9,7 +9,7 @@ from conftest import CLAIM, FIXTURES, MOTION, PAPER_DIR, TASK, cli, header, run,
 from duet_analysis.report import OUTPUTS, build, write_outputs
 
 EXPECTED = ["table1.md", "table1.tex", "table2.md", "table2.tex", "statistics.md", "statistics.json",
-            "claim.md", "fig7.png", "fig7.svg", "fig8.png", "fig8.svg", "report.md"]
+            "claim.md", "replans.md", "fig7.png", "fig7.svg", "fig8.png", "fig8.svg", "report.md"]
 
 
 def _files(folder):
@@ -151,7 +151,10 @@ def test_a_bad_paper_dir_and_a_file_as_out_are_bad_input(tmp_path):
 
 
 def test_fixtures_stay_small():
-    assert sum(os.path.getsize(os.path.join(FIXTURES, n)) for n in os.listdir(FIXTURES)) < 200_000
+    # results files under 200 KB; the two gzipped trajectories of the replay tests (about 230 KB) on top
+    sizes = {n: os.path.getsize(os.path.join(FIXTURES, n)) for n in os.listdir(FIXTURES)}
+    assert sum(v for n, v in sizes.items() if not n.endswith(".json.gz")) < 200_000
+    assert sum(sizes.values()) < 450_000
 
 
 # --- the footnote on tests that disagree ------------------------------------------------------
