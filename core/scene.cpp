@@ -1,5 +1,6 @@
 #include "core/scene.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace duet {
@@ -58,10 +59,18 @@ Scene paper_scene() {
     r.standby = kStandby;
     r.node = Vec2{side * 0.30, -0.05};
     // Twelve slots on a table beside each robot (top at the shelf floor's
-    // height), outside the shelf, on its own side, 10 cm apart, nearest first.
+    // height), outside the shelf, on its own side, 10 cm apart, filled
+    // farthest from the base first: a place approaches its slot from the
+    // base, so objects already placed never stand in the way of the next
+    // (filled nearest first, the slot behind the first one was never usable).
     const double xs[] = {0.70, 0.80, 0.90}, ys[] = {-0.15, -0.25, -0.35, -0.45};
     for (double y : ys)
       for (double x : xs) r.place_slots.push_back(Vec3{side * x, y, 0.0});
+    const auto reach2 = [&](const Vec3& p) {
+      return (p.x - r.base.x) * (p.x - r.base.x) + (p.y - r.base.y) * (p.y - r.base.y);
+    };
+    std::stable_sort(r.place_slots.begin(), r.place_slots.end(),
+                     [&](const Vec3& a, const Vec3& b) { return reach2(a) > reach2(b); });
     s.robots.push_back(r);
   }
   s.standby_height = 0.20;
@@ -86,6 +95,30 @@ std::vector<std::string> scene_preset_names() { return {"paper"}; }
 std::optional<Scene> scene_preset(std::string_view name) {
   if (name == "paper") return paper_scene();
   return std::nullopt;
+}
+
+std::vector<PlaceTable> place_tables(const Scene& scene) {
+  double mount = 0.0;
+  for (const RobotSetup& r : scene.robots) mount = std::min(mount, r.base.z);
+  std::vector<PlaceTable> out;
+  for (const RobotSetup& r : scene.robots) {
+    std::vector<double> heights;
+    for (const Vec3& p : r.place_slots)
+      if (std::find(heights.begin(), heights.end(), p.z) == heights.end()) heights.push_back(p.z);
+    std::sort(heights.begin(), heights.end());
+    for (double z : heights) {
+      PlaceTable t{r.id, Vec3{1e9, 1e9, std::min(mount, z - scene.shelf.wall)}, Vec3{-1e9, -1e9, z}};
+      for (const Vec3& p : r.place_slots) {
+        if (p.z != z) continue;
+        t.lo.x = std::min(t.lo.x, p.x - kTableMargin);
+        t.lo.y = std::min(t.lo.y, p.y - kTableMargin);
+        t.hi.x = std::max(t.hi.x, p.x + kTableMargin);
+        t.hi.y = std::max(t.hi.y, p.y + kTableMargin);
+      }
+      out.push_back(t);
+    }
+  }
+  return out;
 }
 
 bool inside_shelf(const Shelf& shelf, Vec2 p, double r) {

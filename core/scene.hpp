@@ -108,6 +108,18 @@ struct Scene {
   const RobotSetup& robot(int id) const { return robots.at(static_cast<std::size_t>(id - 1)); }
 };
 
+/// The table under a robot's place slots (one per distinct slot height): the
+/// slots' (x, y) bounding box grown by kTableMargin on every side, a solid
+/// block from the robots' mounting plane (the lowest base) up to the slots'
+/// height, where placed objects stand.  Derived from the slots, so that the
+/// planner and any replay agree on it.
+struct PlaceTable {
+  int robot = 1;
+  Vec3 lo, hi;  // corners; hi.z is the table top
+};
+inline constexpr double kTableMargin = 0.05;  // m
+std::vector<PlaceTable> place_tables(const Scene& scene);
+
 /// Names of the built-in presets.
 std::vector<std::string> scene_preset_names();
 /// A preset by name, or nullopt.

@@ -188,13 +188,19 @@ class Progress {
 
 }  // namespace
 
-json trajectory_to_json(const RunRecord& r, int robot_count) {
+json trajectory_to_json(const RunRecord& r, const Scene& scene, const Instance& instance) {
+  const int robot_count = scene.robot_count();
   json steps = json::array();
   for (std::size_t s = 0; s < r.motions.size(); ++s) {
     const StepMotion& m = r.motions[s];
     json actions = json::array(), moving = json::array(), carrying = json::object();
-    for (const Action& a : m.actions) {
-      actions.push_back({{"robot", a.robot}, {"action", action_name(a.kind)}, {"object", a.object}});
+    for (std::size_t k = 0; k < m.actions.size(); ++k) {
+      const Action& a = m.actions[k];
+      json action = {{"robot", a.robot}, {"action", action_name(a.kind)}, {"object", a.object}};
+      if (a.kind == ActionKind::standby_carrying || a.kind == ActionKind::standby_empty)
+        action["carrying"] = a.kind == ActionKind::standby_carrying;
+      if (a.kind == ActionKind::place) action["slot"] = m.slots[k];
+      actions.push_back(action);
       moving.push_back(a.robot);
     }
     for (int robot = 1; robot <= robot_count; ++robot) {
@@ -204,8 +210,9 @@ json trajectory_to_json(const RunRecord& r, int robot_count) {
     steps.push_back({{"step", s}, {"actions", actions}, {"moving", moving}, {"objects_present", m.present},
                      {"carrying", carrying}, {"duration_s", m.duration_s}, {"samples", m.samples}});
   }
-  json out = {{"format", "duet.trajectory/1"}, {"instance", r.instance}, {"method", r.method}, {"success", r.success},
-              {"timed", true},
+  const json inst = instance_to_json(instance);
+  json out = {{"format", "duet.trajectory/2"}, {"instance", r.instance}, {"method", r.method}, {"success", r.success},
+              {"timed", true}, {"scene", scene_to_json(scene)}, {"objects", inst["objects"]}, {"target", instance.target},
               {"sample", "[t (s, from the step's start), robot 1 q1..q7, robot 2 q1..q7], at most 10 ms apart"},
               {"steps", steps}};
   if (r.makespan_s) out["makespan_s"] = *r.makespan_s;
@@ -311,7 +318,7 @@ SweepSummary run_sweep(const SweepOptions& options) {
         record = run_record_to_json(result);
         if (run.keep_motions)
           write_file_atomic(options.trajectories + "/" + inst.id + "__" + method + ".json",
-                            trajectory_to_json(result, set.scene.robot_count()).dump() + "\n");
+                            trajectory_to_json(result, set.scene, inst).dump() + "\n");
       } catch (const std::exception& e) {
         RunRecord failed;
         failed.instance = inst.id;

@@ -43,8 +43,9 @@ struct SweepOptions {
 /// Parses "i/n" (0 <= i < n); InputError on the flag otherwise.
 void parse_shard(const std::string& text, int& index, int& count);
 
-/// The trajectory export of one run (format duet.trajectory/1, see README).
-nlohmann::json trajectory_to_json(const RunRecord& record, int robot_count);
+/// The trajectory export of one run (format duet.trajectory/2, see README):
+/// self-describing, with the scene and the instance's objects.
+nlohmann::json trajectory_to_json(const RunRecord& record, const Scene& scene, const Instance& instance);
 
 struct SweepSummary {
   int total = 0;       // runs in the sweep

@@ -17,7 +17,7 @@ namespace {
 using Object3 = fcl::CollisionObjectd;
 using GeometryPtr = std::shared_ptr<fcl::CollisionGeometryd>;
 
-enum class Kind { shelf, floor, object, link, hand };
+enum class Kind { shelf, floor, table, object, link, hand };
 
 struct Tag {
   Kind kind = Kind::shelf;
@@ -50,6 +50,7 @@ std::string describe(const Tag& t, int link) {
   switch (t.kind) {
     case Kind::shelf: return "shelf";
     case Kind::floor: return "shelf floor";
+    case Kind::table: return "table of robot " + std::to_string(t.robot);
     case Kind::object: return "object " + std::to_string(t.object) + (t.robot ? " (carried)" : "");
     case Kind::link: return "robot " + std::to_string(t.robot) + " link " + std::to_string(link);
     case Kind::hand: return "robot " + std::to_string(t.robot) + " hand";
@@ -64,7 +65,9 @@ Contact make_contact(const Tag& a, int link_a, const Tag& b, int link_b, int rob
   const auto is_arm = [](const Tag& t) { return t.kind == Kind::link || t.kind == Kind::hand; };
   const auto mine = [&](const Tag& t) { return (is_arm(t) || t.kind == Kind::object) && t.robot == robot; };
   const Tag& other = mine(a) ? b : a;
-  if (other.kind == Kind::shelf || other.kind == Kind::floor) {
+  if (!mine(a) && !mine(b)) {  // between the other arms and what they carry
+    c.kind = Contact::Kind::other_arm;
+  } else if (other.kind == Kind::shelf || other.kind == Kind::floor || other.kind == Kind::table) {
     c.kind = Contact::Kind::shelf;
   } else if (other.kind == Kind::object && other.robot == 0) {
     c.kind = Contact::Kind::object;
@@ -123,9 +126,11 @@ bool capsules_touch(const Piece& x, double rx, const Piece& y, double ry) {
 }
 
 bool allowed_contact(const Tag& a, const Tag& b, const Query& q) {
-  // The lift right after a grasp: the carried object leaves the floor it stands on.
+  // The lift right after a grasp and the lowering onto a slot: the carried
+  // object leaves the floor, or comes to rest on a table.
   auto support = [&](const Tag& obj, const Tag& floor) {
-    if (obj.kind != Kind::object || obj.robot == 0 || floor.kind != Kind::floor) return false;
+    if (obj.kind != Kind::object || obj.robot == 0 || (floor.kind != Kind::floor && floor.kind != Kind::table))
+      return false;
     for (const Exemption& e : q.exempt)
       if (e.object == Exemption::kSupport && e.robot == obj.robot) return true;
     return false;
@@ -205,12 +210,19 @@ CollisionWorld::CollisionWorld(const Scene& scene, const Instance& instance, Col
       {{half + t / 2, s.depth / 2 + t / 2, s.height / 2}, {t, s.depth + t, s.height}},     // right wall
       {{0, s.depth + t / 2, s.height / 2}, {s.width, t, s.height}},                       // back wall
   };
+  std::vector<Slab> boxes(std::begin(slabs), std::end(slabs));
   w.shelf_tags.assign(std::size(slabs), Tag{Kind::shelf, 0, -1});
   w.shelf_tags[0].kind = Kind::floor;  // a carried object may leave it during a lift
-  for (std::size_t i = 0; i < std::size(slabs); ++i) {
-    auto geometry = std::make_shared<fcl::Boxd>(slabs[i].size);
+  // The tables under the place slots (core/scene.hpp, place_tables).
+  for (const PlaceTable& table : place_tables(scene)) {
+    const Eigen::Vector3d lo(table.lo.x, table.lo.y, table.lo.z), hi(table.hi.x, table.hi.y, table.hi.z);
+    boxes.push_back(Slab{(lo + hi) / 2, hi - lo});
+    w.shelf_tags.push_back(Tag{Kind::table, table.robot, -1});
+  }
+  for (std::size_t i = 0; i < boxes.size(); ++i) {
+    auto geometry = std::make_shared<fcl::Boxd>(boxes[i].size);
     Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-    pose.translation() = slabs[i].centre;
+    pose.translation() = boxes[i].centre;
     auto obj = std::make_unique<Object3>(geometry, pose);
     obj->computeAABB();
     obj->setUserData(&w.shelf_tags[i]);

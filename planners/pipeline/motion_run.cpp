@@ -48,8 +48,10 @@ struct GoalSearch {
 };
 
 // A lift or a lowering is a straight move of the hand: along its joint
-// segment the tool centre point stays this close to the vertical line.
+// segment the tool centre point stays this close to the vertical line, and
+// the hand (with the object) turns by at most this angle.
 constexpr double kStraightTolerance = 0.002;  // m
+constexpr double kStraightAngle = 0.005;      // rad
 
 class MotionRun {
  public:
@@ -105,8 +107,11 @@ class MotionRun {
       if (a.kind == ActionKind::standby_empty) query.exempt.push_back(Exemption{a.robot, a.object});
     // Goals, one action at a time, each checked against the arms already
     // placed.  A carrying standby starts with a straight lift off the floor,
-    // a place ends with a straight lowering onto the slot (DESIGN §8).
+    // a place ends with a straight lowering onto the slot (DESIGN §8); at
+    // its goal a placed object rests on its table, which it may touch.
     std::vector<ArmPose> placed_arms = query.fixed;
+    std::vector<Exemption> at_goals = query.exempt;
+    for (int robot : query.robots) at_goals.push_back(Exemption{robot, Exemption::kSupport});
     std::vector<JointVector> lifted = query.start, lowered_from;  // per moving robot
     bool lifts = false, lowers = false;
     for (std::size_t k = 0; k < step.size(); ++k) {
@@ -119,7 +124,7 @@ class MotionRun {
           const auto from = clutter_.approach_from(a.robot, a.object, state.removed, state.failed_of(a.robot));
           const Object& o = instance_.objects[static_cast<std::size_t>(a.object)];
           const auto poses = grasp_candidates(scene_, o, from.value_or(scene_.robot(a.robot).node));
-          const GoalSearch found = search(a.robot, poses, current, placed_arms, query.exempt, {});
+          const GoalSearch found = search(a.robot, poses, current, placed_arms, at_goals, false);
           if (!found.q) {
             StepOutcome out = pick_failure(found.solutions == 0 ? "unreachable" : "collision");
             out.diagnosis.solutions = found.solutions;
@@ -152,7 +157,7 @@ class MotionRun {
           const auto& slots = scene_.robot(a.robot).place_slots;
           for (std::size_t slot = next_slot_[r]; slot < slots.size() && !goal; ++slot) {
             const auto poses = place_candidates(scene_, a.robot, slots[slot], flip_[r]);
-            const GoalSearch found = search(a.robot, poses, current, placed_arms, query.exempt, true);
+            const GoalSearch found = search(a.robot, poses, current, placed_arms, at_goals, true);
             if (found.q) {
               goal = found.q;
               approach = found.approach;
@@ -189,10 +194,10 @@ class MotionRun {
     // every arm where it is then (each goal was found against earlier ones only).
     const std::vector<double> start_all = concat(query.start), lifted_all = concat(lifted);
     const std::vector<double> approach_all = concat(lowered_from), goal_all = concat(goals);
-    MotionQuery lift_query = main;
-    for (int robot : query.robots) lift_query.exempt.push_back(Exemption{robot, Exemption::kSupport});
-    if ((lifts && !planner_.segment_valid(lift_query, start_all, lifted_all, options_.planner.resolution_m)) ||
-        (lowers && !planner_.segment_valid(main, approach_all, goal_all, options_.planner.resolution_m)))
+    MotionQuery support = main;  // a carried object may touch the floor it leaves, the table it is set on
+    for (int robot : query.robots) support.exempt.push_back(Exemption{robot, Exemption::kSupport});
+    if ((lifts && !planner_.segment_valid(support, start_all, lifted_all, options_.planner.resolution_m)) ||
+        (lowers && !planner_.segment_valid(support, approach_all, goal_all, options_.planner.resolution_m)))
       return StepOutcome{StepOutcome::failed, {}, -1, "no motion for step " + std::to_string(s) + " (lift or lowering blocked)", {}};
     // Timing (DESIGN §8): the step lasts its motion plus the gripper's actuation.
     const auto timing_start = std::chrono::steady_clock::now();
@@ -207,7 +212,7 @@ class MotionRun {
     }
     record.step_durations_s.push_back(timing.duration_s + gripper);
     trapezoid_total_ += timing.trapezoid_s + gripper;
-    if (options_.keep_motions) record.motions.push_back(describe(step, result, timing, gripper));
+    if (options_.keep_motions) record.motions.push_back(describe(step, result, timing, gripper, placed));
     // Execute: the arms are at their goals; grasps and releases take effect.
     for (std::size_t k = 0; k < step.size(); ++k) {
       const Action& a = step[k];
@@ -235,7 +240,8 @@ class MotionRun {
 
   // A straight vertical move of robot's hand by dz from q: a configuration
   // whose joint segment from q keeps the tool centre point within
-  // kStraightTolerance of the vertical line (checked at eight points) and is
+  // kStraightTolerance of the vertical line and turns the hand by at most
+  // kStraightAngle (checked at seven inner points), and that is
   // collision-free with the placed arms.  First the local (numerical)
   // solution seeded at q, which follows the arm's branch continuously; then
   // the closed-form solutions, nearest first (near the edge of a q7 branch the
@@ -247,13 +253,16 @@ class MotionRun {
     segment.robots = {robot};
     segment.fixed = placed;
     segment.exempt = exempt;
-    const Eigen::Vector3d from = world_.tcp_in_world(robot, q).translation();
+    const Eigen::Isometry3d from = world_.tcp_in_world(robot, q);
     const auto straight = [&](const JointVector& to) {
       for (int k = 1; k < 8; ++k) {
         JointVector mid;
         for (std::size_t j = 0; j < 7; ++j) mid[j] = q[j] + (to[j] - q[j]) * k / 8.0;
-        const Eigen::Vector3d p = world_.tcp_in_world(robot, mid).translation();
-        if (std::hypot(p.x() - from.x(), p.y() - from.y()) > kStraightTolerance) return false;
+        const Eigen::Isometry3d t = world_.tcp_in_world(robot, mid);
+        const Eigen::Vector3d p = t.translation();
+        if (std::hypot(p.x() - from.translation().x(), p.y() - from.translation().y()) > kStraightTolerance ||
+            Eigen::AngleAxisd(from.linear().transpose() * t.linear()).angle() > kStraightAngle)
+          return false;
       }
       return true;
     };
@@ -322,9 +331,17 @@ class MotionRun {
     return t;
   }
 
-  StepMotion describe(const Step& step, const MotionResult& result, const TimingResult& timing, double gripper) const {
+  StepMotion describe(const Step& step, const MotionResult& result, const TimingResult& timing, double gripper,
+                      const std::vector<std::pair<int, std::size_t>>& placed) const {
     StepMotion m;
     m.actions = step;
+    for (const Action& a : step) {
+      int slot = -1;
+      if (a.kind == ActionKind::place)
+        for (const auto& [robot, k] : placed)
+          if (robot == a.robot) slot = static_cast<int>(k);
+      m.slots.push_back(slot);
+    }
     for (int o = 0; o < instance_.object_count(); ++o) {
       bool out = present_removed_.contains(o);
       for (const RobotSetup& r : scene_.robots) out = out || world_.carried_by(r.id) == o;

@@ -16,6 +16,7 @@ namespace duet {
 /// The motion of one executed step, for the trajectory export.
 struct StepMotion {
   std::vector<Action> actions;
+  std::vector<int> slots;              // per action: the place slot index of a place, else -1
   std::vector<int> present;            // objects in the shelf when the step starts
   std::vector<int> carrying;           // per robot (index robot-1): object in the hand, or -1
   std::vector<std::vector<double>> samples;  // [t, the 7 joints of every robot (robot order)], at most 10 ms apart

@@ -291,7 +291,7 @@ TEST_F(Cli, RunWithMotionWritesTrajectories) {
   const std::string file = "traj/" + record["instance"].get<std::string>() + "__search.json";
   ASSERT_TRUE(fs::exists(path(file)));
   const json t = json::parse(slurp(path(file)));
-  EXPECT_EQ(t["format"], "duet.trajectory/1");
+  EXPECT_EQ(t["format"], "duet.trajectory/2");
   EXPECT_EQ(t["steps"].size(), record["steps"].size());
   for (const json& step : t["steps"]) {
     ASSERT_GE(step["samples"].size(), 2u);
