@@ -9,6 +9,7 @@
 #include <system_error>
 
 #include "core/object_set.hpp"
+#include "core/panda.hpp"
 
 namespace duet {
 
@@ -293,7 +294,66 @@ Scene scene_from_json(const JsonCursor& c) {
   } else {
     ws.at("kind").fail("unknown workspace model (known: reach_grid, planar_reach)");
   }
+  validate_scene(s, c.file(), c.pointer());
   return s;
+}
+
+namespace {
+// A value from the file, as written (shortest round trip).
+std::string num(double v) { return json(v).dump(); }
+// A bound computed from the file's values, to 6 significant digits.
+std::string bound(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.6g", v);
+  return text;
+}
+}  // namespace
+
+void validate_scene(const Scene& s, const std::string& file, const std::string& pointer) {
+  const auto fail = [&](const std::string& key, const std::string& message) {
+    throw InputError(file, pointer + key, message);
+  };
+  if (!(s.grasp_height > 0.0 && s.grasp_height < s.objects.height_min && s.grasp_height < s.shelf.height))
+    fail("/grasp_height", "must be above 0 and below objects.height_min (" + num(s.objects.height_min) +
+                              ") and shelf.height (" + num(s.shelf.height) +
+                              "): the hand grasps every object below its top, under the ceiling; found " +
+                              num(s.grasp_height));
+  if (!(s.standby_height > 0.0 && s.standby_height < s.shelf.height))
+    fail("/standby_height", "must be above 0 and below shelf.height (" + num(s.shelf.height) + "), found " +
+                                num(s.standby_height));
+  if (s.objects.radius_max > panda::kMaxGraspRadius)
+    fail("/objects/radius_max", "objects of radius " + num(s.objects.radius_max) +
+                                    " do not fit the open hand: 2 x radius + 2 x " + num(panda::kGraspClearance) +
+                                    " m clearance must be at most the Panda hand's " + num(panda::kMaxOpening) +
+                                    " m opening (radius <= " + bound(panda::kMaxGraspRadius) + ")");
+  // The shelf's footprint, walls included (front open at y = 0, as the
+  // collision world builds it): a place slot there would put objects back in.
+  const double half = s.shelf.width / 2.0 + s.shelf.wall, back = s.shelf.depth + s.shelf.wall;
+  for (std::size_t i = 0; i < s.robots.size(); ++i) {
+    const RobotSetup& r = s.robots[i];
+    const std::string rp = "/robots/" + std::to_string(i);
+    for (std::size_t j = 0; j < r.standby.size(); ++j) {
+      const double q = r.standby[j], lo = panda::kLower[j], hi = panda::kUpper[j];
+      if (q >= lo + panda::kStandbyLimitMargin && q <= hi - panda::kStandbyLimitMargin) continue;
+      const bool lower = q - lo < hi - q;
+      const double limit = lower ? lo : hi, inside = lower ? q - lo : hi - q;
+      fail(rp + "/standby/" + std::to_string(j),
+           "joint " + std::to_string(j + 1) + " of robot " + std::to_string(r.id) + "'s standby is " + num(q) +
+               " rad, " + (inside >= 0.0 ? bound(inside) + " rad inside" : "outside") + " its " +
+               (lower ? "lower" : "upper") + " limit " + num(limit) + "; a standby must lie at least " +
+               num(panda::kStandbyLimitMargin) + " rad inside the Panda's joint limits [" + num(lo) + ", " +
+               num(hi) + "]");
+    }
+    if (r.place_slots.empty()) fail(rp + "/place_slots", "robot " + std::to_string(r.id) + " has no place slot");
+    for (std::size_t k = 0; k < r.place_slots.size(); ++k) {
+      const Vec3& p = r.place_slots[k];
+      if (std::abs(p.x) <= half && p.y >= 0.0 && p.y <= back)
+        fail(rp + "/place_slots/" + std::to_string(k),
+             "place slot [" + num(p.x) + ", " + num(p.y) + ", " + num(p.z) +
+                 "] is on the shelf (walls included: |x| <= " + bound(half) + " and 0 <= y <= " + bound(back) +
+                 "); place slots must lie outside it");
+    }
+  }
 }
 
 json instance_to_json(const Instance& inst) {
@@ -321,11 +381,23 @@ Instance instance_from_json(const JsonCursor& c, const Scene& scene) {
     o.y = oc.at("y").number();
     o.r = oc.at("r").positive();
     o.h = oc.at("h").positive();
+    if (o.r > panda::kMaxGraspRadius)
+      oc.at("r").fail("object " + std::to_string(o.id) + " does not fit the open hand: 2 x r + 2 x " +
+                      num(panda::kGraspClearance) + " m clearance must be at most the Panda hand's " +
+                      num(panda::kMaxOpening) + " m opening (r <= " + bound(panda::kMaxGraspRadius) + "), found " +
+                      num(o.r));
     if (!inside_shelf(scene.shelf, o.centre(), o.r)) oc.fail("object is not inside the shelf");
     if (o.h > scene.shelf.height) oc.at("h").fail("object is taller than the shelf");
     for (const Object& p : inst.objects)
       if (squared_distance(o.centre(), p.centre()) < (o.r + p.r) * (o.r + p.r))
         oc.fail("object overlaps object " + std::to_string(p.id));
+    // A robot node on an object would silently change every plan (DESIGN §5).
+    const double clear = o.r + scene.tgraph.margin;
+    for (const RobotSetup& robot : scene.robots)
+      if (!(squared_distance(o.centre(), robot.node) > clear * clear))
+        oc.fail("object " + std::to_string(o.id) + " is within r + tgraph.margin = " + bound(clear) + " m of robot " +
+                std::to_string(robot.id) + "'s node [" + num(robot.node.x) + ", " + num(robot.node.y) +
+                "]; robot nodes must be clear of objects");
     inst.objects.push_back(o);
   }
   inst.target = static_cast<int>(c.at("target").integer(0, static_cast<std::int64_t>(n) - 1));

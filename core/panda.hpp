@@ -29,10 +29,20 @@ inline constexpr double kFlangeD = 0.107;     // flange along frame 7's z
 inline constexpr double kHandYaw = -M_PI / 4; // hand frame: flange turned about z
 inline constexpr double kTcpZ = 0.1034;       // tool centre point along the hand's z
 inline constexpr double kMaxOpening = 0.08;   // fingers open along the hand's y
+// Least gap between each open finger and the object it grasps (DESIGN §3: an
+// object must fit the open hand, diameter + 2 x clearance <= kMaxOpening).
+inline constexpr double kGraspClearance = 0.005;
+// The largest object radius the open hand takes: 0.035 m, the paper preset's
+// radius_max (kMaxOpening / 2 - kGraspClearance is that double exactly).
+inline constexpr double kMaxGraspRadius = kMaxOpening / 2 - kGraspClearance;
 
 // Joint position limits (Franka datasheet).
 inline constexpr JointVector kLower{-2.8973, -1.7628, -2.8973, -3.0718, -2.8973, -0.0175, -2.8973};
 inline constexpr JointVector kUpper{2.8973, 1.7628, 2.8973, -0.0698, 2.8973, 3.7525, 2.8973};
+// A standby must lie at least this far inside every joint position limit
+// (DESIGN §8: a timed spline from a standby exactly on q7's limit overshot it
+// by 0.028 rad).  Checked when a scene is loaded (validate_scene).
+inline constexpr double kStandbyLimitMargin = 0.10;
 
 bool within_limits(const JointVector& q);
 

@@ -1,9 +1,21 @@
 // JSON validation (DESIGN §12): each problem is reported with the file and
 // the JSON pointer of the offending value.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <set>
+#include <sstream>
 
 #include "core/json_io.hpp"
+#include "core/panda.hpp"
 #include "core/sampler.hpp"
+#include "tests/physical_scene.hpp"
 
 namespace duet {
 namespace {
@@ -95,6 +107,155 @@ TEST(JsonIo, SceneRoundTrip) {
   const Scene scene = *scene_preset("paper");
   const json j = scene_to_json(scene);
   EXPECT_EQ(scene_from_json(JsonCursor(j, "s")), scene);
+}
+
+// --- Physical limits and safe names (validate_scene, instance_from_json) ---
+//
+// These tests start from physical_paper_scene(), whose standby passes the
+// margin check, so that each isolates one rule.
+
+json physical_file() { return instances_to_json(generate_instances(physical_paper_scene(), 12, 2, 1)); }
+json physical_scene_json() { return scene_to_json(physical_paper_scene()); }
+
+// Expects scene_from_json on a scene document (pointers without "/scene").
+void expect_scene_error(const json& scene, const std::string& pointer, const std::string& words) {
+  try {
+    scene_from_json(JsonCursor(scene, "s.json"));
+    ADD_FAILURE() << "accepted; expected an error at " << pointer;
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), "s.json");
+    EXPECT_EQ(e.pointer(), pointer) << e.what();
+    EXPECT_NE(e.message().find(words), std::string::npos) << e.what();
+  }
+}
+
+// A hand-made instance of one object at (x, y) with radius r.
+json one_object(double x, double y, double r) {
+  return json{{"id", "hand-made"}, {"seed", 0}, {"target", 0},
+              {"objects", json::array({json{{"id", 0}, {"x", x}, {"y", y}, {"r", r}, {"h", 0.15}}})}};
+}
+
+TEST(JsonIo, PhysicalFileLoads) {
+  EXPECT_NO_THROW(instances_from_json(JsonCursor(physical_file(), "f.json")));
+  EXPECT_NO_THROW(scene_from_json(JsonCursor(physical_scene_json(), "s.json")));
+}
+
+// The preset itself must satisfy the limits it imposes on files.  Fails until
+// the paper preset's standby is recalibrated (q7 = 2.8973 is on its limit).
+TEST(JsonIo, PaperPresetIsPhysical) {
+  EXPECT_NO_THROW(validate_scene(*scene_preset("paper"), "paper")) << [] {
+    try {
+      validate_scene(*scene_preset("paper"), "paper");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  }();
+}
+
+// Case 3: grasp below every object's top and the ceiling; standby under the ceiling.
+TEST(JsonIo, GraspAndStandbyHeightsMustBePhysical) {
+  json doc = physical_file();
+  doc["scene"]["grasp_height"] = 5.0;
+  expect_error(doc, "/scene/grasp_height", "below objects.height_min (0.1) and shelf.height (0.85)");
+  json scene = physical_scene_json();
+  scene["grasp_height"] = 0.1;  // objects.height_min: the hand at the top of the smallest object
+  expect_scene_error(scene, "/grasp_height", "found 0.1");
+  scene["grasp_height"] = 0.0999;
+  EXPECT_NO_THROW(scene_from_json(JsonCursor(scene, "s.json")));
+  scene = physical_scene_json();
+  scene["standby_height"] = 5.0;
+  expect_scene_error(scene, "/standby_height", "below shelf.height (0.85), found 5.0");
+  scene["standby_height"] = 0.85;
+  expect_scene_error(scene, "/standby_height", "below shelf.height");
+  scene["standby_height"] = -0.2;
+  expect_scene_error(scene, "/standby_height", "positive");
+}
+
+// Case 3: 2 x r + 2 x clearance <= the open hand (DESIGN §3); the preset's 0.035 is on the bound.
+TEST(JsonIo, ObjectsMustFitTheOpenHand) {
+  EXPECT_EQ(panda::kGraspClearance, 0.005);
+  EXPECT_EQ(panda::kMaxGraspRadius, 0.035);
+  EXPECT_EQ(physical_paper_scene().objects.radius_max, panda::kMaxGraspRadius);
+  json scene = physical_scene_json();
+  scene["objects"]["radius_max"] = 0.0351;
+  expect_scene_error(scene, "/objects/radius_max", "do not fit the open hand");
+  json doc = physical_file();
+  doc["scene"]["objects"]["radius_max"] = 0.045;
+  expect_error(doc, "/scene/objects/radius_max", "objects of radius 0.045 do not fit the open hand");
+  // Each object of an instance, whatever the scene's range says.
+  doc = physical_file();
+  doc["instances"][0]["objects"][3]["r"] = 0.045;
+  expect_error(doc, "/instances/0/objects/3/r", "object 3 does not fit the open hand");
+  const Scene s = physical_paper_scene();
+  EXPECT_NO_THROW(instance_from_json(JsonCursor(one_object(0.0, 0.25, 0.035), "f"), s));
+  EXPECT_THROW(instance_from_json(JsonCursor(one_object(0.0, 0.25, 0.0351), "f"), s), InputError);
+}
+
+// Case 3: standby at least kStandbyLimitMargin inside every joint limit.
+TEST(JsonIo, StandbyMustLieInsideTheJointLimitsByAMargin) {
+  EXPECT_EQ(panda::kStandbyLimitMargin, 0.10);
+  json scene = physical_scene_json();
+  scene["robots"][0]["standby"][0] = 10.0;
+  expect_scene_error(scene, "/robots/0/standby/0", "joint 1 of robot 1's standby is 10.0 rad, outside its upper limit 2.8973");
+  // On the limit, as the old preset's q7.
+  scene = physical_scene_json();
+  scene["robots"][1]["standby"][6] = panda::kUpper[6];
+  expect_scene_error(scene, "/robots/1/standby/6", "0 rad inside its upper limit 2.8973; a standby must lie at least 0.1 rad");
+  // Exactly the margin inside is allowed; a hair less is not.
+  const double edge = panda::kUpper[6] - panda::kStandbyLimitMargin;
+  scene["robots"][1]["standby"][6] = edge;
+  EXPECT_NO_THROW(scene_from_json(JsonCursor(scene, "s.json")));
+  scene["robots"][1]["standby"][6] = std::nextafter(edge, 10.0);
+  expect_scene_error(scene, "/robots/1/standby/6", "upper limit");
+  scene = physical_scene_json();
+  scene["robots"][1]["standby"][3] = panda::kLower[3] + 0.05;
+  expect_scene_error(scene, "/robots/1/standby/3", "lower limit -3.0718");
+  // In an instances file, under /scene.
+  json doc = physical_file();
+  doc["scene"]["robots"][0]["standby"][1] = -1.7;
+  expect_error(doc, "/scene/robots/0/standby/1", "joint 2 of robot 1's standby");
+}
+
+// Case 3: place slots exist and lie off the shelf's footprint, walls included.
+TEST(JsonIo, PlaceSlotsMustLieOutsideTheShelf) {
+  json scene = physical_scene_json();
+  scene["robots"][1]["place_slots"] = json::array();
+  expect_scene_error(scene, "/robots/1/place_slots", "robot 2 has no place slot");
+  const double half = 0.55 + 0.02, back = 0.5 + 0.02;  // width / 2 + wall, depth + wall
+  struct Slot {
+    double x, y, z;
+    bool inside;
+  };
+  for (const Slot& slot : {Slot{0.0, 0.2, 0.0, true}, Slot{half, 0.3, 0.0, true}, Slot{-half, back, 0.0, true},
+                           Slot{0.3, 0.0, 2.0, true}, Slot{0.2, 0.3, -5.0, true}, Slot{0.5701, 0.3, 0.0, false},
+                           Slot{0.0, -0.01, 0.0, false}, Slot{0.0, 0.5201, 0.0, false}, Slot{0.7, 0.1, 0.0, false}}) {
+    SCOPED_TRACE(json::array({slot.x, slot.y, slot.z}).dump());
+    scene = physical_scene_json();
+    scene["robots"][0]["place_slots"][2] = json::array({slot.x, slot.y, slot.z});
+    if (slot.inside)
+      expect_scene_error(scene, "/robots/0/place_slots/2", "is on the shelf (walls included");
+    else
+      EXPECT_NO_THROW(scene_from_json(JsonCursor(scene, "s.json")));
+  }
+  scene = physical_scene_json();
+  scene["robots"][0]["place_slots"][0][2] = std::numeric_limits<double>::infinity();
+  expect_scene_error(scene, "/robots/0/place_slots/0/2", "finite");
+}
+
+// Case 3: a robot node on (or too near) an object.
+TEST(JsonIo, RobotNodesMustBeClearOfObjects) {
+  json doc = physical_file();
+  const json o = doc["instances"][0]["objects"][3];
+  doc["scene"]["robots"][1]["node"] = json::array({o["x"], o["y"]});
+  expect_error(doc, "/instances/0/objects/3", "object 3 is within r + tgraph.margin");
+  expect_error(doc, "/instances/0/objects/3", "of robot 2's node");
+  // The bound: farther than r + margin (0.03 + 0.005) from the node.
+  Scene s = physical_paper_scene();
+  s.robots[0].node = Vec2{0.0, 0.25 - 0.036};
+  EXPECT_NO_THROW(instance_from_json(JsonCursor(one_object(0.0, 0.25, 0.03), "f"), s));
+  s.robots[0].node = Vec2{0.0, 0.25 - 0.034};
+  EXPECT_THROW(instance_from_json(JsonCursor(one_object(0.0, 0.25, 0.03), "f"), s), InputError);
 }
 
 }  // namespace

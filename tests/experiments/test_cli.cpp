@@ -6,10 +6,14 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <set>
 #include <sstream>
 
 #include "core/json_io.hpp"
+#include "core/sampler.hpp"
 #include "planners/pipeline/run_record.hpp"
+#include "tests/physical_scene.hpp"
 
 namespace duet {
 namespace {
@@ -52,14 +56,35 @@ class Cli : public ::testing::Test {
   void write(const std::string& name, const std::string& text) {
     std::ofstream(path(name), std::ios::binary) << text;
   }
-  // Exit 2, one line naming `words`, and no file `out` left behind.
+  // Every path under the test's folder (symlinks not followed), but the
+  // captured stdout and stderr.
+  std::set<std::string> listing() const {
+    std::set<std::string> names;
+    for (auto it = fs::recursive_directory_iterator(dir_); it != fs::recursive_directory_iterator(); ++it) {
+      const std::string name = it->path().lexically_relative(dir_).string();
+      if (name != "stdout.txt" && name != "stderr.txt") names.insert(name);
+    }
+    return names;
+  }
+  // Exit 2, one line naming `words`, no file `out` (or its temporary file)
+  // left behind, and nothing else written in the test's folder either.
   void expect_bad(const std::string& args, const std::string& words, const std::string& out = "out.jsonl") {
+    const std::set<std::string> before = listing();
     const Result r = duet(args);
     EXPECT_EQ(r.status, 2) << args << "\n" << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args << "\n" << r.err;
+    EXPECT_EQ(r.err.rfind("duet: error: ", 0), 0u) << args << "\n" << r.err;
     EXPECT_NE(r.err.find(words), std::string::npos) << args << "\n" << r.err;
-    EXPECT_FALSE(fs::exists(path(out))) << args;
-    EXPECT_FALSE(fs::exists(path(out + ".tmp"))) << args;
+    if (!before.count(out)) {
+      EXPECT_FALSE(fs::exists(fs::symlink_status(path(out)))) << args;
+    }
+    EXPECT_EQ(listing(), before) << args;
+  }
+  // An instance set drawn in-process from physical_paper_scene(), so that it
+  // loads whatever the preset's standby (see tests/physical_scene.hpp).
+  void write_instances(const std::string& name, int objects, int count, int seed = 1) {
+    write(name, dump_pretty(instances_to_json(generate_instances(physical_paper_scene(), objects, count,
+                                                                 static_cast<std::uint64_t>(seed)))));
   }
   void generate(const std::string& name, int objects, int count, int seed = 1) {
     ASSERT_EQ(duet("generate --scene paper --objects " + std::to_string(objects) + " --count " +
@@ -406,6 +431,69 @@ TEST_F(Cli, ReproduceAtTaskLevel) {
     EXPECT_EQ(comparable("rep/results-n" + std::to_string(n) + ".jsonl").size(), 1u + 30 * 4);
   }
   EXPECT_NE(r.out.find("| 20 | SEARCH |"), std::string::npos);
+}
+
+// --- Input that cannot escape or lie: one line, exit 2, nothing written ---
+
+// Case 3: scenes and instances that no Panda could execute.
+TEST_F(Cli, ImpossibleScenesAreRefused) {
+  write_instances("i.json", 12, 1);
+  const json doc = json::parse(slurp(path("i.json")));
+  struct Case {
+    std::string name;
+    std::function<void(json&)> change;  // of the scene
+    std::string words;                  // pointer in the scene, and the message's start
+  };
+  const std::vector<Case> scene_cases{
+      {"grasp above the objects", [](json& s) { s["grasp_height"] = 5.0; },
+       "/grasp_height: must be above 0 and below objects.height_min (0.1) and shelf.height (0.85)"},
+      {"standby above the ceiling", [](json& s) { s["standby_height"] = 5.0; },
+       "/standby_height: must be above 0 and below shelf.height (0.85), found 5.0"},
+      {"objects wider than the hand", [](json& s) { s["objects"]["radius_max"] = 0.045; },
+       "/objects/radius_max: objects of radius 0.045 do not fit the open hand"},
+      {"standby out of range", [](json& s) { s["robots"][0]["standby"][0] = 10.0; },
+       "/robots/0/standby/0: joint 1 of robot 1's standby is 10.0 rad, outside its upper limit 2.8973"},
+      {"standby on a limit", [](json& s) { s["robots"][1]["standby"][6] = 2.8973; },
+       "/robots/1/standby/6: joint 7 of robot 2's standby is 2.8973 rad, 0 rad inside its upper limit"},
+      {"no place slot", [](json& s) { s["robots"][0]["place_slots"] = json::array(); },
+       "/robots/0/place_slots: robot 1 has no place slot"},
+      {"slot in the shelf", [](json& s) { s["robots"][1]["place_slots"][3] = json::array({0.1, 0.25, 0.0}); },
+       "/robots/1/place_slots/3: place slot [0.1, 0.25, 0.0] is on the shelf"},
+      {"slot on a side wall", [](json& s) { s["robots"][0]["place_slots"][0] = json::array({-0.56, 0.1, 0.3}); },
+       "/robots/0/place_slots/0: place slot [-0.56, 0.1, 0.3] is on the shelf"},
+  };
+  for (const Case& c : scene_cases) {
+    SCOPED_TRACE(c.name);
+    json inst = doc;
+    c.change(inst["scene"]);
+    write("bad.json", inst.dump(1));
+    expect_bad("run --instances bad.json --methods search --motion none --out out.jsonl", "bad.json: /scene" + c.words);
+    json scene = doc["scene"];
+    c.change(scene);
+    write("scene.json", scene.dump(1));
+    expect_bad("generate --scene scene.json --objects 12 --count 1 --seed 1 --out out.json", "scene.json: " + c.words,
+               "out.json");
+  }
+  const std::vector<Case> instance_cases{
+      {"object wider than the hand", [](json& j) { j["instances"][0]["objects"][3]["r"] = 0.045; },
+       "/instances/0/objects/3/r: object 3 does not fit the open hand: 2 x r + 2 x 0.005 m clearance must be at most "
+       "the Panda hand's 0.08 m opening (r <= 0.035), found 0.045"},
+      {"robot node on an object",
+       [](json& j) {
+         const json& o = j["instances"][0]["objects"][3];
+         j["scene"]["robots"][1]["node"] = json::array({o["x"], o["y"]});
+       },
+       "/instances/0/objects/3: object 3 is within r + tgraph.margin"},
+  };
+  for (const Case& c : instance_cases) {
+    SCOPED_TRACE(c.name);
+    json inst = doc;
+    c.change(inst);
+    write("bad.json", inst.dump(1));
+    expect_bad("run --instances bad.json --methods search --motion none --out out.jsonl", "bad.json: " + c.words);
+  }
+  EXPECT_NE(duet("run --instances bad.json --methods search --motion none --out out.jsonl").err.find("of robot 2's node"),
+            std::string::npos);
 }
 
 }  // namespace
