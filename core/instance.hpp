@@ -1,8 +1,10 @@
 // Instances: N upright cylinders in the shelf and a target (DESIGN §4).
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "core/geometry.hpp"
@@ -28,6 +30,24 @@ struct Instance {
   int object_count() const { return static_cast<int>(objects.size()); }
   friend bool operator==(const Instance&, const Instance&) = default;
 };
+
+/// Instance ids (and method names) become file names: `duet run
+/// --trajectories DIR` writes DIR/<id>__<method>.json.  So a safe name is 1 to
+/// kMaxNameLength characters from [A-Za-z0-9._-], the first a letter or a digit:
+/// no slash, no "." or "..", no leading dash.  The sampler's ids
+/// (n<N>-s<seed>-<index>) are such names.
+inline constexpr std::size_t kMaxNameLength = 128;
+inline constexpr const char* kSafeNameRule =
+    "1 to 128 characters from [A-Za-z0-9._-], the first a letter or a digit";
+constexpr bool is_safe_file_name(std::string_view name) {
+  const auto alnum = [](char ch) {
+    return (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') || (ch >= '0' && ch <= '9');
+  };
+  if (name.empty() || name.size() > kMaxNameLength || !alnum(name.front())) return false;
+  for (char ch : name)
+    if (!alnum(ch) && ch != '.' && ch != '_' && ch != '-') return false;
+  return true;
+}
 
 /// How an instance set was drawn (absent for hand-made sets).
 struct GeneratorInfo {

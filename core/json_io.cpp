@@ -366,7 +366,9 @@ json instance_to_json(const Instance& inst) {
 Instance instance_from_json(const JsonCursor& c, const Scene& scene) {
   Instance inst;
   inst.id = c.at("id").string();
-  if (inst.id.empty()) c.at("id").fail("must not be empty");
+  if (!is_safe_file_name(inst.id))
+    c.at("id").fail(std::string("an instance id names files, so it must be ") + kSafeNameRule + "; found " +
+                    json(inst.id).dump());
   inst.seed = c.at("seed").unsigned_integer();
   const JsonCursor objects = c.at("objects");
   const std::size_t n = objects.array_size();

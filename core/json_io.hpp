@@ -85,9 +85,9 @@ Scene scene_from_json(const JsonCursor& c);
 void validate_scene(const Scene& scene, const std::string& file, const std::string& pointer = "");
 
 nlohmann::json instance_to_json(const Instance& instance);
-/// Validates an instance against the scene: radii that fit the open hand,
-/// objects inside the shelf, not overlapping and clear of every robot node
-/// (centre farther than r + tgraph.margin), the target id.
+/// Validates an instance against the scene: a safe id (is_safe_file_name),
+/// radii that fit the open hand, objects inside the shelf, not overlapping and
+/// clear of every robot node (centre farther than r + tgraph.margin), the target id.
 Instance instance_from_json(const JsonCursor& c, const Scene& scene);
 
 nlohmann::json instances_to_json(const InstanceSet& set);

@@ -5,6 +5,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <stdexcept>
 #include <filesystem>
 #include <map>
 #include <set>
@@ -258,6 +259,10 @@ SweepSummary run_sweep(const SweepOptions& options) {
   }
   // Only now, with every input checked, may the trajectories folder appear.
   if (!options.trajectories.empty()) {
+    // Trajectory files are named <instance id>__<method>.json: ids are checked
+    // on load (instance_from_json), method names come from the registry.
+    for (const std::string& m : options.methods)
+      if (!is_safe_file_name(m)) throw std::logic_error("method name \"" + m + "\" is not a safe file name");
     std::filesystem::create_directories(options.trajectories, ec);
     if (!std::filesystem::is_directory(options.trajectories, ec))
       throw InputError(options.trajectories, "", "cannot be created as a folder");

@@ -153,6 +153,23 @@ TEST(JsonIo, PaperPresetIsPhysical) {
   }();
 }
 
+// Case 1: ids name trajectory files, DIR/<id>__<method>.json.
+TEST(JsonIo, InstanceIdsMustBeSafeFileNames) {
+  for (const char* ok : {"n12-s2022-0000", "a", "0", "A.b_c-1", "x..y"}) EXPECT_TRUE(is_safe_file_name(ok)) << ok;
+  EXPECT_TRUE(is_safe_file_name(std::string(128, 'a')));
+  for (const char* bad : {"", ".", "..", ".hidden", "-rf", "_a", "a/b", "../../escaped", "/abs", "a b", "a\\b", "a:b",
+                          "caf\xc3\xa9", "a\nb"})
+    EXPECT_FALSE(is_safe_file_name(bad)) << bad;
+  EXPECT_FALSE(is_safe_file_name(std::string(129, 'a')));
+  EXPECT_FALSE(is_safe_file_name(std::string_view("a\0b", 3)));
+  for (const char* bad : {"../../escaped", "a/b", "", ".."}) {
+    SCOPED_TRACE(bad);
+    json doc = physical_file();
+    doc["instances"][1]["id"] = bad;
+    expect_error(doc, "/instances/1/id", "1 to 128 characters from [A-Za-z0-9._-], the first a letter or a digit");
+  }
+}
+
 // Case 3: grasp below every object's top and the ceiling; standby under the ceiling.
 TEST(JsonIo, GraspAndStandbyHeightsMustBePhysical) {
   json doc = physical_file();

@@ -435,6 +435,36 @@ TEST_F(Cli, ReproduceAtTaskLevel) {
 
 // --- Input that cannot escape or lie: one line, exit 2, nothing written ---
 
+// Case 1: instance ids name trajectory files, DIR/<id>__<method>.json.
+TEST_F(Cli, UnsafeInstanceIdsAreRefused) {
+  write_instances("i.json", 12, 1);
+  const json doc = json::parse(slurp(path("i.json")));
+  const auto with_id = [&](const std::string& name, const std::string& id) {
+    json j = doc;
+    j["instances"][0]["id"] = id;
+    write(name, j.dump(1));
+  };
+  with_id("escape.json", "../../escaped");
+  with_id("slash.json", "a/b");
+  with_id("dash.json", "-rf");
+  const std::string rule = "an instance id names files, so it must be 1 to 128 characters from [A-Za-z0-9._-], "
+                           "the first a letter or a digit; found ";
+  // With motion, as --trajectories needs: t1/t2/../../ is this folder.
+  expect_bad("run --instances escape.json --methods search --trajectories t1/t2 --out out.jsonl",
+             "escape.json: /instances/0/id: " + rule + "\"../../escaped\"");
+  EXPECT_FALSE(fs::exists(path("escaped__search.json")));
+  EXPECT_FALSE(fs::exists(path("t1")));
+  expect_bad("run --instances slash.json --methods search --trajectories traj --out out.jsonl",
+             "slash.json: /instances/0/id: " + rule + "\"a/b\"");
+  EXPECT_FALSE(fs::exists(path("traj")));
+  expect_bad("run --instances slash.json --methods search --motion none --out out.jsonl", "slash.json: /instances/0/id: ");
+  expect_bad("run --instances dash.json --methods search --motion none --out out.jsonl",
+             "dash.json: /instances/0/id: " + rule + "\"-rf\"");
+  expect_bad("show --instances slash.json --out out.svg", "slash.json: /instances/0/id: ", "out.svg");
+  expect_bad("generate --scene slash.json --objects 12 --count 1 --seed 1 --out out.json", "slash.json: /instances/0/id: ",
+             "out.json");
+}
+
 // Case 3: scenes and instances that no Panda could execute.
 TEST_F(Cli, ImpossibleScenesAreRefused) {
   write_instances("i.json", 12, 1);

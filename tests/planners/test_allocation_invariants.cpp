@@ -41,6 +41,15 @@ void check_schedule(const RunRecord& r) {
   }
 }
 
+// Method names become file names (--trajectories DIR/<instance>__<method>.json).
+TEST(AllocationInvariants, MethodNamesAreSafeFileNames) {
+  ASSERT_FALSE(allocator_registry().empty());
+  for (const AllocatorInfo& info : allocator_registry()) {
+    EXPECT_TRUE(is_safe_file_name(info.name)) << info.name;
+    EXPECT_EQ(info.name.find("__"), std::string::npos) << info.name << ": \"__\" separates instance and method";
+  }
+}
+
 TEST(AllocationInvariants, EveryMethodOnManyInstances) {
   const Scene scene = *scene_preset("paper");
   int runs = 0, instances = 0;
