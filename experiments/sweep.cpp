@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <stdexcept>
 #include <filesystem>
@@ -223,6 +224,8 @@ SweepSummary run_sweep(const SweepOptions& options) {
     throw InputError("--shard", "", "expected i/n with 0 <= i < n");
   for (const std::string& m : options.methods)
     if (!find_allocator(m)) throw InputError("--methods", "", "unknown method \"" + m + "\"");
+  if (!(std::isfinite(options.run.time_limit_s) && options.run.time_limit_s > 0.0))
+    throw InputError("--time-limit", "", "expected a finite positive number of seconds");
   const InstanceSet set = load_instances(options.instances_path);
   const json header = results_header(set, options);
   const json header_record = {{"format", kResultsFormat}, {"header", header}};

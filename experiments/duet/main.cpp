@@ -6,9 +6,11 @@
 #include <CLI/CLI.hpp>
 
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
+#include <sstream>
 
 #include "core/json_io.hpp"
 #include "duet_commit.hpp"  // generated at build time: DUET_GIT_COMMIT
@@ -36,6 +38,23 @@ std::uint64_t parse_seed(const std::string& text) {
   if (!digits || errno == ERANGE)
     throw duet::InputError("--seed", "", "expected an integer from 0 to 18446744073709551615, found \"" + text + "\"");
   return v;
+}
+
+// A finite positive number of seconds.  (CLI11's PositiveNumber lets "nan"
+// through, which the results header stores as null: never resumable.)
+double parse_time_limit(const std::string& text) {
+  errno = 0;
+  char* end = nullptr;
+  const double v = text.empty() ? 0.0 : std::strtod(text.c_str(), &end);
+  if (text.empty() || end != text.c_str() + text.size() || errno == ERANGE || !std::isfinite(v) || !(v > 0.0))
+    throw duet::InputError("--time-limit", "", "expected a finite positive number of seconds, found \"" + text + "\"");
+  return v;
+}
+
+std::string default_text(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
 }
 
 }  // namespace
@@ -68,7 +87,8 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"rrtconnect", "none"}))->capture_default_str();
   run->add_option("--workers", sweep.workers, "parallel runs")->check(CLI::Range(1, 256))->capture_default_str();
   run->add_flag("--resume", sweep.resume, "continue an interrupted results file");
-  run->add_option("--time-limit", sweep.run.time_limit_s, "seconds per run")->check(CLI::PositiveNumber)->capture_default_str();
+  std::string time_limit_text = default_text(sweep.run.time_limit_s);
+  run->add_option("--time-limit", time_limit_text, "seconds per run (finite, positive)")->capture_default_str();
   run->add_option("--max-replans", sweep.run.max_replans, "replans before a run fails")->check(CLI::Range(0, 100000))->capture_default_str();
   bool no_progress = false;
   run->add_flag("--no-progress", no_progress, "no progress display");
@@ -139,6 +159,7 @@ int main(int argc, char** argv) {
     } else if (run->parsed()) {
       sweep.methods = parse_methods(methods);
       sweep.progress = !no_progress;
+      sweep.run.time_limit_s = parse_time_limit(time_limit_text);
       if (!shard_text.empty()) parse_shard(shard_text, sweep.shard_index, sweep.shard_count);
       const SweepSummary s = run_sweep(sweep);
       std::fprintf(stderr, "duet: %d runs in %s (%d resumed, %d run now, %d unsuccessful) in %.2f s\n", s.total,

@@ -435,6 +435,8 @@ TEST_F(Cli, ReproduceAtTaskLevel) {
 
 // --- Input that cannot escape or lie: one line, exit 2, nothing written ---
 
+std::string first_line(const std::string& text) { return text.substr(0, text.find('\n')); }
+
 // Case 1: instance ids name trajectory files, DIR/<id>__<method>.json.
 TEST_F(Cli, UnsafeInstanceIdsAreRefused) {
   write_instances("i.json", 12, 1);
@@ -463,6 +465,17 @@ TEST_F(Cli, UnsafeInstanceIdsAreRefused) {
   expect_bad("show --instances slash.json --out out.svg", "slash.json: /instances/0/id: ", "out.svg");
   expect_bad("generate --scene slash.json --objects 12 --count 1 --seed 1 --out out.json", "slash.json: /instances/0/id: ",
              "out.json");
+}
+
+// Case 2: nan was stored as null and the sweep could never be resumed.
+TEST_F(Cli, TimeLimitMustBeFiniteAndPositive) {
+  write_instances("i.json", 12, 1);
+  for (const std::string t : {"nan", "NaN", "inf", "infinity", "1e999", "-1", "0", "0.0", "abc", "5s", ""})
+    expect_bad("run --instances i.json --methods search --motion none --time-limit '" + t + "' --out out.jsonl",
+               "--time-limit: (document): expected a finite positive number of seconds, found \"" + t + "\"");
+  ASSERT_EQ(duet("run --instances i.json --methods search --motion none --time-limit 0.5 --out r.jsonl").status, 0);
+  EXPECT_EQ(json::parse(first_line(slurp(path("r.jsonl"))))["header"]["parameters"]["time_limit_s"], 0.5);
+  EXPECT_EQ(duet("run --instances i.json --methods search --motion none --time-limit 0.5 --resume --out r.jsonl").status, 0);
 }
 
 // Case 3: scenes and instances that no Panda could execute.
