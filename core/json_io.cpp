@@ -112,10 +112,14 @@ std::string JsonCursor::string() const {
 }
 
 std::string read_text_file(const std::string& path) {
+  std::error_code ec;
+  // An ifstream opens a folder and reads nothing: say what it is.
+  if (std::filesystem::is_directory(path, ec)) throw InputError(path, "", "is a folder, not a file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, "", "cannot open the file");
   std::stringstream buffer;
   buffer << in.rdbuf();
+  if (in.bad()) throw InputError(path, "", "cannot be read");
   return buffer.str();
 }
 
@@ -451,6 +455,7 @@ InstanceSet load_instances(const std::string& path) {
 Scene load_scene(const std::string& name_or_path) {
   if (auto preset = scene_preset(name_or_path)) return *preset;
   std::error_code ec;
+  if (std::filesystem::is_directory(name_or_path, ec)) throw InputError(name_or_path, "", "is a folder, not a file");
   if (!std::filesystem::is_regular_file(name_or_path, ec)) {
     std::string known;
     for (const auto& n : scene_preset_names()) known += (known.empty() ? "" : ", ") + n;

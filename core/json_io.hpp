@@ -60,8 +60,8 @@ class JsonCursor {
   std::string pointer_;
 };
 
-/// The whole file as bytes; InputError (file, "cannot open the file") if it
-/// cannot be read.
+/// The whole file as bytes; InputError (file, "is a folder, not a file") for a
+/// folder, (file, "cannot open the file") if it cannot be read.
 std::string read_text_file(const std::string& path);
 /// Parses a whole file; a syntax error or a missing file is an InputError.
 nlohmann::json read_json_file(const std::string& path);

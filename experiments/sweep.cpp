@@ -24,17 +24,24 @@ namespace duet {
 using nlohmann::json;
 
 std::vector<std::string> parse_methods(const std::string& list) {
+  if (list.empty()) throw InputError("--methods", "", "no method given (known: " + allocator_names() + ")");
   std::vector<std::string> methods;
-  std::stringstream in(list);
-  std::string name;
-  while (std::getline(in, name, ',')) {
+  // Every field between commas, the empty ones too ("search," has two).
+  for (std::size_t begin = 0;;) {
+    const std::size_t comma = list.find(',', begin);
+    const std::string name = list.substr(begin, comma == std::string::npos ? std::string::npos : comma - begin);
+    if (name.empty())
+      throw InputError("--methods", "", "empty method name in \"" + list +
+                                            "\" (give names separated by single commas, known: " + allocator_names() +
+                                            ")");
     if (!find_allocator(name))
       throw InputError("--methods", "", "unknown method \"" + name + "\" (known: " + allocator_names() + ")");
     for (const auto& m : methods)
       if (m == name) throw InputError("--methods", "", "method \"" + name + "\" given twice");
     methods.push_back(name);
+    if (comma == std::string::npos) break;
+    begin = comma + 1;
   }
-  if (methods.empty()) throw InputError("--methods", "", "no method given (known: " + allocator_names() + ")");
   return methods;
 }
 

@@ -95,7 +95,7 @@ int main(int argc, char** argv) {
   run->add_option("--trajectories", sweep.trajectories, "folder for one trajectory file per run");
   run->add_option("--out", sweep.out, "results file (JSONL)")->required();
   std::string shard_text;
-  run->add_option("--shard", shard_text, "run only slice i of n (0 <= i < n; join the files with duet merge)");
+  auto* shard_option = run->add_option("--shard", shard_text, "run only slice i of n (0 <= i < n; join the files with duet merge)");
 
   // merge
   std::vector<std::string> merge_inputs;
@@ -160,7 +160,8 @@ int main(int argc, char** argv) {
       sweep.methods = parse_methods(methods);
       sweep.progress = !no_progress;
       sweep.run.time_limit_s = parse_time_limit(time_limit_text);
-      if (!shard_text.empty()) parse_shard(shard_text, sweep.shard_index, sweep.shard_count);
+      // Given means checked: --shard "" is an error, not "no shard".
+      if (shard_option->count() > 0) parse_shard(shard_text, sweep.shard_index, sweep.shard_count);
       const SweepSummary s = run_sweep(sweep);
       std::fprintf(stderr, "duet: %d runs in %s (%d resumed, %d run now, %d unsuccessful) in %.2f s\n", s.total,
                    sweep.out.c_str(), s.resumed, s.ran, s.failures, s.wall_s);

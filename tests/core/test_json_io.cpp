@@ -275,5 +275,49 @@ TEST(JsonIo, RobotNodesMustBeClearOfObjects) {
   EXPECT_THROW(instance_from_json(JsonCursor(one_object(0.0, 0.25, 0.03), "f"), s), InputError);
 }
 
+// --- Files ---
+
+class JsonIoFiles : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("duet-json-io-" + std::to_string(::getpid()) + "-" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  std::set<std::string> listing() const {
+    std::set<std::string> names;
+    for (const auto& e : std::filesystem::directory_iterator(dir_)) names.insert(e.path().filename().string());
+    return names;
+  }
+  static std::string slurp(const std::string& p) {
+    std::ifstream in(p, std::ios::binary);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+  }
+  std::filesystem::path dir_;
+};
+
+// Case 5: a folder is not a file (it used to be reported as invalid JSON).
+TEST_F(JsonIoFiles, AFolderIsNotAFile) {
+  std::filesystem::create_directories(path("d"));
+  for (const auto& read : std::vector<std::function<void()>>{[&] { read_text_file(path("d")); },
+                                                             [&] { load_instances(path("d")); },
+                                                             [&] { load_scene(path("d")); }}) {
+    try {
+      read();
+      ADD_FAILURE() << "accepted a folder";
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.file(), path("d"));
+      EXPECT_EQ(e.pointer(), "");
+      EXPECT_EQ(e.message(), "is a folder, not a file");
+    }
+  }
+}
+
 }  // namespace
 }  // namespace duet

@@ -539,5 +539,26 @@ TEST_F(Cli, ImpossibleScenesAreRefused) {
             std::string::npos);
 }
 
+// Case 5: an empty method name and an empty --shard are errors, not ignored.
+TEST_F(Cli, EmptyMethodNamesAndShardsAreRefused) {
+  write_instances("i.json", 12, 1);
+  for (const std::string m : {"search,", ",search", "search,,greedy", ","})
+    expect_bad("run --instances i.json --motion none --methods '" + m + "' --out out.jsonl",
+               "--methods: (document): empty method name in \"" + m + "\"");
+  expect_bad("run --instances i.json --motion none --methods search --shard '' --out out.jsonl",
+             "--shard: (document): expected i/n with 0 <= i < n, got \"\"");
+}
+
+// Case 5: a folder where a file is read is named as one (it was "invalid JSON").
+TEST_F(Cli, AFolderIsNotAFile) {
+  fs::create_directories(path("adir"));
+  const std::string line = "adir: (document): is a folder, not a file";
+  expect_bad("run --instances adir --motion none --out out.jsonl", line);
+  expect_bad("show --instances adir --out out.svg", line, "out.svg");
+  expect_bad("generate --scene adir --objects 12 --count 1 --seed 1 --out out.json", line, "out.json");
+  expect_bad("calibrate --scene adir --out out.json", line, "out.json");
+  expect_bad("merge --out out.jsonl adir", line);
+}
+
 }  // namespace
 }  // namespace duet
