@@ -1,8 +1,14 @@
 #include "core/json_io.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -469,25 +475,40 @@ Scene load_scene(const std::string& name_or_path) {
 
 std::string dump_pretty(const json& j) { return j.dump(1) + "\n"; }
 
+namespace {
+
+// The process's umask, without changing it (umask() sets it, and other
+// threads may be creating files meanwhile): Linux reports it in /proc.
+mode_t current_umask() {
+  std::ifstream status("/proc/self/status");
+  for (std::string line; std::getline(status, line);)
+    if (line.rfind("Umask:", 0) == 0) return static_cast<mode_t>(std::strtoul(line.c_str() + 6, nullptr, 8) & 0777);
+  return 022;
+}
+
+}  // namespace
+
 void write_file_atomic(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  std::error_code ec;
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw InputError(path, "", "cannot be written (check the folder exists and is writable)");
-    out << text;
-    out.flush();
-    if (!out) {
-      out.close();
-      std::filesystem::remove(tmp, ec);
-      throw InputError(path, "", "writing failed");
-    }
+  // mkstemp creates a new file (O_CREAT | O_EXCL): it never opens, and so
+  // never writes through, whatever already sits at a name, a symlink included.
+  std::string tmp = path + ".tmp.XXXXXX";
+  const int fd = ::mkstemp(tmp.data());
+  if (fd < 0) throw InputError(path, "", "cannot be written (check the folder exists and is writable)");
+  const auto discard = [&](int open_fd, const std::string& message) {
+    if (open_fd >= 0) ::close(open_fd);
+    ::unlink(tmp.c_str());
+    throw InputError(path, "", message);
+  };
+  // mkstemp's mode is 0600; give the file the mode an ordinary new file gets.
+  if (::fchmod(fd, static_cast<mode_t>(0666 & ~current_umask())) != 0) discard(fd, "cannot be written (fchmod failed)");
+  for (std::size_t done = 0; done < text.size();) {
+    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) discard(fd, "writing failed");
+    done += static_cast<std::size_t>(n);
   }
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw InputError(path, "", "cannot be replaced (rename from " + tmp + " failed)");
-  }
+  if (::close(fd) != 0) discard(-1, "writing failed");
+  if (::rename(tmp.c_str(), path.c_str()) != 0) discard(-1, "cannot be replaced (rename from " + tmp + " failed)");
 }
 
 }  // namespace duet

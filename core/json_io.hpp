@@ -98,7 +98,9 @@ InstanceSet load_instances(const std::string& path);
 /// instances file whose scene is taken).  Unknown names are InputErrors.
 Scene load_scene(const std::string& name_or_path);
 
-/// Writes text to path atomically: a temporary file beside it, then rename.
+/// Writes text to path atomically: a new temporary file beside it
+/// (mkstemp on "<path>.tmp.XXXXXX", so never through a planted symlink), then
+/// rename over path.  The temporary file is removed on every failure.
 void write_file_atomic(const std::string& path, const std::string& text);
 
 /// Canonical serialization used for every file Duet writes.

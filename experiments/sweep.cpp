@@ -1,5 +1,6 @@
 #include "experiments/sweep.hpp"
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -143,6 +144,17 @@ bool internal_error(const json& r) {
   return r["failure"].is_string() && r["failure"].get<std::string>().rfind("internal error", 0) == 0;
 }
 
+// Opens a results file for writing without following a symlink at its name
+// (O_NOFOLLOW): `flags` is O_CREAT | O_EXCL (a new file), O_TRUNC (an empty
+// file started afresh) or O_APPEND (resume).  nullptr on failure.
+std::FILE* open_results_file(const std::string& path, int flags, const char* mode) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_NOFOLLOW | O_CLOEXEC | flags, 0666);
+  if (fd < 0) return nullptr;
+  std::FILE* file = ::fdopen(fd, mode);
+  if (!file) ::close(fd);
+  return file;
+}
+
 // Reads a results file left by an earlier (possibly killed) sweep.
 std::map<RunKey, std::string> read_finished(const std::string& path, const json& expected_header,
                                            const std::set<RunKey>& in_sweep) {
@@ -238,13 +250,18 @@ SweepSummary run_sweep(const SweepOptions& options) {
   const json header_record = {{"format", kResultsFormat}, {"header", header}};
 
   std::error_code ec;
+  // A symlink at --out is refused, dangling or not: results are never
+  // written through one (its target would be created or overwritten).
+  const std::filesystem::file_status out_status = std::filesystem::symlink_status(options.out, ec);
+  if (std::filesystem::is_symlink(out_status))
+    throw InputError(options.out, "", "is a symbolic link; results are never written through one (give the file itself)");
   // An empty file is what a sweep killed before its header leaves: start afresh.
-  const bool exists = std::filesystem::exists(options.out, ec) &&
-                      !(std::filesystem::is_regular_file(options.out, ec) && std::filesystem::file_size(options.out, ec) == 0);
+  const bool empty = std::filesystem::is_regular_file(out_status) && std::filesystem::file_size(options.out, ec) == 0;
+  const bool exists = std::filesystem::exists(out_status) && !empty;
   const std::filesystem::path parent = std::filesystem::path(options.out).parent_path();
   if (!parent.empty() && !std::filesystem::is_directory(parent, ec))
     throw InputError(options.out, "", "its folder does not exist");
-  if (std::filesystem::is_directory(options.out, ec)) throw InputError(options.out, "", "is a folder, not a file");
+  if (std::filesystem::is_directory(out_status)) throw InputError(options.out, "", "is a folder, not a file");
   if (!options.trajectories.empty() && options.motion == "none")
     throw InputError("--trajectories", "", "needs motion (not --motion none)");
 
@@ -293,9 +310,9 @@ SweepSummary run_sweep(const SweepOptions& options) {
     std::string kept = header_record.dump() + "\n";
     for (const auto& [key, line] : finished) kept += line + "\n";
     write_file_atomic(options.out, kept);
-    file = std::fopen(options.out.c_str(), "ab");
+    file = open_results_file(options.out, O_APPEND, "ab");
   } else {
-    file = std::fopen(options.out.c_str(), "wb");
+    file = open_results_file(options.out, empty ? O_TRUNC : O_CREAT | O_EXCL, "wb");
     if (file) {
       std::fputs((header_record.dump() + "\n").c_str(), file);
       std::fflush(file);

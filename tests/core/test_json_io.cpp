@@ -302,6 +302,30 @@ class JsonIoFiles : public ::testing::Test {
   std::filesystem::path dir_;
 };
 
+// Case 4: a stale symlink at the old temporary name (or anywhere) is never written through.
+TEST_F(JsonIoFiles, WriteFileAtomicNeverFollowsASymlink) {
+  std::ofstream(path("victim")) << "precious";
+  std::filesystem::create_symlink(path("victim"), path("out.json.tmp"));
+  write_file_atomic(path("out.json"), "new text");
+  EXPECT_EQ(slurp(path("victim")), "precious");
+  EXPECT_EQ(slurp(path("out.json")), "new text");
+  EXPECT_EQ(listing(), (std::set<std::string>{"out.json", "out.json.tmp", "victim"}));
+  // Replacing an existing file; its mode is what a new file gets (not mkstemp's 0600).
+  write_file_atomic(path("out.json"), "newer");
+  EXPECT_EQ(slurp(path("out.json")), "newer");
+  const mode_t mask = ::umask(022);
+  ::umask(mask);
+  struct stat st {};
+  ASSERT_EQ(::stat(path("out.json").c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 0777, 0666 & ~mask);
+  // Failures leave no temporary file: a folder at the path, a missing folder.
+  std::filesystem::create_directories(path("taken"));
+  EXPECT_THROW(write_file_atomic(path("taken"), "x"), InputError);
+  EXPECT_THROW(write_file_atomic(path("nowhere/out.json"), "x"), InputError);
+  EXPECT_EQ(listing(), (std::set<std::string>{"out.json", "out.json.tmp", "taken", "victim"}));
+  EXPECT_TRUE(std::filesystem::is_empty(path("taken")));
+}
+
 // Case 5: a folder is not a file (it used to be reported as invalid JSON).
 TEST_F(JsonIoFiles, AFolderIsNotAFile) {
   std::filesystem::create_directories(path("d"));

@@ -539,6 +539,45 @@ TEST_F(Cli, ImpossibleScenesAreRefused) {
             std::string::npos);
 }
 
+// Case 4: a stale symlink at the old temporary name <out>.tmp is never written through.
+TEST_F(Cli, TemporaryFilesNeverFollowSymlinks) {
+  write("victim.txt", "precious\n");
+  for (const char* link : {"g.json.tmp", "r.jsonl.tmp", "k.jsonl.tmp", "m.jsonl.tmp"})
+    fs::create_symlink("victim.txt", path(link));
+  ASSERT_EQ(duet("generate --scene paper --objects 12 --count 1 --seed 1 --out g.json").status, 0);
+  EXPECT_EQ(slurp(path("victim.txt")), "precious\n");
+  EXPECT_EQ(json::parse(slurp(path("g.json")))["format"], "duet.instances/1");
+  write_instances("i.json", 12, 2);
+  const Result r = duet("run --instances i.json --motion none --out r.jsonl");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(slurp(path("victim.txt")), "precious\n");
+  EXPECT_EQ(comparable("r.jsonl").size(), 1u + 2 * 4);
+  // --resume rewrites the killed file atomically before appending.
+  const std::string full = slurp(path("r.jsonl"));
+  write("k.jsonl", full.substr(0, full.find('\n', full.find('\n') + 1) + 20));
+  ASSERT_EQ(duet("run --instances i.json --motion none --resume --out k.jsonl").status, 0);
+  EXPECT_EQ(comparable("k.jsonl"), comparable("r.jsonl"));
+  ASSERT_EQ(duet("merge --out m.jsonl r.jsonl").status, 0);
+  EXPECT_EQ(slurp(path("victim.txt")), "precious\n");
+  // No temporary file is left beside them.
+  EXPECT_EQ(listing(), (std::set<std::string>{"victim.txt", "g.json", "g.json.tmp", "i.json", "r.jsonl", "r.jsonl.tmp",
+                                              "k.jsonl", "k.jsonl.tmp", "m.jsonl", "m.jsonl.tmp"}));
+}
+
+// Case 4: a symlink at --out, dangling or not, is refused; its target is neither created nor written.
+TEST_F(Cli, ASymlinkAtOutIsRefused) {
+  write_instances("i.json", 12, 1);
+  fs::create_symlink("target.jsonl", path("r.jsonl"));
+  expect_bad("run --instances i.json --methods search --motion none --out r.jsonl",
+             "r.jsonl: (document): is a symbolic link", "r.jsonl");
+  EXPECT_FALSE(fs::exists(path("target.jsonl")));
+  write("target.jsonl", "precious\n");
+  expect_bad("run --instances i.json --methods search --motion none --resume --out r.jsonl",
+             "r.jsonl: (document): is a symbolic link", "r.jsonl");
+  EXPECT_EQ(slurp(path("target.jsonl")), "precious\n");
+  EXPECT_TRUE(fs::is_symlink(path("r.jsonl")));
+}
+
 // Case 5: an empty method name and an empty --shard are errors, not ignored.
 TEST_F(Cli, EmptyMethodNamesAndShardsAreRefused) {
   write_instances("i.json", 12, 1);
