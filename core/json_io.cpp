@@ -1,14 +1,21 @@
 #include "core/json_io.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <system_error>
 
 #include "core/object_set.hpp"
+#include "core/panda.hpp"
 
 namespace duet {
 
@@ -111,10 +118,14 @@ std::string JsonCursor::string() const {
 }
 
 std::string read_text_file(const std::string& path) {
+  std::error_code ec;
+  // An ifstream opens a folder and reads nothing: say what it is.
+  if (std::filesystem::is_directory(path, ec)) throw InputError(path, "", "is a folder, not a file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, "", "cannot open the file");
   std::stringstream buffer;
   buffer << in.rdbuf();
+  if (in.bad()) throw InputError(path, "", "cannot be read");
   return buffer.str();
 }
 
@@ -293,7 +304,66 @@ Scene scene_from_json(const JsonCursor& c) {
   } else {
     ws.at("kind").fail("unknown workspace model (known: reach_grid, planar_reach)");
   }
+  validate_scene(s, c.file(), c.pointer());
   return s;
+}
+
+namespace {
+// A value from the file, as written (shortest round trip).
+std::string num(double v) { return json(v).dump(); }
+// A bound computed from the file's values, to 6 significant digits.
+std::string bound(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.6g", v);
+  return text;
+}
+}  // namespace
+
+void validate_scene(const Scene& s, const std::string& file, const std::string& pointer) {
+  const auto fail = [&](const std::string& key, const std::string& message) {
+    throw InputError(file, pointer + key, message);
+  };
+  if (!(s.grasp_height > 0.0 && s.grasp_height < s.objects.height_min && s.grasp_height < s.shelf.height))
+    fail("/grasp_height", "must be above 0 and below objects.height_min (" + num(s.objects.height_min) +
+                              ") and shelf.height (" + num(s.shelf.height) +
+                              "): the hand grasps every object below its top, under the ceiling; found " +
+                              num(s.grasp_height));
+  if (!(s.standby_height > 0.0 && s.standby_height < s.shelf.height))
+    fail("/standby_height", "must be above 0 and below shelf.height (" + num(s.shelf.height) + "), found " +
+                                num(s.standby_height));
+  if (s.objects.radius_max > panda::kMaxGraspRadius)
+    fail("/objects/radius_max", "objects of radius " + num(s.objects.radius_max) +
+                                    " do not fit the open hand: 2 x radius + 2 x " + num(panda::kGraspClearance) +
+                                    " m clearance must be at most the Panda hand's " + num(panda::kMaxOpening) +
+                                    " m opening (radius <= " + bound(panda::kMaxGraspRadius) + ")");
+  // The shelf's footprint, walls included (front open at y = 0, as the
+  // collision world builds it): a place slot there would put objects back in.
+  const double half = s.shelf.width / 2.0 + s.shelf.wall, back = s.shelf.depth + s.shelf.wall;
+  for (std::size_t i = 0; i < s.robots.size(); ++i) {
+    const RobotSetup& r = s.robots[i];
+    const std::string rp = "/robots/" + std::to_string(i);
+    for (std::size_t j = 0; j < r.standby.size(); ++j) {
+      const double q = r.standby[j], lo = panda::kLower[j], hi = panda::kUpper[j];
+      if (q >= lo + panda::kStandbyLimitMargin && q <= hi - panda::kStandbyLimitMargin) continue;
+      const bool lower = q - lo < hi - q;
+      const double limit = lower ? lo : hi, inside = lower ? q - lo : hi - q;
+      fail(rp + "/standby/" + std::to_string(j),
+           "joint " + std::to_string(j + 1) + " of robot " + std::to_string(r.id) + "'s standby is " + num(q) +
+               " rad, " + (inside >= 0.0 ? bound(inside) + " rad inside" : "outside") + " its " +
+               (lower ? "lower" : "upper") + " limit " + num(limit) + "; a standby must lie at least " +
+               num(panda::kStandbyLimitMargin) + " rad inside the Panda's joint limits [" + num(lo) + ", " +
+               num(hi) + "]");
+    }
+    if (r.place_slots.empty()) fail(rp + "/place_slots", "robot " + std::to_string(r.id) + " has no place slot");
+    for (std::size_t k = 0; k < r.place_slots.size(); ++k) {
+      const Vec3& p = r.place_slots[k];
+      if (std::abs(p.x) <= half && p.y >= 0.0 && p.y <= back)
+        fail(rp + "/place_slots/" + std::to_string(k),
+             "place slot [" + num(p.x) + ", " + num(p.y) + ", " + num(p.z) +
+                 "] is on the shelf (walls included: |x| <= " + bound(half) + " and 0 <= y <= " + bound(back) +
+                 "); place slots must lie outside it");
+    }
+  }
 }
 
 json instance_to_json(const Instance& inst) {
@@ -306,7 +376,9 @@ json instance_to_json(const Instance& inst) {
 Instance instance_from_json(const JsonCursor& c, const Scene& scene) {
   Instance inst;
   inst.id = c.at("id").string();
-  if (inst.id.empty()) c.at("id").fail("must not be empty");
+  if (!is_safe_file_name(inst.id))
+    c.at("id").fail(std::string("an instance id names files, so it must be ") + kSafeNameRule + "; found " +
+                    json(inst.id).dump());
   inst.seed = c.at("seed").unsigned_integer();
   const JsonCursor objects = c.at("objects");
   const std::size_t n = objects.array_size();
@@ -321,11 +393,23 @@ Instance instance_from_json(const JsonCursor& c, const Scene& scene) {
     o.y = oc.at("y").number();
     o.r = oc.at("r").positive();
     o.h = oc.at("h").positive();
+    if (o.r > panda::kMaxGraspRadius)
+      oc.at("r").fail("object " + std::to_string(o.id) + " does not fit the open hand: 2 x r + 2 x " +
+                      num(panda::kGraspClearance) + " m clearance must be at most the Panda hand's " +
+                      num(panda::kMaxOpening) + " m opening (r <= " + bound(panda::kMaxGraspRadius) + "), found " +
+                      num(o.r));
     if (!inside_shelf(scene.shelf, o.centre(), o.r)) oc.fail("object is not inside the shelf");
     if (o.h > scene.shelf.height) oc.at("h").fail("object is taller than the shelf");
     for (const Object& p : inst.objects)
       if (squared_distance(o.centre(), p.centre()) < (o.r + p.r) * (o.r + p.r))
         oc.fail("object overlaps object " + std::to_string(p.id));
+    // A robot node on an object would silently change every plan (DESIGN §5).
+    const double clear = o.r + scene.tgraph.margin;
+    for (const RobotSetup& robot : scene.robots)
+      if (!(squared_distance(o.centre(), robot.node) > clear * clear))
+        oc.fail("object " + std::to_string(o.id) + " is within r + tgraph.margin = " + bound(clear) + " m of robot " +
+                std::to_string(robot.id) + "'s node [" + num(robot.node.x) + ", " + num(robot.node.y) +
+                "]; robot nodes must be clear of objects");
     inst.objects.push_back(o);
   }
   inst.target = static_cast<int>(c.at("target").integer(0, static_cast<std::int64_t>(n) - 1));
@@ -377,6 +461,7 @@ InstanceSet load_instances(const std::string& path) {
 Scene load_scene(const std::string& name_or_path) {
   if (auto preset = scene_preset(name_or_path)) return *preset;
   std::error_code ec;
+  if (std::filesystem::is_directory(name_or_path, ec)) throw InputError(name_or_path, "", "is a folder, not a file");
   if (!std::filesystem::is_regular_file(name_or_path, ec)) {
     std::string known;
     for (const auto& n : scene_preset_names()) known += (known.empty() ? "" : ", ") + n;
@@ -390,25 +475,40 @@ Scene load_scene(const std::string& name_or_path) {
 
 std::string dump_pretty(const json& j) { return j.dump(1) + "\n"; }
 
+namespace {
+
+// The process's umask, without changing it (umask() sets it, and other
+// threads may be creating files meanwhile): Linux reports it in /proc.
+mode_t current_umask() {
+  std::ifstream status("/proc/self/status");
+  for (std::string line; std::getline(status, line);)
+    if (line.rfind("Umask:", 0) == 0) return static_cast<mode_t>(std::strtoul(line.c_str() + 6, nullptr, 8) & 0777);
+  return 022;
+}
+
+}  // namespace
+
 void write_file_atomic(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  std::error_code ec;
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw InputError(path, "", "cannot be written (check the folder exists and is writable)");
-    out << text;
-    out.flush();
-    if (!out) {
-      out.close();
-      std::filesystem::remove(tmp, ec);
-      throw InputError(path, "", "writing failed");
-    }
+  // mkstemp creates a new file (O_CREAT | O_EXCL): it never opens, and so
+  // never writes through, whatever already sits at a name, a symlink included.
+  std::string tmp = path + ".tmp.XXXXXX";
+  const int fd = ::mkstemp(tmp.data());
+  if (fd < 0) throw InputError(path, "", "cannot be written (check the folder exists and is writable)");
+  const auto discard = [&](int open_fd, const std::string& message) {
+    if (open_fd >= 0) ::close(open_fd);
+    ::unlink(tmp.c_str());
+    throw InputError(path, "", message);
+  };
+  // mkstemp's mode is 0600; give the file the mode an ordinary new file gets.
+  if (::fchmod(fd, static_cast<mode_t>(0666 & ~current_umask())) != 0) discard(fd, "cannot be written (fchmod failed)");
+  for (std::size_t done = 0; done < text.size();) {
+    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) discard(fd, "writing failed");
+    done += static_cast<std::size_t>(n);
   }
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw InputError(path, "", "cannot be replaced (rename from " + tmp + " failed)");
-  }
+  if (::close(fd) != 0) discard(-1, "writing failed");
+  if (::rename(tmp.c_str(), path.c_str()) != 0) discard(-1, "cannot be replaced (rename from " + tmp + " failed)");
 }
 
 }  // namespace duet

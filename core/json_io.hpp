@@ -60,18 +60,34 @@ class JsonCursor {
   std::string pointer_;
 };
 
-/// The whole file as bytes; InputError (file, "cannot open the file") if it
-/// cannot be read.
+/// The whole file as bytes; InputError (file, "is a folder, not a file") for a
+/// folder, (file, "cannot open the file") if it cannot be read.
 std::string read_text_file(const std::string& path);
 /// Parses a whole file; a syntax error or a missing file is an InputError.
 nlohmann::json read_json_file(const std::string& path);
 
 nlohmann::json workspace_to_json(const WorkspaceModel& workspace);
 nlohmann::json scene_to_json(const Scene& scene);
+/// Reads a scene and checks it with validate_scene.
 Scene scene_from_json(const JsonCursor& c);
+/// The physical limits of DESIGN §3 that hold whatever a scene's values:
+/// - 0 < grasp_height < objects.height_min and < shelf.height (the hand grasps
+///   every object below its top, under the ceiling); 0 < standby_height < shelf.height;
+/// - objects fit the open hand: 2 x radius_max + 2 x panda::kGraspClearance <=
+///   panda::kMaxOpening;
+/// - every robot's standby lies at least panda::kStandbyLimitMargin inside
+///   every Panda joint position limit;
+/// - every robot has place slots, all outside the shelf's footprint (walls
+///   included: |x| <= width/2 + wall and 0 <= y <= depth + wall is the shelf).
+/// InputError(file, pointer + "/<key>", ...) at the first violation, where
+/// `pointer` is where the scene sits in its file ("" or "/scene").
+/// (Collision-free standbys need the collision world, planners/motion.)
+void validate_scene(const Scene& scene, const std::string& file, const std::string& pointer = "");
 
 nlohmann::json instance_to_json(const Instance& instance);
-/// Validates geometry against the scene: radii, inside the shelf, no overlap, target id.
+/// Validates an instance against the scene: a safe id (is_safe_file_name),
+/// radii that fit the open hand, objects inside the shelf, not overlapping and
+/// clear of every robot node (centre farther than r + tgraph.margin), the target id.
 Instance instance_from_json(const JsonCursor& c, const Scene& scene);
 
 nlohmann::json instances_to_json(const InstanceSet& set);
@@ -82,7 +98,9 @@ InstanceSet load_instances(const std::string& path);
 /// instances file whose scene is taken).  Unknown names are InputErrors.
 Scene load_scene(const std::string& name_or_path);
 
-/// Writes text to path atomically: a temporary file beside it, then rename.
+/// Writes text to path atomically: a new temporary file beside it
+/// (mkstemp on "<path>.tmp.XXXXXX", so never through a planted symlink), then
+/// rename over path.  The temporary file is removed on every failure.
 void write_file_atomic(const std::string& path, const std::string& text);
 
 /// Canonical serialization used for every file Duet writes.

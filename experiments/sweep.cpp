@@ -1,10 +1,13 @@
 #include "experiments/sweep.hpp"
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <stdexcept>
 #include <filesystem>
 #include <map>
 #include <set>
@@ -22,17 +25,24 @@ namespace duet {
 using nlohmann::json;
 
 std::vector<std::string> parse_methods(const std::string& list) {
+  if (list.empty()) throw InputError("--methods", "", "no method given (known: " + allocator_names() + ")");
   std::vector<std::string> methods;
-  std::stringstream in(list);
-  std::string name;
-  while (std::getline(in, name, ',')) {
+  // Every field between commas, the empty ones too ("search," has two).
+  for (std::size_t begin = 0;;) {
+    const std::size_t comma = list.find(',', begin);
+    const std::string name = list.substr(begin, comma == std::string::npos ? std::string::npos : comma - begin);
+    if (name.empty())
+      throw InputError("--methods", "", "empty method name in \"" + list +
+                                            "\" (give names separated by single commas, known: " + allocator_names() +
+                                            ")");
     if (!find_allocator(name))
       throw InputError("--methods", "", "unknown method \"" + name + "\" (known: " + allocator_names() + ")");
     for (const auto& m : methods)
       if (m == name) throw InputError("--methods", "", "method \"" + name + "\" given twice");
     methods.push_back(name);
+    if (comma == std::string::npos) break;
+    begin = comma + 1;
   }
-  if (methods.empty()) throw InputError("--methods", "", "no method given (known: " + allocator_names() + ")");
   return methods;
 }
 
@@ -134,6 +144,17 @@ bool internal_error(const json& r) {
   return r["failure"].is_string() && r["failure"].get<std::string>().rfind("internal error", 0) == 0;
 }
 
+// Opens a results file for writing without following a symlink at its name
+// (O_NOFOLLOW): `flags` is O_CREAT | O_EXCL (a new file), O_TRUNC (an empty
+// file started afresh) or O_APPEND (resume).  nullptr on failure.
+std::FILE* open_results_file(const std::string& path, int flags, const char* mode) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_NOFOLLOW | O_CLOEXEC | flags, 0666);
+  if (fd < 0) return nullptr;
+  std::FILE* file = ::fdopen(fd, mode);
+  if (!file) ::close(fd);
+  return file;
+}
+
 // Reads a results file left by an earlier (possibly killed) sweep.
 std::map<RunKey, std::string> read_finished(const std::string& path, const json& expected_header,
                                            const std::set<RunKey>& in_sweep) {
@@ -229,18 +250,25 @@ SweepSummary run_sweep(const SweepOptions& options) {
     throw InputError("--shard", "", "expected i/n with 0 <= i < n");
   for (const std::string& m : options.methods)
     if (!find_allocator(m)) throw InputError("--methods", "", "unknown method \"" + m + "\"");
+  if (!(std::isfinite(options.run.time_limit_s) && options.run.time_limit_s > 0.0))
+    throw InputError("--time-limit", "", "expected a finite positive number of seconds");
   const InstanceSet set = load_instances(options.instances_path);
   const json header = results_header(set, options);
   const json header_record = {{"format", kResultsFormat}, {"header", header}};
 
   std::error_code ec;
+  // A symlink at --out is refused, dangling or not: results are never
+  // written through one (its target would be created or overwritten).
+  const std::filesystem::file_status out_status = std::filesystem::symlink_status(options.out, ec);
+  if (std::filesystem::is_symlink(out_status))
+    throw InputError(options.out, "", "is a symbolic link; results are never written through one (give the file itself)");
   // An empty file is what a sweep killed before its header leaves: start afresh.
-  const bool exists = std::filesystem::exists(options.out, ec) &&
-                      !(std::filesystem::is_regular_file(options.out, ec) && std::filesystem::file_size(options.out, ec) == 0);
+  const bool empty = std::filesystem::is_regular_file(out_status) && std::filesystem::file_size(options.out, ec) == 0;
+  const bool exists = std::filesystem::exists(out_status) && !empty;
   const std::filesystem::path parent = std::filesystem::path(options.out).parent_path();
   if (!parent.empty() && !std::filesystem::is_directory(parent, ec))
     throw InputError(options.out, "", "its folder does not exist");
-  if (std::filesystem::is_directory(options.out, ec)) throw InputError(options.out, "", "is a folder, not a file");
+  if (std::filesystem::is_directory(out_status)) throw InputError(options.out, "", "is a folder, not a file");
   if (!options.trajectories.empty() && options.motion == "none")
     throw InputError("--trajectories", "", "needs motion (not --motion none)");
 
@@ -265,6 +293,10 @@ SweepSummary run_sweep(const SweepOptions& options) {
   }
   // Only now, with every input checked, may the trajectories folder appear.
   if (!options.trajectories.empty()) {
+    // Trajectory files are named <instance id>__<method>.json: ids are checked
+    // on load (instance_from_json), method names come from the registry.
+    for (const std::string& m : options.methods)
+      if (!is_safe_file_name(m)) throw std::logic_error("method name \"" + m + "\" is not a safe file name");
     std::filesystem::create_directories(options.trajectories, ec);
     if (!std::filesystem::is_directory(options.trajectories, ec))
       throw InputError(options.trajectories, "", "cannot be created as a folder");
@@ -285,9 +317,9 @@ SweepSummary run_sweep(const SweepOptions& options) {
     std::string kept = header_record.dump() + "\n";
     for (const auto& [key, line] : finished) kept += line + "\n";
     write_file_atomic(options.out, kept);
-    file = std::fopen(options.out.c_str(), "ab");
+    file = open_results_file(options.out, O_APPEND, "ab");
   } else {
-    file = std::fopen(options.out.c_str(), "wb");
+    file = open_results_file(options.out, empty ? O_TRUNC : O_CREAT | O_EXCL, "wb");
     if (file) {
       std::fputs((header_record.dump() + "\n").c_str(), file);
       std::fflush(file);

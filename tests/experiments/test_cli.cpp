@@ -6,10 +6,14 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <set>
 #include <sstream>
 
 #include "core/json_io.hpp"
+#include "core/sampler.hpp"
 #include "planners/pipeline/run_record.hpp"
+#include "tests/physical_scene.hpp"
 
 namespace duet {
 namespace {
@@ -52,14 +56,35 @@ class Cli : public ::testing::Test {
   void write(const std::string& name, const std::string& text) {
     std::ofstream(path(name), std::ios::binary) << text;
   }
-  // Exit 2, one line naming `words`, and no file `out` left behind.
+  // Every path under the test's folder (symlinks not followed), but the
+  // captured stdout and stderr.
+  std::set<std::string> listing() const {
+    std::set<std::string> names;
+    for (auto it = fs::recursive_directory_iterator(dir_); it != fs::recursive_directory_iterator(); ++it) {
+      const std::string name = it->path().lexically_relative(dir_).string();
+      if (name != "stdout.txt" && name != "stderr.txt") names.insert(name);
+    }
+    return names;
+  }
+  // Exit 2, one line naming `words`, no file `out` (or its temporary file)
+  // left behind, and nothing else written in the test's folder either.
   void expect_bad(const std::string& args, const std::string& words, const std::string& out = "out.jsonl") {
+    const std::set<std::string> before = listing();
     const Result r = duet(args);
     EXPECT_EQ(r.status, 2) << args << "\n" << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args << "\n" << r.err;
+    EXPECT_EQ(r.err.rfind("duet: error: ", 0), 0u) << args << "\n" << r.err;
     EXPECT_NE(r.err.find(words), std::string::npos) << args << "\n" << r.err;
-    EXPECT_FALSE(fs::exists(path(out))) << args;
-    EXPECT_FALSE(fs::exists(path(out + ".tmp"))) << args;
+    if (!before.count(out)) {
+      EXPECT_FALSE(fs::exists(fs::symlink_status(path(out)))) << args;
+    }
+    EXPECT_EQ(listing(), before) << args;
+  }
+  // An instance set drawn in-process from physical_paper_scene(), so that it
+  // loads whatever the preset's standby (see tests/physical_scene.hpp).
+  void write_instances(const std::string& name, int objects, int count, int seed = 1) {
+    write(name, dump_pretty(instances_to_json(generate_instances(physical_paper_scene(), objects, count,
+                                                                 static_cast<std::uint64_t>(seed)))));
   }
   void generate(const std::string& name, int objects, int count, int seed = 1) {
     ASSERT_EQ(duet("generate --scene paper --objects " + std::to_string(objects) + " --count " +
@@ -406,6 +431,172 @@ TEST_F(Cli, ReproduceAtTaskLevel) {
     EXPECT_EQ(comparable("rep/results-n" + std::to_string(n) + ".jsonl").size(), 1u + 30 * 4);
   }
   EXPECT_NE(r.out.find("| 20 | SEARCH |"), std::string::npos);
+}
+
+// --- Input that cannot escape or lie: one line, exit 2, nothing written ---
+
+std::string first_line(const std::string& text) { return text.substr(0, text.find('\n')); }
+
+// Case 1: instance ids name trajectory files, DIR/<id>__<method>.json.
+TEST_F(Cli, UnsafeInstanceIdsAreRefused) {
+  write_instances("i.json", 12, 1);
+  const json doc = json::parse(slurp(path("i.json")));
+  const auto with_id = [&](const std::string& name, const std::string& id) {
+    json j = doc;
+    j["instances"][0]["id"] = id;
+    write(name, j.dump(1));
+  };
+  with_id("escape.json", "../../escaped");
+  with_id("slash.json", "a/b");
+  with_id("dash.json", "-rf");
+  const std::string rule = "an instance id names files, so it must be 1 to 128 characters from [A-Za-z0-9._-], "
+                           "the first a letter or a digit; found ";
+  // With motion, as --trajectories needs: t1/t2/../../ is this folder.
+  expect_bad("run --instances escape.json --methods search --trajectories t1/t2 --out out.jsonl",
+             "escape.json: /instances/0/id: " + rule + "\"../../escaped\"");
+  EXPECT_FALSE(fs::exists(path("escaped__search.json")));
+  EXPECT_FALSE(fs::exists(path("t1")));
+  expect_bad("run --instances slash.json --methods search --trajectories traj --out out.jsonl",
+             "slash.json: /instances/0/id: " + rule + "\"a/b\"");
+  EXPECT_FALSE(fs::exists(path("traj")));
+  expect_bad("run --instances slash.json --methods search --motion none --out out.jsonl", "slash.json: /instances/0/id: ");
+  expect_bad("run --instances dash.json --methods search --motion none --out out.jsonl",
+             "dash.json: /instances/0/id: " + rule + "\"-rf\"");
+  expect_bad("show --instances slash.json --out out.svg", "slash.json: /instances/0/id: ", "out.svg");
+  expect_bad("generate --scene slash.json --objects 12 --count 1 --seed 1 --out out.json", "slash.json: /instances/0/id: ",
+             "out.json");
+}
+
+// Case 2: nan was stored as null and the sweep could never be resumed.
+TEST_F(Cli, TimeLimitMustBeFiniteAndPositive) {
+  write_instances("i.json", 12, 1);
+  for (const std::string t : {"nan", "NaN", "inf", "infinity", "1e999", "-1", "0", "0.0", "abc", "5s", ""})
+    expect_bad("run --instances i.json --methods search --motion none --time-limit '" + t + "' --out out.jsonl",
+               "--time-limit: (document): expected a finite positive number of seconds, found \"" + t + "\"");
+  ASSERT_EQ(duet("run --instances i.json --methods search --motion none --time-limit 0.5 --out r.jsonl").status, 0);
+  EXPECT_EQ(json::parse(first_line(slurp(path("r.jsonl"))))["header"]["parameters"]["time_limit_s"], 0.5);
+  EXPECT_EQ(duet("run --instances i.json --methods search --motion none --time-limit 0.5 --resume --out r.jsonl").status, 0);
+}
+
+// Case 3: scenes and instances that no Panda could execute.
+TEST_F(Cli, ImpossibleScenesAreRefused) {
+  write_instances("i.json", 12, 1);
+  const json doc = json::parse(slurp(path("i.json")));
+  struct Case {
+    std::string name;
+    std::function<void(json&)> change;  // of the scene
+    std::string words;                  // pointer in the scene, and the message's start
+  };
+  const std::vector<Case> scene_cases{
+      {"grasp above the objects", [](json& s) { s["grasp_height"] = 5.0; },
+       "/grasp_height: must be above 0 and below objects.height_min (0.1) and shelf.height (0.85)"},
+      {"standby above the ceiling", [](json& s) { s["standby_height"] = 5.0; },
+       "/standby_height: must be above 0 and below shelf.height (0.85), found 5.0"},
+      {"objects wider than the hand", [](json& s) { s["objects"]["radius_max"] = 0.045; },
+       "/objects/radius_max: objects of radius 0.045 do not fit the open hand"},
+      {"standby out of range", [](json& s) { s["robots"][0]["standby"][0] = 10.0; },
+       "/robots/0/standby/0: joint 1 of robot 1's standby is 10.0 rad, outside its upper limit 2.8973"},
+      {"standby on a limit", [](json& s) { s["robots"][1]["standby"][6] = 2.8973; },
+       "/robots/1/standby/6: joint 7 of robot 2's standby is 2.8973 rad, 0 rad inside its upper limit"},
+      {"no place slot", [](json& s) { s["robots"][0]["place_slots"] = json::array(); },
+       "/robots/0/place_slots: robot 1 has no place slot"},
+      {"slot in the shelf", [](json& s) { s["robots"][1]["place_slots"][3] = json::array({0.1, 0.25, 0.0}); },
+       "/robots/1/place_slots/3: place slot [0.1, 0.25, 0.0] is on the shelf"},
+      {"slot on a side wall", [](json& s) { s["robots"][0]["place_slots"][0] = json::array({-0.56, 0.1, 0.3}); },
+       "/robots/0/place_slots/0: place slot [-0.56, 0.1, 0.3] is on the shelf"},
+  };
+  for (const Case& c : scene_cases) {
+    SCOPED_TRACE(c.name);
+    json inst = doc;
+    c.change(inst["scene"]);
+    write("bad.json", inst.dump(1));
+    expect_bad("run --instances bad.json --methods search --motion none --out out.jsonl", "bad.json: /scene" + c.words);
+    json scene = doc["scene"];
+    c.change(scene);
+    write("scene.json", scene.dump(1));
+    expect_bad("generate --scene scene.json --objects 12 --count 1 --seed 1 --out out.json", "scene.json: " + c.words,
+               "out.json");
+  }
+  const std::vector<Case> instance_cases{
+      {"object wider than the hand", [](json& j) { j["instances"][0]["objects"][3]["r"] = 0.045; },
+       "/instances/0/objects/3/r: object 3 does not fit the open hand: 2 x r + 2 x 0.005 m clearance must be at most "
+       "the Panda hand's 0.08 m opening (r <= 0.035), found 0.045"},
+      {"robot node on an object",
+       [](json& j) {
+         const json& o = j["instances"][0]["objects"][3];
+         j["scene"]["robots"][1]["node"] = json::array({o["x"], o["y"]});
+       },
+       "/instances/0/objects/3: object 3 is within r + tgraph.margin"},
+  };
+  for (const Case& c : instance_cases) {
+    SCOPED_TRACE(c.name);
+    json inst = doc;
+    c.change(inst);
+    write("bad.json", inst.dump(1));
+    expect_bad("run --instances bad.json --methods search --motion none --out out.jsonl", "bad.json: " + c.words);
+  }
+  EXPECT_NE(duet("run --instances bad.json --methods search --motion none --out out.jsonl").err.find("of robot 2's node"),
+            std::string::npos);
+}
+
+// Case 4: a stale symlink at the old temporary name <out>.tmp is never written through.
+TEST_F(Cli, TemporaryFilesNeverFollowSymlinks) {
+  write("victim.txt", "precious\n");
+  for (const char* link : {"g.json.tmp", "r.jsonl.tmp", "k.jsonl.tmp", "m.jsonl.tmp"})
+    fs::create_symlink("victim.txt", path(link));
+  ASSERT_EQ(duet("generate --scene paper --objects 12 --count 1 --seed 1 --out g.json").status, 0);
+  EXPECT_EQ(slurp(path("victim.txt")), "precious\n");
+  EXPECT_EQ(json::parse(slurp(path("g.json")))["format"], "duet.instances/1");
+  write_instances("i.json", 12, 2);
+  const Result r = duet("run --instances i.json --motion none --out r.jsonl");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(slurp(path("victim.txt")), "precious\n");
+  EXPECT_EQ(comparable("r.jsonl").size(), 1u + 2 * 4);
+  // --resume rewrites the killed file atomically before appending.
+  const std::string full = slurp(path("r.jsonl"));
+  write("k.jsonl", full.substr(0, full.find('\n', full.find('\n') + 1) + 20));
+  ASSERT_EQ(duet("run --instances i.json --motion none --resume --out k.jsonl").status, 0);
+  EXPECT_EQ(comparable("k.jsonl"), comparable("r.jsonl"));
+  ASSERT_EQ(duet("merge --out m.jsonl r.jsonl").status, 0);
+  EXPECT_EQ(slurp(path("victim.txt")), "precious\n");
+  // No temporary file is left beside them.
+  EXPECT_EQ(listing(), (std::set<std::string>{"victim.txt", "g.json", "g.json.tmp", "i.json", "r.jsonl", "r.jsonl.tmp",
+                                              "k.jsonl", "k.jsonl.tmp", "m.jsonl", "m.jsonl.tmp"}));
+}
+
+// Case 4: a symlink at --out, dangling or not, is refused; its target is neither created nor written.
+TEST_F(Cli, ASymlinkAtOutIsRefused) {
+  write_instances("i.json", 12, 1);
+  fs::create_symlink("target.jsonl", path("r.jsonl"));
+  expect_bad("run --instances i.json --methods search --motion none --out r.jsonl",
+             "r.jsonl: (document): is a symbolic link", "r.jsonl");
+  EXPECT_FALSE(fs::exists(path("target.jsonl")));
+  write("target.jsonl", "precious\n");
+  expect_bad("run --instances i.json --methods search --motion none --resume --out r.jsonl",
+             "r.jsonl: (document): is a symbolic link", "r.jsonl");
+  EXPECT_EQ(slurp(path("target.jsonl")), "precious\n");
+  EXPECT_TRUE(fs::is_symlink(path("r.jsonl")));
+}
+
+// Case 5: an empty method name and an empty --shard are errors, not ignored.
+TEST_F(Cli, EmptyMethodNamesAndShardsAreRefused) {
+  write_instances("i.json", 12, 1);
+  for (const std::string m : {"search,", ",search", "search,,greedy", ","})
+    expect_bad("run --instances i.json --motion none --methods '" + m + "' --out out.jsonl",
+               "--methods: (document): empty method name in \"" + m + "\"");
+  expect_bad("run --instances i.json --motion none --methods search --shard '' --out out.jsonl",
+             "--shard: (document): expected i/n with 0 <= i < n, got \"\"");
+}
+
+// Case 5: a folder where a file is read is named as one (it was "invalid JSON").
+TEST_F(Cli, AFolderIsNotAFile) {
+  fs::create_directories(path("adir"));
+  const std::string line = "adir: (document): is a folder, not a file";
+  expect_bad("run --instances adir --motion none --out out.jsonl", line);
+  expect_bad("show --instances adir --out out.svg", line, "out.svg");
+  expect_bad("generate --scene adir --objects 12 --count 1 --seed 1 --out out.json", line, "out.json");
+  expect_bad("calibrate --scene adir --out out.json", line, "out.json");
+  expect_bad("merge --out out.jsonl adir", line);
 }
 
 }  // namespace
