@@ -41,15 +41,11 @@ inline constexpr JointVector kLower{-2.8973, -1.7628, -2.8973, -3.0718, -2.8973,
 inline constexpr JointVector kUpper{2.8973, 1.7628, 2.8973, -0.0698, 2.8973, 3.7525, 2.8973};
 // A standby must lie at least this far inside every joint position limit
 // (DESIGN §8: a timed spline from a standby exactly on q7's limit overshot it
-// by 0.028 rad).  Checked when a scene is loaded (validate_scene).
-inline constexpr double kStandbyLimitMargin = 0.10;
+// by 0.028 rad).  Checked when a scene is loaded (validate_scene), kept by
+// calibration (planners/motion/reachability).
+inline constexpr double kStandbyLimitMargin = 0.10;  // rad
 
 bool within_limits(const JointVector& q);
-
-/// How far a standby configuration keeps from every joint position limit:
-/// it is a rest pose that every step starts or ends at, so a timed
-/// trajectory leaving it must not graze a limit (DESIGN §8).
-inline constexpr double kStandbyLimitMargin = 0.10;  // rad
 
 template <class T>
 using Transform = Eigen::Transform<T, 3, Eigen::Isometry>;
