@@ -19,6 +19,7 @@
 #include "core/random.hpp"
 #include "experiments/build_info.hpp"
 #include "planners/allocation/registry.hpp"
+#include "planners/motion/reachability.hpp"
 
 namespace duet {
 
@@ -253,6 +254,7 @@ SweepSummary run_sweep(const SweepOptions& options) {
   if (!(std::isfinite(options.run.time_limit_s) && options.run.time_limit_s > 0.0))
     throw InputError("--time-limit", "", "expected a finite positive number of seconds");
   const InstanceSet set = load_instances(options.instances_path);
+  check_standby_clear(set.scene, options.instances_path, "/scene");
   const json header = results_header(set, options);
   const json header_record = {{"format", kResultsFormat}, {"header", header}};
 

@@ -21,3 +21,11 @@ if(NOT DUET_SANITIZE)
                    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/install-check -P ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.cmake)
   set_tests_properties(Install.FindPackageFromInstalledTree PROPERTIES TIMEOUT 600)
 endif()
+
+# Exported trajectories replayed through the independent checker of
+# analysis/replay.py (upright places, limits on every sample, continuity,
+# grasps, collisions, makespan).
+add_test(NAME Replay.ExportedTrajectoriesHoldThePhysicalInvariants
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/replay/replay_sample.sh $<TARGET_FILE:duet> ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/replay-sample)
+set_tests_properties(Replay.ExportedTrajectoriesHoldThePhysicalInvariants PROPERTIES TIMEOUT 900)

@@ -153,6 +153,7 @@ int main(int argc, char** argv) {
     if (generate->parsed()) {
       const std::uint64_t seed = parse_seed(seed_text);
       const Scene scene = load_scene(scene_name);
+      check_standby_clear(scene, scene_name);
       const InstanceSet set = generate_instances(scene, objects, count, seed);
       write_file_atomic(out, dump_pretty(instances_to_json(set)));
       std::fprintf(stderr, "duet: wrote %d instances of %d objects to %s\n", count, objects, out.c_str());

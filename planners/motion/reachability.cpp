@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "planners/motion/collision_world.hpp"
+#include "core/json_io.hpp"
 #include "core/panda.hpp"
 #include "planners/motion/grasps.hpp"
 
@@ -40,6 +41,21 @@ std::optional<JointVector> calibrate_standby(const Scene& scene, int robot) {
   const CollisionWorld world(scene, empty_shelf());
   const auto check = [&](const JointVector& q) { return world.valid(arms_with(scene, robot, q)); };
   return ik.solve(robot, standby_pose(scene, robot), scene.robot(robot).standby, check);
+}
+
+void check_standby_clear(const Scene& scene, const std::string& file, const std::string& pointer) {
+  const CollisionWorld world(scene, empty_shelf());
+  std::vector<ArmPose> arms;
+  for (const RobotSetup& r : scene.robots) {
+    arms.push_back(ArmPose{r.id, r.standby});
+    // Each arm alone, then against the arms before it.
+    const std::string alone = world.first_contact(std::span(&arms.back(), 1));
+    const std::string together = alone.empty() ? world.first_contact(arms) : alone;
+    if (!together.empty())
+      throw InputError(file, pointer + "/robots/" + std::to_string(r.id - 1) + "/standby",
+                       "robot " + std::to_string(r.id) + "'s standby configuration is not collision-free (" + together +
+                           ")");
+  }
 }
 
 Scene calibrate_scene(Scene scene, double spacing) {

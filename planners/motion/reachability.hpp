@@ -6,6 +6,7 @@
 #pragma once
 
 #include <optional>
+#include <string>
 
 #include "core/scene.hpp"
 #include "planners/motion/ik.hpp"
@@ -21,6 +22,12 @@ bool grasp_reachable(const Scene& scene, const IkSolver& ik, int robot, Vec2 p);
 /// nearest the scene's current standby that keeps panda::kStandbyLimitMargin
 /// from every joint limit and is collision-free with the other arms' standby.
 std::optional<JointVector> calibrate_standby(const Scene& scene, int robot);
+
+/// DESIGN §3's physical limits that need the collision world (core checks
+/// the rest on load): with every robot at its standby configuration, no arm
+/// touches itself, the shelf, a place table or another arm.  Throws
+/// InputError naming `file` and `pointer` + "/robots/<i>/standby".
+void check_standby_clear(const Scene& scene, const std::string& file, const std::string& pointer = "");
 
 /// The scene with calibrated standby configurations and a reach grid of the
 /// given spacing over the shelf floor.  Throws std::runtime_error if a robot

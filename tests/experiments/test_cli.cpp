@@ -504,6 +504,10 @@ TEST_F(Cli, ImpossibleScenesAreRefused) {
        "/robots/1/place_slots/3: place slot [0.1, 0.25, 0.0] is on the shelf"},
       {"slot on a side wall", [](json& s) { s["robots"][0]["place_slots"][0] = json::array({-0.56, 0.1, 0.3}); },
        "/robots/0/place_slots/0: place slot [-0.56, 0.1, 0.3] is on the shelf"},
+      {"standby arms inside each other", [](json& s) { s["robots"][1]["base"] = s["robots"][0]["base"]; },
+       "/robots/1/standby: robot 2's standby configuration is not collision-free (robot 1 link"},
+      {"standby arm in the floor", [](json& s) { s["robots"][0]["standby"][1] = 1.6; },
+       "/robots/0/standby: robot 1's standby configuration is not collision-free (robot 1 "},
   };
   for (const Case& c : scene_cases) {
     SCOPED_TRACE(c.name);
