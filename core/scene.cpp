@@ -58,12 +58,15 @@ Scene paper_scene() {
     r.base_yaw = 1.570796326794897;  // the base's x axis points into the shelf (+y)
     r.standby = kStandby;
     r.node = Vec2{side * 0.30, -0.05};
-    // Twelve slots on a table beside each robot (top at the shelf floor's
+    // Nine slots on a table beside each robot (top at the shelf floor's
     // height), outside the shelf, on its own side, 10 cm apart, filled
     // farthest from the base first: a place approaches its slot from the
     // base, so objects already placed never stand in the way of the next
-    // (filled nearest first, the slot behind the first one was never usable).
-    const double xs[] = {0.70, 0.80, 0.90}, ys[] = {-0.15, -0.25, -0.35, -0.45};
+    // (filled nearest first, the slot behind the first one was never used).
+    // No slots level with the base (y = -0.35): approached straight from the
+    // side, the hand (0.18 m across its fingers' axis) meets the objects on
+    // the slots 10 cm before and behind, and the other slots must come first.
+    const double xs[] = {0.70, 0.80, 0.90}, ys[] = {-0.15, -0.25, -0.45};
     for (double y : ys)
       for (double x : xs) r.place_slots.push_back(Vec3{side * x, y, 0.0});
     const auto reach2 = [&](const Vec3& p) {

@@ -15,7 +15,14 @@ namespace {
 using namespace duet;
 using Path = std::vector<std::vector<double>>;
 
-PathLimits limits(std::size_t arms) { return path_limits(scene_preset("paper")->limits, arms); }
+// The paper scene's velocity and acceleration limits; the synthetic paths
+// are not Panda configurations, so position limits are left out.
+PathLimits limits(std::size_t arms) {
+  PathLimits l = path_limits(scene_preset("paper")->limits, arms);
+  l.lower.clear();
+  l.upper.clear();
+  return l;
+}
 
 // Random paths whose direction turns gently, like a shortcut planner path.
 std::vector<Path> paths(std::size_t dof, std::size_t points, int count) {

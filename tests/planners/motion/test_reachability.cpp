@@ -75,3 +75,47 @@ TEST(Reachability, TargetRegionIsReachableByBothArms) {
 
 }  // namespace
 }  // namespace duet
+
+namespace duet {
+namespace {
+
+TEST(Reachability, EveryPlaceSlotIsUsableInOrder) {
+  // Slots are filled in order (planners/pipeline/motion_run).  With the
+  // largest objects (r 0.035 m, h 0.2 m) standing on every earlier slot, each
+  // slot still has a collision-free place configuration for both rolls of
+  // the hand: the object held upright at the slot, the other arm at standby.
+  // (Filled nearest first, the slot behind the first one was never used in
+  // the first reproduction's 735 places.)
+  const Scene scene = *scene_preset("paper");
+  const IkSolver ik(scene);
+  for (const RobotSetup& robot : scene.robots) {
+    const auto& slots = robot.place_slots;
+    ASSERT_EQ(slots.size(), 9u);
+    for (std::size_t k = 0; k < slots.size(); ++k)
+      for (bool flip : {false, true}) {
+        Instance inst;
+        inst.id = "slots";
+        for (std::size_t i = 0; i <= k; ++i)
+          inst.objects.push_back(Object{static_cast<int>(i), slots[i].x, slots[i].y, 0.035, 0.2});
+        CollisionWorld world(scene, inst);
+        const auto poses = place_candidates(scene, robot.id, slots[k], flip);
+        const auto solutions = ik.solutions(robot.id, poses, robot.standby);
+        ASSERT_FALSE(solutions.empty()) << "robot " << robot.id << " slot " << k;
+        // Object k is the one being placed: it rides in the hand, at the slot.
+        world.grasp(robot.id, static_cast<int>(k), solutions.front().q);
+        const Exemption support{robot.id, Exemption::kSupport};
+        bool usable = false;
+        for (const IkSolution& s : solutions) {
+          std::vector<ArmPose> arms;
+          for (const RobotSetup& other : scene.robots)
+            if (other.id != robot.id) arms.push_back(ArmPose{other.id, other.standby});
+          arms.push_back(ArmPose{robot.id, s.q});
+          if ((usable = world.valid(arms, std::span(&support, 1)))) break;
+        }
+        EXPECT_TRUE(usable) << "robot " << robot.id << " slot " << k << (flip ? " flipped" : "");
+      }
+  }
+}
+
+}  // namespace
+}  // namespace duet
