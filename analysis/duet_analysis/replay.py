@@ -27,7 +27,8 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple
 import numpy as np
 
 from . import panda_model as pm
-from .results import InputError, _Cursor, _found, _reject_constant, load_results_file
+from .report import _rounded, write_file_atomic
+from .results import InputError, _Cursor, _found, _read_bytes, _reject_constant, load_results_file
 
 FORMATS = ("duet.trajectory/1", "duet.trajectory/2")
 INSTANCES_FORMAT = "duet.instances/1"
@@ -128,11 +129,7 @@ class Trajectory:
 
 
 def _read_json(path: str) -> Any:
-    try:
-        with open(path, "rb") as f:
-            data = f.read()
-    except OSError as e:
-        raise InputError(path, f"cannot open the file ({e.strerror or e})") from None
+    data = _read_bytes(path)
     if path.endswith(".gz"):
         try:
             data = gzip.decompress(data)
@@ -1037,20 +1034,6 @@ def check(trajectories: Sequence[Trajectory], records=None, tolerance: float = C
     return report
 
 
-def _rounded(value: Any) -> Any:
-    if isinstance(value, float):
-        return float(f"{value:.12g}") if math.isfinite(value) else None
-    if isinstance(value, dict):
-        return {k: _rounded(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_rounded(v) for v in value]
-    if isinstance(value, np.integer):
-        return int(value)
-    if isinstance(value, np.floating):
-        return _rounded(float(value))
-    return value
-
-
 def summary_dict(report: Report) -> Dict[str, Any]:
     counts = {kind: sum(1 for v in report.violations if v.kind == kind) for kind in KINDS}
     return _rounded({
@@ -1105,24 +1088,6 @@ def render_summary(report: Report, elapsed: Optional[float] = None) -> List[str]
     return lines
 
 
-def _write_atomic(path: str, content: bytes) -> None:
-    target = os.path.abspath(path)
-    folder = os.path.dirname(target)
-    tmp = os.path.join(folder, f".{os.path.basename(target)}.{os.getpid()}.tmp")
-    try:
-        with open(tmp, "wb") as f:
-            f.write(content)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, target)
-    except OSError as e:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise InputError(path, f"cannot be written ({e.strerror or e})") from None
-
-
 class _Parser(argparse.ArgumentParser):
     def error(self, message: str) -> None:
         sys.stderr.write(f"duet-replay: {message} (see --help)\n")
@@ -1170,7 +1135,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             if os.path.isdir(args.json):
                 raise InputError(args.json, "is a folder (--json names a file)")
             body = json.dumps(summary_dict(report), indent=1, sort_keys=True, ensure_ascii=False) + "\n"
-            _write_atomic(args.json, body.encode("utf-8"))
+            write_file_atomic(args.json, body.encode("utf-8"))
     except InputError as e:
         sys.stderr.write(f"duet-replay: {e}\n")
         return 2

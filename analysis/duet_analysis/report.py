@@ -16,6 +16,8 @@ import shutil
 import sys
 from typing import Any, Dict, List, Optional, Sequence
 
+import numpy as np
+
 from .replans import render_replans
 from .results import Dataset, InputError, PaperTable, load_paper_tables, load_results
 from .stats import (ALPHA, BOOTSTRAP_RESAMPLES, BOOTSTRAP_SEED, EXACT_MAX_N, PAIRED_MEASURES, REFERENCE, Claim,
@@ -57,7 +59,12 @@ def _decimals(unit: str) -> int:
 
 
 def _rounded(value: Any) -> Any:
-    """Floats to 12 significant digits in JSON: stable bytes, more precision than any input has."""
+    """Floats to 12 significant digits in JSON: stable bytes, more precision than any input has.
+    numpy scalars become Python numbers (replay's summaries hold them)."""
+    if isinstance(value, np.floating):
+        value = float(value)
+    if isinstance(value, np.integer):
+        return int(value)
     if isinstance(value, float):
         return float(f"{value:.12g}") if math.isfinite(value) else None
     if isinstance(value, dict):
@@ -311,6 +318,21 @@ def _write_file(path: str, content: bytes) -> None:
     except BaseException:
         os.unlink(path)
         raise
+
+
+def write_file_atomic(path: str, content: bytes) -> None:
+    """One file, atomically: a new exclusive temporary name beside it (never followed through a
+    symlink), then rename.  InputError if it cannot be written."""
+    target = os.path.abspath(path)
+    try:
+        tmp = _exclusive(os.path.dirname(target), lambda p: _write_file(p, content))
+    except OSError as e:
+        raise InputError(path, f"cannot be written ({e.strerror or e})") from None
+    try:
+        os.replace(tmp, target)
+    except OSError as e:
+        os.unlink(tmp)
+        raise InputError(path, f"cannot be written ({e.strerror or e})") from None
 
 
 def _sync_dir(path: str) -> None:

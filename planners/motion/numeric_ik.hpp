@@ -1,7 +1,9 @@
-// Inverse kinematics of one Panda (DESIGN §8): bounded nonlinear least
-// squares over the templated forward kinematics, solved with Ceres from
-// several deterministic seeds; the valid solution nearest the current
-// configuration is kept.
+// Numerical inverse kinematics of one Panda (the first version's IK):
+// bounded nonlinear least squares over the templated forward kinematics,
+// solved with Ceres from several deterministic seeds; the valid solution
+// nearest the current configuration is kept.  The complete IK is
+// planners/motion/ik; this one serves local solves that must follow the
+// arm's branch continuously (straight lifts) and cross-checks.
 #pragma once
 
 #include <Eigen/Geometry>
@@ -11,6 +13,7 @@
 #include <vector>
 
 #include "core/scene.hpp"
+#include "planners/motion/ik.hpp"  // ConfigurationCheck
 
 namespace duet {
 
@@ -22,8 +25,6 @@ struct NumericIkOptions {
   int enough_solutions = 3;          // stop after this many acceptable solutions
 };
 
-/// A solution check (collision test); true = acceptable.
-using ConfigurationCheck = std::function<bool(const JointVector&)>;
 
 class NumericIkSolver {
  public:

@@ -266,14 +266,14 @@ class MotionRun {
       }
       return true;
     };
-    std::vector<JointVector> candidates;
-    if (const auto local = local_ik_.solve_from(robot, target, q)) candidates.push_back(*local);
-    for (const IkSolution& s : ik_.solutions(robot, std::span(&target, 1), q)) candidates.push_back(s.q);
-    for (const JointVector& c : candidates) {
-      if (!straight(c)) continue;
+    const auto accept = [&](const JointVector& c) {
       const std::vector<double> a(q.begin(), q.end()), b(c.begin(), c.end());
-      if (planner_.segment_valid(segment, a, b, options_.planner.resolution_m)) return c;
-    }
+      return straight(c) && planner_.segment_valid(segment, a, b, options_.planner.resolution_m);
+    };
+    if (const auto local = local_ik_.solve_from(robot, target, q); local && accept(*local)) return local;
+    // The closed-form sweep only when the local solve did not do.
+    for (const IkSolution& s : ik_.solutions(robot, std::span(&target, 1), q))
+      if (accept(s.q)) return s.q;
     return std::nullopt;
   }
 
