@@ -195,7 +195,7 @@ class MotionRun {
     const std::vector<double> start_all = concat(query.start), lifted_all = concat(lifted);
     const std::vector<double> approach_all = concat(lowered_from), goal_all = concat(goals);
     MotionQuery support = main;  // a carried object may touch the floor it leaves, the table it is set on
-    for (int robot : query.robots) support.exempt.push_back(Exemption{robot, Exemption::kSupport});
+    support.exempt = at_goals;
     if ((lifts && !planner_.segment_valid(support, start_all, lifted_all, options_.planner.resolution_m)) ||
         (lowers && !planner_.segment_valid(support, approach_all, goal_all, options_.planner.resolution_m)))
       return StepOutcome{StepOutcome::failed, {}, -1, "no motion for step " + std::to_string(s) + " (lift or lowering blocked)", {}};
