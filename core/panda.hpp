@@ -45,6 +45,11 @@ inline constexpr JointVector kUpper{2.8973, 1.7628, 2.8973, -0.0698, 2.8973, 3.7
 // calibration (planners/motion/reachability).
 inline constexpr double kStandbyLimitMargin = 0.10;  // rad
 
+// Every configuration the planners produce (IK goals, RRTConnect's samples,
+// local solves) keeps this far inside the position limits: no sample of a
+// trajectory sits on a datasheet limit.
+inline constexpr double kPlanningLimitMargin = 1e-3;  // rad
+
 bool within_limits(const JointVector& q);
 
 template <class T>

@@ -14,13 +14,15 @@
 #include <span>
 #include <vector>
 
+#include "core/panda.hpp"
 #include "core/scene.hpp"
 
 namespace duet {
 
 struct IkOptions {
   double q7_step = 0.05;  // rad: the q7 grid spacing over its range (plus the current q7)
-  double limit_margin = 0.0;  // rad kept from every joint limit (the standby uses panda::kStandbyLimitMargin)
+  // rad kept from every joint limit (the standby keeps panda::kStandbyLimitMargin)
+  double limit_margin = panda::kPlanningLimitMargin;
 };
 
 /// One solution: the configuration, and which of the poses it reaches.

@@ -177,8 +177,8 @@ MotionResult MotionPlanner::plan(const MotionQuery& query) const {
   auto space = std::make_shared<ob::RealVectorStateSpace>(dim);
   ob::RealVectorBounds bounds(dim);
   for (unsigned i = 0; i < dim; ++i) {
-    bounds.setLow(i, panda::kLower[i % 7]);
-    bounds.setHigh(i, panda::kUpper[i % 7]);
+    bounds.setLow(i, panda::kLower[i % 7] + panda::kPlanningLimitMargin);
+    bounds.setHigh(i, panda::kUpper[i % 7] - panda::kPlanningLimitMargin);
   }
   space->setBounds(bounds);
   const std::uint64_t sampler_seed = derive_seed(query.seed, 1);

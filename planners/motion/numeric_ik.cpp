@@ -51,7 +51,8 @@ std::pair<double, double> NumericIkSolver::error(int robot, const Eigen::Isometr
 std::optional<JointVector> NumericIkSolver::solve_from(int robot, const Eigen::Isometry3d& tcp_world, const JointVector& seed) const {
   const Eigen::Isometry3d target = bases_[static_cast<std::size_t>(robot - 1)].inverse() * tcp_world;
   JointVector q = seed;
-  for (std::size_t i = 0; i < q.size(); ++i) q[i] = std::clamp(q[i], panda::kLower[i], panda::kUpper[i]);
+  const double m = options_.limit_margin;
+  for (std::size_t i = 0; i < q.size(); ++i) q[i] = std::clamp(q[i], panda::kLower[i] + m, panda::kUpper[i] - m);
   // A seed that already reaches the pose is kept as it is: no needless motion.
   if (const auto [p0, a0] = error(robot, tcp_world, q);
       q == seed && p0 <= options_.position_tolerance && a0 <= options_.angle_tolerance)
@@ -60,8 +61,8 @@ std::optional<JointVector> NumericIkSolver::solve_from(int robot, const Eigen::I
   auto* cost = new ceres::AutoDiffCostFunction<PoseResidual, 12, 7>(new PoseResidual{target.translation(), target.linear()});
   problem.AddResidualBlock(cost, nullptr, q.data());
   for (int i = 0; i < 7; ++i) {
-    problem.SetParameterLowerBound(q.data(), i, panda::kLower[static_cast<std::size_t>(i)]);
-    problem.SetParameterUpperBound(q.data(), i, panda::kUpper[static_cast<std::size_t>(i)]);
+    problem.SetParameterLowerBound(q.data(), i, panda::kLower[static_cast<std::size_t>(i)] + m);
+    problem.SetParameterUpperBound(q.data(), i, panda::kUpper[static_cast<std::size_t>(i)] - m);
   }
   ceres::Solver::Options options;
   options.linear_solver_type = ceres::DENSE_QR;

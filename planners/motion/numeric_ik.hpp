@@ -23,6 +23,7 @@ struct NumericIkOptions {
   double angle_tolerance = 0.01;     // rad
   int max_iterations = 20;            // converged solves take about 8; stuck ones are cut short
   int enough_solutions = 3;          // stop after this many acceptable solutions
+  double limit_margin = 0.0;         // rad kept from every joint limit
 };
 
 

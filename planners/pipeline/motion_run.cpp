@@ -4,6 +4,7 @@
 #include <cmath>
 #include <optional>
 
+#include "core/panda.hpp"
 #include "core/random.hpp"
 #include "core/tgraph.hpp"
 #include "planners/allocation/registry.hpp"
@@ -62,7 +63,7 @@ class MotionRun {
         clutter_(instance, scene),
         world_(scene, instance),
         ik_(scene),
-        local_ik_(scene, NumericIkOptions{0, 1e-7, 1e-7, 50, 1}),
+        local_ik_(scene, NumericIkOptions{0, 1e-7, 1e-7, 50, 1, panda::kPlanningLimitMargin}),
         planner_(world_, options.planner),
         seeds_(derive_seed(seed, hash_name("motion"))) {
     for (const RobotSetup& r : scene.robots) {
