@@ -172,7 +172,7 @@ std::string render_show_svg(const Scene& scene, const Instance& inst, const RunR
     std::string title = (info ? info->label : run.method) + ": X_R = (" + xr + "), " + std::to_string(run.switches()) +
                         " switches";
     if (run.switching_rate()) title += fmt(" (rate %.0f%%)", 100.0 * *run.switching_rate());
-    if (!run.success) title += ", failed: " + run.failure;
+    if (!run.success) title += ", failed: " + failure_text(run.failure);
     draw_shelf(svg, scene, p, title);
     draw_objects(svg, inst, p, owner, order);
 

@@ -346,7 +346,7 @@ SweepSummary run_sweep(const SweepOptions& options) {
       bool error = false;
       try {
         RunOptions run = options.run;
-        run.motion = options.motion == "rrtconnect";
+        run.motion = options.motion == "rrtconnect" ? MotionMode::planned : MotionMode::none;
         run.keep_motions = !options.trajectories.empty();
         const RunRecord result = run_pipeline(set.scene, inst, method, run);
         record = run_record_to_json(result);
@@ -358,7 +358,7 @@ SweepSummary run_sweep(const SweepOptions& options) {
         failed.instance = inst.id;
         failed.objects = inst.object_count();
         failed.method = method;
-        failed.failure = std::string("internal error: ") + e.what();
+        failed.failure = RunFailure{Failure::internal_error, std::string(": ") + e.what()};
         record = run_record_to_json(failed);
         error = true;
       }

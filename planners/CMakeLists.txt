@@ -4,7 +4,8 @@ file(GLOB DUET_ALLOCATION_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/
 set(DUET_PLANNERS_SOURCES
     ${DUET_ALLOCATION_SOURCES}
     sequencing/mmas.cpp
-    pipeline/run_record.cpp pipeline/pipeline.cpp pipeline/motion_run.cpp
+    outcome.cpp
+    pipeline/run_record.cpp pipeline/pipeline.cpp pipeline/task_executor.cpp pipeline/motion_executor.cpp
     motion/collision_world.cpp motion/ik.cpp motion/numeric_ik.cpp motion/grasps.cpp motion/motion_planner.cpp motion/reachability.cpp
     timing/time_parametrization.cpp)
 add_library(duet_planners ${DUET_PLANNERS_SOURCES})

@@ -227,7 +227,7 @@ void BM_WholeRunSearch(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   const InstanceSet set = generate_instances(scene(), n, 10, 2022);
   RunOptions options;
-  options.motion = true;
+  options.motion = MotionMode::planned;
   std::vector<double> seconds;
   int solved = 0;
   for (auto _ : state)

@@ -14,6 +14,7 @@
 
 #include "core/object_set.hpp"
 #include "core/tgraph.hpp"
+#include "planners/outcome.hpp"
 
 namespace duet {
 
@@ -39,7 +40,7 @@ struct AllocationState {
 
 struct Decision {
   std::vector<Task> tasks;       // the next tasks in order; empty: the run fails
-  std::string failure;           // why tasks is empty, if not "no plan"
+  RunFailure failure;            // why tasks is empty; none means Failure::no_plan
   int plan_recomputations = 0;   // plan-in-use recomputations forced by access (not replans)
 };
 

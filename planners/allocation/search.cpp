@@ -55,7 +55,7 @@ Decision SearchAllocator::decide(const AllocationState& state) {
       return decision;
     }
     if (nodes.size() + 2 * static_cast<std::size_t>(state.robot_count()) > kNodeLimit) {
-      decision.failure = "search limit";
+      decision.failure = RunFailure{Failure::search_limit, ""};
       return decision;
     }
     auto add = [&](Node child) {

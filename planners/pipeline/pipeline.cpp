@@ -6,9 +6,17 @@
 #include "core/random.hpp"
 #include "core/tgraph.hpp"
 #include "planners/allocation/registry.hpp"
-#include "planners/pipeline/motion_run.hpp"
+#include "planners/pipeline/motion_executor.hpp"
+#include "planners/pipeline/task_executor.hpp"
 
 namespace duet {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+
+}  // namespace
 
 std::uint64_t run_seed(const Instance& instance, const std::string& method) {
   return derive_seed(instance.seed, hash_name(method));
@@ -20,79 +28,118 @@ const AllocatorInfo& allocator_or_throw(const std::string& method) {
   return *info;
 }
 
-RunRecord empty_record(const Instance& instance, const std::string& method) {
-  RunRecord record;
-  record.instance = instance.id;
-  record.objects = instance.object_count();
-  record.method = method;
-  return record;
-}
-
-std::vector<Task> next_tasks(Allocator& allocator, AllocationState& state, RunRecord& record) {
-  Decision decision = allocator.decide(state);
-  record.plan_recomputations += decision.plan_recomputations;
-  state.replanning = false;
-  if (decision.tasks.empty()) record.failure = decision.failure.empty() ? "no plan" : decision.failure;
-  return std::move(decision.tasks);
-}
-
-void finish_record(RunRecord& record, double tamp_time_s, double time_limit_s) {
-  record.tamp_time_s = tamp_time_s;
-  if (record.success && tamp_time_s > time_limit_s) {  // retrieved, but too late
-    record.success = false;
-    record.failure = "time limit";
-  }
+std::unique_ptr<Executor> make_executor(const Scene& scene, const Instance& instance, const RunOptions& options,
+                                        std::uint64_t seed) {
+  if (options.motion == MotionMode::planned) return std::make_unique<MotionExecutor>(scene, instance, options, seed);
+  return std::make_unique<TaskExecutor>(instance, scene, options.feasible);
 }
 
 RunRecord run_pipeline(const Scene& scene, const Instance& instance, const std::string& method,
                        const RunOptions& options) {
-  if (options.motion) return run_with_motion(scene, instance, method, options);
   const AllocatorInfo& info = allocator_or_throw(method);
-  const auto start = std::chrono::steady_clock::now();
-  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+  const auto start = Clock::now();
+  RunRecord record;
+  record.instance = instance.id;
+  record.objects = instance.object_count();
+  record.method = method;
+  record.motion = options.motion;
 
-  RunRecord record = empty_record(instance, method);
+  const std::uint64_t seed = run_seed(instance, method);
   const Clutter clutter(instance, scene);
-  const std::unique_ptr<Allocator> allocator = info.create(run_seed(instance, method));
+  const std::unique_ptr<Allocator> allocator = info.create(seed);
+  const std::unique_ptr<Executor> executor = make_executor(scene, instance, options, seed);
   AllocationState state;
   state.clutter = &clutter;
   state.failed.assign(static_cast<std::size_t>(scene.robot_count()), ObjectSet{});
-  int attempts = 0;
+  std::vector<Task> decided;  // the allocator's tasks not given up by a replan
+  bool retrieved = false;
+  const auto target_decided = [&] { return !decided.empty() && decided.back().object == clutter.target(); };
+  const auto over_time = [&] {
+    if (seconds_since(start) <= options.time_limit_s) return false;
+    record.failure = RunFailure{Failure::time_limit, ""};
+    return true;
+  };
 
-  while (record.failure.empty() && !record.success) {
-    if (elapsed() > options.time_limit_s) {
-      record.failure = "time limit";
-      break;
-    }
-    const std::vector<Task> tasks = next_tasks(*allocator, state, record);
-    if (tasks.empty()) break;
-    if (elapsed() > options.time_limit_s) {
-      record.failure = "time limit";
-      break;
-    }
-    for (const Task& task : tasks) {
-      // An allocator may only choose what its robot can access (DESIGN §5).
-      if (!clutter.can_access(task.robot, task.object, state.removed, state.failed_of(task.robot)))
-        throw std::logic_error(method + " chose an inaccessible task");
-      if (options.feasible && !options.feasible(task, attempts++)) {
-        state.failed[static_cast<std::size_t>(task.robot - 1)].insert(task.object);
-        ++record.replans;
-        state.replanning = true;
-        if (record.replans > options.max_replans) record.failure = "replan limit";
+  while (!record.failure && !over_time()) {
+    // Decide (MMTA): online methods one task per call, SEARCH every task up
+    // to the target (paper §IV-C); again after every replan.
+    if (!target_decided()) {
+      const auto decide_start = Clock::now();
+      Decision decision = allocator->decide(state);
+      record.task_planning_time_s += seconds_since(decide_start);
+      record.plan_recomputations += decision.plan_recomputations;
+      state.replanning = false;
+      if (decision.tasks.empty()) {
+        record.failure = decision.failure ? decision.failure : RunFailure{Failure::no_plan, ""};
         break;
       }
-      state.removed.insert(task.object);
-      state.last_robot = task.robot;
-      ++state.tasks_done;
-      record.sequence.push_back(task);
-      if (task.object == clutter.target()) {
-        record.success = true;
-        break;
+      decided.insert(decided.end(), decision.tasks.begin(), decision.tasks.end());
+      executor->add(decision.tasks);
+    }
+    // Execute what is ready (MMAS steps with motion).
+    bool replanned = false;
+    while (!record.failure && !replanned && executor->ready() && !over_time()) {
+      const auto step_start = Clock::now();
+      Execution e = executor->execute(state);
+      record.motion_planning_time_s += seconds_since(step_start) - e.timing_time_s;
+      record.timing_time_s += e.timing_time_s;
+      record.motion_queries += e.motion_queries;
+      record.verification_failures += e.verification_failures;
+      switch (e.kind) {
+        case Execution::Kind::failed:
+          record.failure = std::move(e.failure);
+          break;
+        case Execution::Kind::replan: {
+          // A motion failure of (robot, object) re-enters the allocator (DESIGN §6).
+          const Task refused{e.replan.object, e.replan.robot};
+          state.failed[static_cast<std::size_t>(refused.robot - 1)].insert(refused.object);
+          state.replanning = true;
+          ++record.replans;
+          ++record.replan_causes[e.replan.cause];
+          record.replan_log.push_back(std::move(e.replan));
+          executor->drop_from(e.task_index);
+          decided.resize(static_cast<std::size_t>(e.task_index));
+          if (record.replans > options.max_replans) record.failure = RunFailure{Failure::replan_limit, ""};
+          replanned = true;
+          break;
+        }
+        case Execution::Kind::executed:
+          if (e.duration_s) {
+            record.step_durations_s.push_back(*e.duration_s);
+            record.makespan_trapezoid_s = record.makespan_trapezoid_s.value_or(0.0) + e.trapezoid_s;
+          }
+          if (e.motion) record.motions.push_back(std::move(*e.motion));
+          // The task's object is out of the clutter (DESIGN §7: its carrying standby).
+          for (const Task& task : e.tasks) {
+            state.removed.insert(task.object);
+            state.last_robot = task.robot;
+            ++state.tasks_done;
+            record.sequence.push_back(task);
+            if (task.object == clutter.target()) retrieved = true;
+          }
+          break;
       }
+    }
+    if (record.failure || replanned) continue;
+    if (target_decided() && !executor->ready()) {  // everything decided is executed
+      record.success = retrieved;
+      if (!retrieved) record.failure = RunFailure{Failure::target_not_retrieved, ""};
+      break;
     }
   }
-  record.schedule = sequence_actions(record.sequence);
-  finish_record(record, elapsed(), options.time_limit_s);
+  record.schedule = executor->executed();
+  if (record.success && options.motion == MotionMode::planned) {
+    double makespan = 0.0;  // the sum of the executed steps' durations (DESIGN §9)
+    for (double d : record.step_durations_s) makespan += d;
+    record.makespan_s = makespan;
+  } else {
+    record.makespan_trapezoid_s.reset();
+  }
+  record.tamp_time_s = seconds_since(start);
+  if (record.success && record.tamp_time_s > options.time_limit_s) {  // retrieved, but too late
+    record.success = false;
+    record.failure = RunFailure{Failure::time_limit, ""};
+  }
   return record;
 }
 

@@ -1,17 +1,19 @@
-// The pipeline of one run (DESIGN §2): ORP -> MMTA -> MMAS, with replanning.
-//
-// At task level (--motion none) every task is executable unless a failure
-// model says otherwise; the motion issue plugs real motion planning into the
-// same loop through the PickFeasibility hook.
+// The pipeline of one run (DESIGN §2, §6): ORP -> MMTA -> MMAS, with
+// replanning.  One loop (pipeline.cpp) owns the allocation state and the
+// record; an Executor (executor.hpp) executes the decided tasks, at task level
+// or with motion planning and timing.
 #pragma once
 
 #include <functional>
+#include <memory>
 #include <string>
 
 #include "core/instance.hpp"
 #include "core/scene.hpp"
 #include "planners/allocation/registry.hpp"
 #include "planners/motion/motion_planner.hpp"
+#include "planners/outcome.hpp"
+#include "planners/pipeline/executor.hpp"
 #include "planners/pipeline/run_record.hpp"
 
 namespace duet {
@@ -24,7 +26,7 @@ using PickFeasibility = std::function<bool(const Task& task, int attempt)>;
 struct RunOptions {
   double time_limit_s = 200.0;  // the paper's limit (§V)
   int max_replans = 20;         // the run fails when replans exceed this
-  bool motion = false;          // plan real motion (IK, RRTConnect) for every step
+  MotionMode motion = MotionMode::none;  // planned: real motion (IK, a motion planner, timing) for every step
   MotionPlannerOptions planner; // with motion
   bool keep_motions = false;    // keep each step's joint path in the record (trajectory export)
   bool verify_motions = false;  // re-check every planned path 4x finer (tests)
@@ -37,15 +39,9 @@ std::uint64_t run_seed(const Instance& instance, const std::string& method);
 /// The registered method by name; std::invalid_argument if unknown.
 const AllocatorInfo& allocator_or_throw(const std::string& method);
 
-/// A record naming the run, with nothing done yet.
-RunRecord empty_record(const Instance& instance, const std::string& method);
-
-/// Re-enters the allocator (DESIGN §6): its next tasks, with its plan
-/// recomputations counted; empty, with the record's failure set, if the run ends.
-std::vector<Task> next_tasks(Allocator& allocator, AllocationState& state, RunRecord& record);
-
-/// Closes a record: the TAMP time, and a target retrieved after the time limit is a failure.
-void finish_record(RunRecord& record, double tamp_time_s, double time_limit_s);
+/// The executor of `options.motion` for one run.
+std::unique_ptr<Executor> make_executor(const Scene& scene, const Instance& instance, const RunOptions& options,
+                                        std::uint64_t run_seed);
 
 /// Runs `method` on `instance`.  Throws std::invalid_argument for an unknown method.
 RunRecord run_pipeline(const Scene& scene, const Instance& instance, const std::string& method,

@@ -8,7 +8,9 @@
 #include <string>
 #include <vector>
 
+#include "core/json_io.hpp"
 #include "planners/allocation/allocator.hpp"
+#include "planners/outcome.hpp"
 #include "planners/sequencing/mmas.hpp"
 
 namespace duet {
@@ -29,14 +31,11 @@ struct ReplanEntry {
   int robot = 0;
   int object = -1;
   double x = 0.0, y = 0.0, r = 0.0;  // where the object stands
-  // "unreachable": no IK solution inside the joint limits for any grasp pose;
-  // "collision": solutions exist, every one collides (counted by first contact);
-  // "no_path": a goal exists but RRTConnect found no path within its budget;
-  // "injected": a test's failure model.
-  std::string cause;
-  int solutions = 0;                      // IK solutions inside the limits, over all grasp poses
-  std::map<std::string, int> collisions;  // first contact of each: "shelf", "other_arm", "self"
-  std::map<int, int> objects;             // first contact with a present object: id -> solutions
+  ReplanCause cause = ReplanCause::injected;
+  int solutions = 0;                  // IK solutions inside the limits, over all grasp poses
+  std::map<Blocker, int> collisions;  // first contact of each colliding solution
+  std::map<int, int> objects;         // first contact with a present object: id -> solutions
+  friend bool operator==(const ReplanEntry&, const ReplanEntry&) = default;
 };
 
 struct RunRecord {
@@ -57,9 +56,9 @@ struct RunRecord {
   std::optional<double> makespan_s; // absent at task level (--motion none)
   std::optional<double> makespan_trapezoid_s;  // the same schedule with the stop-and-go baseline
   std::vector<double> step_durations_s;        // per executed step: motion plus gripper actuation
-  std::string failure;              // "" on success
-  bool motion = false;              // planned with motion
-  std::map<std::string, int> replan_causes;  // with motion: replans by ReplanEntry::cause
+  RunFailure failure;               // none on success
+  MotionMode motion = MotionMode::none;
+  std::map<ReplanCause, int> replan_causes;  // with motion: replans by ReplanEntry::cause
   std::vector<ReplanEntry> replan_log;       // with motion: every replan, in order
   int verification_failures = 0;    // with RunOptions::verify_motions: paths that failed the dense re-check
   int motion_queries = 0;           // RRTConnect queries (with motion)
@@ -70,7 +69,20 @@ struct RunRecord {
   std::optional<double> switching_rate() const;  // switches / (k - 1); none for k < 2
 };
 
+/// The record as a results line (DESIGN §12): every field above, with the
+/// derived ones (switches, switching_rate, relocated, tamp_time_per_task_s);
+/// the motion fields only with motion.
 nlohmann::json run_record_to_json(const RunRecord& record);
+
+/// The inverse, for records of results files: InputError at the cursor's
+/// pointer for a missing or mistyped field.  The derived fields are checked
+/// against what they derive from.  Not restored: the kept motions.
+RunRecord run_record_from_json(const JsonCursor& c);
+
+/// Every key a record may carry, in the writer's order: [name, when] with
+/// when "always", "motion" (planned with motion) or "makespan" (a successful
+/// motion run).  The Python reader's schema is pinned to this list.
+nlohmann::json run_record_keys();
 
 /// Wall-clock fields: named *_time_s (DESIGN §10) or *_time_per_task_s.
 bool is_timing_key(const std::string& key);

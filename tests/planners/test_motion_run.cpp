@@ -20,7 +20,7 @@ const Scene& paper() {
 
 RunOptions with_motion() {
   RunOptions o;
-  o.motion = true;
+  o.motion = MotionMode::planned;
   return o;
 }
 
@@ -38,9 +38,9 @@ TEST(MotionRun, EveryPathPassesTheDenseRecheck) {
       succeeded += r.success;
       if (r.success) {
         EXPECT_EQ(r.sequence.back().object, inst.target);
-        EXPECT_TRUE(r.failure.empty());
+        EXPECT_FALSE(r.failure);
       } else {
-        EXPECT_FALSE(r.failure.empty());
+        EXPECT_TRUE(r.failure);
       }
     }
   EXPECT_GT(steps, 40);
@@ -66,7 +66,9 @@ TEST(MotionRun, InjectedPlannerFailuresAreReplanned) {
       if (r.success) {
         ++replanned_and_finished;
       } else {
-        EXPECT_TRUE(r.failure == "no plan" || r.failure == "replan limit" || r.failure.rfind("no ", 0) == 0) << r.failure;
+        EXPECT_TRUE(r.failure.kind == Failure::no_plan || r.failure.kind == Failure::replan_limit || r.failure.kind == Failure::no_lift ||
+                    r.failure.kind == Failure::no_place_slot || r.failure.kind == Failure::no_motion)
+            << r.failure;
       }
     }
   EXPECT_GT(replanned_and_finished, 0);

@@ -49,9 +49,9 @@ TEST(Pipeline, InjectedFailuresReplanAndStillFinish) {
       if (r.success) {
         ++succeeded;
         EXPECT_EQ(r.sequence.back().object, inst.target);
-        EXPECT_TRUE(r.failure.empty());
+        EXPECT_FALSE(r.failure);
       } else {
-        EXPECT_TRUE(r.failure == "no plan" || r.failure == "replan limit") << r.failure;
+        EXPECT_TRUE(r.failure.kind == Failure::no_plan || r.failure.kind == Failure::replan_limit) << r.failure;
       }
     }
   }
@@ -94,7 +94,7 @@ TEST(Pipeline, ReplanLimitEndsTheRun) {
     options.max_replans = 2;
     const RunRecord r = run_pipeline(paper(), inst, method.name, options);
     EXPECT_FALSE(r.success);
-    EXPECT_EQ(r.failure, "replan limit") << method.name;
+    EXPECT_EQ(r.failure.kind, Failure::replan_limit) << method.name;
     EXPECT_EQ(r.replans, 3);
     EXPECT_TRUE(r.sequence.empty());
   }
@@ -107,7 +107,7 @@ TEST(Pipeline, EverythingFailingEndsWithNoPlan) {
   options.feasible = [](const Task&, int) { return false; };
   for (const AllocatorInfo& method : allocator_registry()) {
     const RunRecord r = run_pipeline(paper(), inst, method.name, options);
-    EXPECT_EQ(r.failure, "no plan") << method.name;
+    EXPECT_EQ(r.failure.kind, Failure::no_plan) << method.name;
     EXPECT_LE(r.replans, 2 * inst.object_count());
   }
 }
@@ -123,7 +123,7 @@ TEST(Pipeline, TimeLimitEndsTheRun) {
     return false;
   };
   const RunRecord r = run_pipeline(paper(), inst, "greedy", options);
-  EXPECT_EQ(r.failure, "time limit");
+  EXPECT_EQ(r.failure.kind, Failure::time_limit);
 }
 
 TEST(Pipeline, SameInputsSameRecord) {

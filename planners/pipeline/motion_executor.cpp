@@ -1,4 +1,4 @@
-#include "planners/pipeline/motion_run.hpp"
+#include "planners/pipeline/motion_executor.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -13,20 +13,12 @@
 #include "planners/motion/ik.hpp"
 #include "planners/motion/numeric_ik.hpp"
 #include "planners/motion/motion_planner.hpp"
+#include "planners/pipeline/pipeline.hpp"
 #include "planners/sequencing/mmas.hpp"
 #include "planners/timing/time_parametrization.hpp"
 
 namespace duet {
 namespace {
-
-// What happened when a step was planned.
-struct StepOutcome {
-  enum Kind { done, pick_failed, failed } kind = done;
-  Task task;           // the pick that failed
-  int task_index = -1;
-  std::string reason;  // for `failed`
-  ReplanEntry diagnosis;  // for `pick_failed`
-};
 
 // A goal configuration found by IK, with what the search saw.
 struct GoalSearch {
@@ -34,15 +26,15 @@ struct GoalSearch {
   std::optional<JointVector> approach;  // a place's pre-place configuration (kLiftHeight above)
   int pose = -1;                        // index of the accepted pose
   int solutions = 0;                    // IK solutions inside the limits
-  std::map<std::string, int> collisions;
+  std::map<Blocker, int> collisions;
   std::map<int, int> objects;
 
   void count(const Contact& c) {
     switch (c.kind) {
       case Contact::Kind::object: ++objects[c.object]; break;
-      case Contact::Kind::shelf: ++collisions["shelf"]; break;
-      case Contact::Kind::other_arm: ++collisions["other_arm"]; break;
-      case Contact::Kind::self: ++collisions["self"]; break;
+      case Contact::Kind::shelf: ++collisions[Blocker::shelf]; break;
+      case Contact::Kind::other_arm: ++collisions[Blocker::other_arm]; break;
+      case Contact::Kind::self: ++collisions[Blocker::self]; break;
       case Contact::Kind::none: break;
     }
   }
@@ -54,9 +46,20 @@ struct GoalSearch {
 constexpr double kStraightTolerance = 0.002;  // m
 constexpr double kStraightAngle = 0.005;      // rad
 
-class MotionRun {
+Execution failed(Failure kind, std::string detail) {
+  Execution e;
+  e.kind = Execution::Kind::failed;
+  e.failure = RunFailure{kind, std::move(detail)};
+  return e;
+}
+
+}  // namespace
+
+// Plans, times and executes MMAS steps, keeping the arms' configurations,
+// the grasps and the place slots used.
+class StepPlanner {
  public:
-  MotionRun(const Scene& scene, const Instance& instance, const RunOptions& options, std::uint64_t seed)
+  StepPlanner(const Scene& scene, const Instance& instance, const RunOptions& options, std::uint64_t seed)
       : scene_(scene),
         instance_(instance),
         options_(options),
@@ -74,8 +77,7 @@ class MotionRun {
   }
 
   // Plans and executes step `s` of the schedule.
-  StepOutcome execute(const Sequencer& seq, int s, const AllocationState& state, RunRecord& record) {
-    const Step& step = seq.schedule().steps[static_cast<std::size_t>(s)];
+  Execution execute(const Step& step, int s, const AllocationState& state) {
     MotionQuery query;
     std::optional<Task> pick;
     int pick_task = -1;
@@ -94,13 +96,15 @@ class MotionRun {
       for (int m : query.robots) moving = moving || m == r.id;
       if (!moving) query.fixed.push_back(ArmPose{r.id, config_[static_cast<std::size_t>(r.id - 1)]});
     }
-    const auto pick_failure = [&](std::string cause) {
-      StepOutcome out{StepOutcome::pick_failed, *pick, pick_task, "", {}};
+    Execution out;  // what the step did
+    const auto pick_failure = [&](ReplanCause cause) {
+      out.kind = Execution::Kind::replan;
+      out.task_index = pick_task;
       const Object& o = instance_.objects[static_cast<std::size_t>(pick->object)];
-      out.diagnosis = ReplanEntry{s, pick->robot, pick->object, o.x, o.y, o.r, std::move(cause), 0, {}, {}};
+      out.replan = ReplanEntry{s, pick->robot, pick->object, o.x, o.y, o.r, cause, 0, {}, {}};
       return out;
     };
-    if (pick && options_.feasible && !options_.feasible(*pick, injected_++)) return pick_failure("injected");
+    if (pick && options_.feasible && !options_.feasible(*pick, injected_++)) return pick_failure(ReplanCause::injected);
     // Allowed hand contacts: the pick's target, and the object a robot has
     // just released (the retreat of a standby after a place).
     if (pick) query.exempt.push_back(Exemption{pick->robot, pick->object});
@@ -127,10 +131,10 @@ class MotionRun {
           const auto poses = grasp_candidates(scene_, o, from.value_or(scene_.robot(a.robot).node));
           const GoalSearch found = search(a.robot, poses, current, placed_arms, at_goals, false);
           if (!found.q) {
-            StepOutcome out = pick_failure(found.solutions == 0 ? "unreachable" : "collision");
-            out.diagnosis.solutions = found.solutions;
-            out.diagnosis.collisions = found.collisions;
-            out.diagnosis.objects = found.objects;
+            pick_failure(found.solutions == 0 ? ReplanCause::unreachable : ReplanCause::collision);
+            out.replan.solutions = found.solutions;
+            out.replan.collisions = found.collisions;
+            out.replan.objects = found.objects;
             return out;
           }
           goal = found.q;
@@ -146,7 +150,7 @@ class MotionRun {
           for (const RobotSetup& o : scene_.robots)
             if (o.id != a.robot) others.push_back(ArmPose{o.id, config_[static_cast<std::size_t>(o.id - 1)]});
           const auto up = straight_move(a.robot, current, kLiftHeight, others, exempt);
-          if (!up) return StepOutcome{StepOutcome::failed, {}, -1, "no lift for robot " + std::to_string(a.robot) + " in step " + std::to_string(s), {}};
+          if (!up) return failed(Failure::no_lift, " for robot " + std::to_string(a.robot) + " in step " + std::to_string(s));
           lifted[k] = *up;
           lifts = true;
           break;
@@ -165,7 +169,7 @@ class MotionRun {
               placed.push_back({a.robot, slot});
             }
           }
-          if (!goal) return StepOutcome{StepOutcome::failed, {}, -1, "no place slot reachable for robot " + std::to_string(a.robot), {}};
+          if (!goal) return failed(Failure::no_place_slot, " for robot " + std::to_string(a.robot));
           lowers = true;
           break;
         }
@@ -179,18 +183,20 @@ class MotionRun {
     MotionQuery main = query;
     main.start = lifted;
     main.goal = lowered_from;
-    main.seed = derive_seed(seeds_, static_cast<std::uint64_t>(record.motion_queries));
-    ++record.motion_queries;
+    main.seed = derive_seed(seeds_, static_cast<std::uint64_t>(queries_++));
+    out.motion_queries = 1;
     MotionResult result = planner_.plan(main);
     if (!result.success) {
-      if (pick) return pick_failure("no_path");
-      return StepOutcome{StepOutcome::failed, {}, -1, "no motion for step " + std::to_string(s) + " (" + result.failure + ")", {}};
+      if (pick) return pick_failure(ReplanCause::no_path);
+      Execution e = failed(Failure::no_motion, " for step " + std::to_string(s) + " (" + result.failure + ")");
+      e.motion_queries = 1;
+      return e;
     }
     if (options_.verify_motions)
       for (std::size_t i = 0; i + 1 < result.path.waypoints.size(); ++i)
         if (!planner_.segment_valid(main, result.path.waypoints[i], result.path.waypoints[i + 1],
                                     options_.planner.resolution_m / 4))
-          ++record.verification_failures;
+          ++out.verification_failures;
     // The lifts and lowerings of all moving arms together, re-checked with
     // every arm where it is then (each goal was found against earlier ones only).
     const std::vector<double> start_all = concat(query.start), lifted_all = concat(lifted);
@@ -199,11 +205,16 @@ class MotionRun {
     support.exempt = at_goals;
     if ((lifts && !planner_.segment_valid(support, start_all, lifted_all, options_.planner.resolution_m)) ||
         (lowers && !planner_.segment_valid(support, approach_all, goal_all, options_.planner.resolution_m)))
-      return StepOutcome{StepOutcome::failed, {}, -1, "no motion for step " + std::to_string(s) + " (lift or lowering blocked)", {}};
+    {
+      Execution e = failed(Failure::no_motion, " for step " + std::to_string(s) + " (lift or lowering blocked)");
+      e.motion_queries = out.motion_queries;
+      e.verification_failures = out.verification_failures;
+      return e;
+    }
     // Timing (DESIGN §8): the step lasts its motion plus the gripper's actuation.
     const auto timing_start = std::chrono::steady_clock::now();
     const TimingResult timing = time_step(main, result, lifts ? &start_all : nullptr, lowers ? &goal_all : nullptr);
-    record.timing_time_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - timing_start).count();
+    out.timing_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - timing_start).count();
     if (lifts) result.path.waypoints.insert(result.path.waypoints.begin(), start_all);
     if (lowers) result.path.waypoints.push_back(goal_all);
     double gripper = 0.0;
@@ -211,9 +222,9 @@ class MotionRun {
       if (a.kind == ActionKind::pick) gripper = std::max(gripper, scene_.gripper.close_s);
       if (a.kind == ActionKind::place) gripper = std::max(gripper, scene_.gripper.open_s);
     }
-    record.step_durations_s.push_back(timing.duration_s + gripper);
-    trapezoid_total_ += timing.trapezoid_s + gripper;
-    if (options_.keep_motions) record.motions.push_back(describe(step, result, timing, gripper, placed));
+    out.duration_s = timing.duration_s + gripper;
+    out.trapezoid_s = timing.trapezoid_s + gripper;
+    if (options_.keep_motions) out.motion = describe(step, result, timing, gripper, placed);
     // Execute: the arms are at their goals; grasps and releases take effect.
     for (std::size_t k = 0; k < step.size(); ++k) {
       const Action& a = step[k];
@@ -222,8 +233,14 @@ class MotionRun {
       if (a.kind == ActionKind::place) world_.release(a.robot, goals[k]);
     }
     for (const auto& [robot, slot] : placed) next_slot_[static_cast<std::size_t>(robot - 1)] = slot + 1;
-    return StepOutcome{};
+    // The carrying standby takes the object out of the clutter (DESIGN §7).
+    for (const Action& a : step)
+      if (a.kind == ActionKind::standby_carrying) out.tasks.push_back(Task{a.object, a.robot});
+    return out;
   }
+
+  // After a step: objects that left the shelf (placed outside or retrieved).
+  void took_out(int object) { present_removed_.insert(object); }
 
  private:
   static std::vector<double> concat(const std::vector<JointVector>& qs) {
@@ -371,10 +388,8 @@ class MotionRun {
     return m;
   }
 
- public:
-  ObjectSet present_removed_;  // objects that left the shelf (placed outside or retrieved)
-
  private:
+  ObjectSet present_removed_;  // objects that left the shelf (placed outside or retrieved)
   const Scene& scene_;
   const Instance& instance_;
   const RunOptions& options_;
@@ -388,106 +403,47 @@ class MotionRun {
   std::vector<std::size_t> next_slot_;
   std::vector<bool> flip_;  // per robot: the roll of its last grasp, kept to the place
   int injected_ = 0;
-
- public:
-  double trapezoid_total_ = 0.0;
+  int queries_ = 0;  // motion-planner queries so far: each query's seed
   static constexpr double kSampleStep = 0.01;  // s, trajectory export
 };
 
-}  // namespace
+MotionExecutor::MotionExecutor(const Scene& scene, const Instance& instance, const RunOptions& options,
+                               std::uint64_t run_seed)
+    : target_(instance.target), steps_(std::make_unique<StepPlanner>(scene, instance, options, run_seed)) {}
 
-RunRecord run_with_motion(const Scene& scene, const Instance& instance, const std::string& method,
-                          const RunOptions& options) {
-  const AllocatorInfo& info = allocator_or_throw(method);
-  const auto start = std::chrono::steady_clock::now();
-  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+MotionExecutor::~MotionExecutor() = default;
 
-  RunRecord record = empty_record(instance, method);
-  record.motion = true;
-  const std::uint64_t seed = run_seed(instance, method);
-  const Clutter clutter(instance, scene);
-  const std::unique_ptr<Allocator> allocator = info.create(seed);
-  MotionRun run(scene, instance, options, seed);
-  AllocationState state;
-  state.clutter = &clutter;
-  state.failed.assign(static_cast<std::size_t>(scene.robot_count()), ObjectSet{});
-  Sequencer seq;
-  int executed = 0;  // steps planned and executed
-  bool retrieved = false;
+void MotionExecutor::add(const std::vector<Task>& tasks) {
+  for (const Task& t : tasks) sequencer_.add(t);
+}
 
-  while (record.failure.empty()) {
-    if (elapsed() > options.time_limit_s) {
-      record.failure = "time limit";
-      break;
-    }
-    const bool target_decided = !seq.tasks().empty() && seq.tasks().back().object == clutter.target();
-    if (!target_decided) {
-      const auto task_start = std::chrono::steady_clock::now();
-      const std::vector<Task> tasks = next_tasks(*allocator, state, record);
-      for (const Task& t : tasks) seq.add(t);
-      record.task_planning_time_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - task_start).count();
-      if (tasks.empty()) break;
-    }
-    const bool all_decided = seq.tasks().back().object == clutter.target();
-    const int upto = all_decided ? static_cast<int>(seq.schedule().steps.size()) : seq.final_steps();
-    bool replan = false;
-    while (executed < upto && record.failure.empty()) {
-      if (elapsed() > options.time_limit_s) {
-        record.failure = "time limit";
-        break;
-      }
-      const auto step_start = std::chrono::steady_clock::now();
-      const double timing_before = record.timing_time_s;
-      const StepOutcome out = run.execute(seq, executed, state, record);
-      record.motion_planning_time_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - step_start).count() -
-                                       (record.timing_time_s - timing_before);
-      if (out.kind == StepOutcome::failed) {
-        record.failure = out.reason;
-        break;
-      }
-      if (out.kind == StepOutcome::pick_failed) {
-        state.failed[static_cast<std::size_t>(out.task.robot - 1)].insert(out.task.object);
-        ++record.replans;
-        ++record.replan_causes[out.diagnosis.cause];
-        record.replan_log.push_back(out.diagnosis);
-        state.replanning = true;
-        while (static_cast<int>(seq.tasks().size()) > out.task_index) seq.remove_last();
-        if (record.replans > options.max_replans) record.failure = "replan limit";
-        replan = true;
-        break;
-      }
-      // The carrying standby takes the object out of the clutter (DESIGN §7).
-      for (const Action& a : seq.schedule().steps[static_cast<std::size_t>(executed)]) {
-        if (a.kind != ActionKind::standby_carrying) continue;
-        state.removed.insert(a.object);
-        run.present_removed_.insert(a.object);
-        state.last_robot = a.robot;
-        ++state.tasks_done;
-        record.sequence.push_back(Task{a.object, a.robot});
-        if (a.object == clutter.target()) retrieved = true;
-      }
-      ++executed;
-      seq.set_floor(executed);
-    }
-    if (!record.failure.empty()) break;
-    if (replan) continue;
-    if (all_decided && executed == static_cast<int>(seq.schedule().steps.size())) {
-      record.success = retrieved;
-      if (!retrieved) record.failure = "target not retrieved";
-      break;
-    }
-  }
-  // The record's schedule is what was executed.
-  record.schedule.steps.assign(seq.schedule().steps.begin(),
-                               seq.schedule().steps.begin() + std::min<std::ptrdiff_t>(executed, static_cast<std::ptrdiff_t>(seq.schedule().steps.size())));
-  if (record.success) {  // the makespan: the sum of the executed steps' durations (DESIGN §9)
-    double makespan = 0.0;
-    for (double d : record.step_durations_s) makespan += d;
-    record.makespan_s = makespan;
-    record.makespan_trapezoid_s = run.trapezoid_total_;
-  }
-  finish_record(record, elapsed(), options.time_limit_s);
-  return record;
+bool MotionExecutor::ready() const {
+  // Once the target is decided every step is final; before, only those no
+  // later task can change.
+  const bool all_decided = !sequencer_.tasks().empty() && sequencer_.tasks().back().object == target_;
+  const int upto = all_decided ? static_cast<int>(sequencer_.schedule().steps.size()) : sequencer_.final_steps();
+  return executed_ < upto;
+}
+
+Execution MotionExecutor::execute(const AllocationState& state) {
+  const Step& step = sequencer_.schedule().steps[static_cast<std::size_t>(executed_)];
+  Execution e = steps_->execute(step, executed_, state);
+  if (e.kind != Execution::Kind::executed) return e;
+  for (const Task& t : e.tasks) steps_->took_out(t.object);
+  ++executed_;
+  sequencer_.set_floor(executed_);
+  return e;
+}
+
+void MotionExecutor::drop_from(int task_index) {
+  while (static_cast<int>(sequencer_.tasks().size()) > task_index) sequencer_.remove_last();
+}
+
+Schedule MotionExecutor::executed() const {
+  const auto& steps = sequencer_.schedule().steps;
+  Schedule done;
+  done.steps.assign(steps.begin(), steps.begin() + std::min<std::ptrdiff_t>(executed_, static_cast<std::ptrdiff_t>(steps.size())));
+  return done;
 }
 
 }  // namespace duet
