@@ -25,57 +25,6 @@ constexpr int kSizes[] = {12, 16, 20};
 constexpr int kInstancesPerSize = 30;
 constexpr const char* kPaperMethods[] = {"search", "greedy", "distance", "random"};
 
-struct Stat {
-  double sum = 0, sum2 = 0;
-  int n = 0;
-  void add(double v) { sum += v; sum2 += v * v; ++n; }
-  std::string cell(double scale = 1.0, int digits = 2) const {
-    if (n == 0) return "–";
-    const double mean = sum / n;
-    const double var = n > 1 ? std::max(0.0, (sum2 - n * mean * mean) / (n - 1)) : 0.0;
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%.*f (%.*f)", digits, mean * scale, digits, std::sqrt(var) * scale);
-    return buf;
-  }
-};
-
-// A task-level summary in the layout of the paper's Table I.
-std::string summary_table(const std::string& dir, const std::vector<std::string>& methods) {
-  std::string md = "| N | method | #switching | switching rate (%) | #objects relocated | success (%) | #replanning |"
-                   " TAMP time (s) | TAMP time per task (s) |\n|---|---|---|---|---|---|---|---|---|\n";
-  for (int n : kSizes) {
-    const std::string path = dir + "/results-n" + std::to_string(n) + ".jsonl";
-    std::ifstream in(path);
-    std::string line;
-    std::getline(in, line);  // header
-    std::map<std::string, std::array<Stat, 7>> stats;
-    while (std::getline(in, line)) {
-      const auto r = nlohmann::json::parse(line);
-      auto& s = stats[r["method"].get<std::string>()];
-      const bool ok = r["success"].get<bool>();
-      if (ok) {
-        s[0].add(r["switches"].get<double>());
-        if (!r["switching_rate"].is_null()) s[1].add(r["switching_rate"].get<double>());
-        s[2].add(r["relocated"].get<double>());
-      }
-      s[3].add(ok ? 1.0 : 0.0);
-      s[4].add(r["replans"].get<double>());
-      s[5].add(r["tamp_time_s"].get<double>());
-      if (r["tamp_time_per_task_s"].is_number()) s[6].add(r["tamp_time_per_task_s"].get<double>());
-    }
-    for (const std::string& m : methods) {
-      auto& s = stats[m];
-      md += "| " + std::to_string(n) + " | " + find_allocator(m)->label + " | " + s[0].cell() + " | " +
-            s[1].cell(100.0, 1) + " | " + s[2].cell() + " | " + s[3].cell(100.0, 1) + " | " + s[4].cell() + " | " +
-            s[5].cell(1.0, 3) + " | " + s[6].cell(1.0, 3) + " |\n";
-    }
-  }
-  return md;
-}
-
-}  // namespace
-
-namespace {
 
 std::string shell_quote(const std::string& s) {
   std::string q(1, '\'');
@@ -138,7 +87,7 @@ int run_reproduce(const ReproduceOptions& options) {
     const std::string instances = options.out + "/instances-n" + std::to_string(n) + ".json";
     write_file_atomic(instances, dump_pretty(instances_to_json(generate_instances(scene, n, kInstancesPerSize, kProtocolSeed))));
   }
-  SweepOptions::ProgressBase base;
+  ProgressBase base;
   base.start = start;
   base.total = static_cast<int>(std::size(kSizes)) * kInstancesPerSize * static_cast<int>(methods.size());
   nlohmann::json sweeps = nlohmann::json::array();
@@ -163,12 +112,6 @@ int run_reproduce(const ReproduceOptions& options) {
                       {"wall_s", s.wall_s}});
   }
   const double runs_wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  const std::string table = summary_table(options.out, methods);
-  const std::string title = options.motion == "none" ? "# Paper protocol at task level (no motion, no makespan)\n\n"
-                                                     : "# Paper protocol with motion (RRTConnect) and timing\n\n";
-  write_file_atomic(options.out + "/summary.md", title + table);
-  std::printf("%s", table.c_str());
-
   // Tables, statistics and figures (analysis/, Python).
   std::string command = shell_quote(python_interpreter());
   for (const std::string& arg : {find_report_script(), std::string("--out"), options.out}) {
@@ -191,6 +134,10 @@ int run_reproduce(const ReproduceOptions& options) {
     std::fprintf(stderr, "duet reproduce: the analysis %s; the results are complete in %s, "
                          "rerun the command above once it is fixed\n", how.c_str(), options.out.c_str());
     exit_status = 1;
+  } else {
+    // Table I, as the analysis wrote it (analysis/duet_analysis/tables.py: its one implementation).
+    std::ifstream table(options.out + "/table1.md");
+    std::printf("%s", std::string(std::istreambuf_iterator<char>(table), {}).c_str());
   }
 
   // What made these files: commit, machine, wall time.

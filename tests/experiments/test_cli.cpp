@@ -391,7 +391,7 @@ TEST_F(Cli, MergeRefusesWhatIsNotOneWholeSweep) {
     text.replace(at, std::string("\"shard\":{\"count\":2").size(), "\"shard\":{\"count\":0");
     write("z0.jsonl", text);
   }
-  expect_bad("merge --out out.jsonl z0.jsonl s1.jsonl", "z0.jsonl: /header/shard: expected 0 <= index < count");
+  expect_bad("merge --out out.jsonl z0.jsonl s1.jsonl", "z0.jsonl: /line/1/header/shard/count: expected an integer in [1, ");
   write("s1.jsonl", s1);
   write("out.jsonl", "");
   const Result r = duet("merge --out out.jsonl s0.jsonl s1.jsonl");
@@ -430,7 +430,9 @@ TEST_F(Cli, ReproduceAtTaskLevel) {
     EXPECT_TRUE(fs::exists(path("rep/instances-n" + std::to_string(n) + ".json")));
     EXPECT_EQ(comparable("rep/results-n" + std::to_string(n) + ".jsonl").size(), 1u + 30 * 4);
   }
-  EXPECT_NE(r.out.find("| 20 | SEARCH |"), std::string::npos);
+  // Table I as the analysis wrote it (its one implementation), on stdout.
+  EXPECT_NE(r.out.find("## N = 20"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("| SEARCH | GREEDY | DISTANCE | RANDOM |"), std::string::npos) << r.out;
 }
 
 // --- Input that cannot escape or lie: one line, exit 2, nothing written ---

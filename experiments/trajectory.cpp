@@ -1,0 +1,40 @@
+#include "experiments/trajectory.hpp"
+
+#include "core/json_io.hpp"
+
+namespace duet {
+
+using nlohmann::json;
+
+json trajectory_to_json(const RunRecord& r, const Scene& scene, const Instance& instance) {
+  const int robot_count = scene.robot_count();
+  json steps = json::array();
+  for (std::size_t s = 0; s < r.motions.size(); ++s) {
+    const StepMotion& m = r.motions[s];
+    json actions = json::array(), moving = json::array(), carrying = json::object();
+    for (std::size_t k = 0; k < m.actions.size(); ++k) {
+      const Action& a = m.actions[k];
+      json action = {{"robot", a.robot}, {"action", action_name(a.kind)}, {"object", a.object}};
+      if (a.kind == ActionKind::standby_carrying || a.kind == ActionKind::standby_empty)
+        action["carrying"] = a.kind == ActionKind::standby_carrying;
+      if (a.kind == ActionKind::place) action["slot"] = m.slots[k];
+      actions.push_back(action);
+      moving.push_back(a.robot);
+    }
+    for (int robot = 1; robot <= robot_count; ++robot) {
+      const int c = m.carrying[static_cast<std::size_t>(robot - 1)];
+      carrying[std::to_string(robot)] = c >= 0 ? json(c) : json(nullptr);
+    }
+    steps.push_back({{"step", s}, {"actions", actions}, {"moving", moving}, {"objects_present", m.present},
+                     {"carrying", carrying}, {"duration_s", m.duration_s}, {"samples", m.samples}});
+  }
+  const json inst = instance_to_json(instance);
+  json out = {{"format", "duet.trajectory/2"}, {"instance", r.instance}, {"method", r.method}, {"success", r.success},
+              {"timed", true}, {"scene", scene_to_json(scene)}, {"objects", inst["objects"]}, {"target", instance.target},
+              {"sample", "[t (s, from the step's start), robot 1 q1..q7, robot 2 q1..q7], at most 10 ms apart"},
+              {"steps", steps}};
+  if (r.makespan_s) out["makespan_s"] = *r.makespan_s;
+  return out;
+}
+
+}  // namespace duet
