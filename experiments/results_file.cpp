@@ -117,6 +117,30 @@ ResultsHeader results_header_from_json(const JsonCursor& c) {
   return h;
 }
 
+json results_schema() {
+  json failures = json::array(), causes = json::array(), blockers = json::array();
+  for (Failure f : all_failures())
+    if (f != Failure::none) failures.push_back(failure_name(f));
+  for (ReplanCause c : all_replan_causes()) causes.push_back(replan_cause_name(c));
+  for (Blocker b : all_blockers()) blockers.push_back(blocker_name(b));
+  blockers.push_back("objects");  // first contacts with present objects, by id
+  ResultsHeader example;
+  example.planner = json::object();
+  example.shard = Shard{0, 2};
+  example.build = {{"duet", ""}, {"commit", ""}, {"compiler", ""}, {"libraries", json::object()}};
+  const json header = results_header_to_json(example);
+  json header_keys = json::array();
+  for (auto it = header.begin(); it != header.end(); ++it) header_keys.push_back(it.key());
+  return {{"format", kResultsFormat},
+          {"record_keys", run_record_keys()},
+          {"header_keys", header_keys},
+          {"failures", failures},
+          {"replan_causes", causes},
+          {"blockers", blockers},
+          {"motion_none", "none"},
+          {"actions", {"pick", "standby", "place"}}};
+}
+
 json comparable_header(const ResultsHeader& header, bool ignore_shard) {
   json j = results_header_to_json(header);
   j.erase("host");

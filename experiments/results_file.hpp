@@ -58,6 +58,12 @@ nlohmann::json results_header_to_json(const ResultsHeader& header);
 /// InputError at c's pointer for a missing or mistyped field.
 ResultsHeader results_header_from_json(const JsonCursor& c);
 
+/// The schema of results files, for other readers (`duet schema`; the Python
+/// reader's copy is analysis/duet_analysis/schema.json, pinned by a test):
+/// the format, the record keys and when they appear, the header keys, and
+/// every name table (failures, replan causes, blockers, motion modes).
+nlohmann::json results_schema();
+
 /// What must match between two headers for their runs to belong to one sweep
 /// (resume, merge): everything but when, where, how the instances file was
 /// spelled (its digest must match) and, with `ignore_shard`, the shard.

@@ -13,8 +13,23 @@ import os
 from dataclasses import dataclass, field
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
-RESULTS_FORMAT = "duet.results/1"
+# The results schema as the C++ side defines it (`duet schema`; pinned by the Schema tests on both
+# sides): the format, the record keys and when they appear, the name tables.
+with open(os.path.join(os.path.dirname(os.path.abspath(__file__)), "schema.json"), encoding="utf-8") as _f:
+    SCHEMA: Dict[str, Any] = json.load(_f)
+
+RESULTS_FORMAT = SCHEMA["format"]
 PAPER_FORMAT = "duet.paper_table/1"
+# Every key a run record may carry -> when: "always", "motion" (planned with motion), "makespan"
+# (a successful motion run).
+RECORD_KEYS: Dict[str, str] = {key: when for key, when in SCHEMA["record_keys"]}
+# What the record's "failure" begins with (experiments' name table, planners/outcome.cpp).
+FAILURES: Tuple[str, ...] = tuple(SCHEMA["failures"])
+# The record keys this reader uses (the rest is allowed and ignored).
+RECORD_FIELDS_READ = ("instance", "method", "objects", "success", "failure", "relocated", "switches",
+                      "switching_rate", "replans", "tamp_time_s", "tamp_time_per_task_s", "makespan_s",
+                      "makespan_trapezoid_s", "task_planning_time_s", "motion_planning_time_s",
+                      "timing_time_s", "replan_log", "replan_causes")
 
 # The breakdown of tamp_time_s that newer results carry (Fig. 7b's stacked bars).
 BREAKDOWN_FIELDS = ("task_planning_time_s", "motion_planning_time_s", "timing_time_s")
@@ -22,6 +37,7 @@ BREAKDOWN_FIELDS = ("task_planning_time_s", "motion_planning_time_s", "timing_ti
 # A failure with this prefix is an exception inside duet (experiments/sweep.cpp), not the method
 # failing; duet run --resume runs such records again.
 INTERNAL_ERROR = "internal error"
+assert INTERNAL_ERROR in FAILURES
 
 
 class InputError(Exception):
@@ -47,9 +63,9 @@ class Method:
 # Why a replan happened (`replan_log[].cause`, DESIGN §6 and §8): no IK solution inside the joint limits
 # for any grasp candidate; solutions, but every one collides; a goal, but no RRTConnect path within
 # the iteration budget; a test's failure model.
-REPLAN_CAUSES = ("unreachable", "collision", "no_path", "injected")
+REPLAN_CAUSES: Tuple[str, ...] = tuple(SCHEMA["replan_causes"])
 # What a colliding solution touched first (`replan_log[].collisions`); "objects" maps object ids.
-BLOCKERS = ("shelf", "other_arm", "self", "objects")
+BLOCKERS: Tuple[str, ...] = tuple(SCHEMA["blockers"])
 
 
 @dataclass(frozen=True)
