@@ -43,6 +43,73 @@ const char* const kReach2[] = {
       ".........############..",
       "......................."};
 
+// The reach grids of the three-arm scene (duet calibrate --scene three).
+const char* const kThreeReach1[] = {
+      ".#######################.......",
+      ".######################........",
+      ".######################........",
+      ".#####################.........",
+      ".####################..........",
+      ".####################..........",
+      ".###################...........",
+      ".##################............",
+      ".#################.............",
+      "..##############...............",
+      "..............................."};
+const char* const kThreeReach2[] = {
+      ".#############################.",
+      ".#############################.",
+      ".#############################.",
+      ".#############################.",
+      ".#############################.",
+      ".############################..",
+      "..###########################..",
+      "...#########################...",
+      "....#######################....",
+      ".......##################......",
+      "..............................."};
+const char* const kThreeReach3[] = {
+      ".......#######################.",
+      "........######################.",
+      "........######################.",
+      ".........#####################.",
+      ".........#####################.",
+      "..........####################.",
+      "...........###################.",
+      "............##################.",
+      ".............#################.",
+      "................#############..",
+      "..............................."};
+
+// A Panda in front of the shelf's opening at x, facing +y, its base 0.35 m
+// in front of the opening and the shelf floor 0.40 m above its mounting
+// plane (DESIGN §3); its node 0.05 m in front of the opening.  Its place
+// slots are filled farthest from the base first: a place approaches its
+// slot from the base, so objects already placed never stand in the way of
+// the next (filled nearest first, the slot behind the first one was never used).
+RobotSetup front_robot(int id, double x, const JointVector& standby, std::vector<Vec3> slots) {
+  RobotSetup r;
+  r.id = id;
+  r.base = Vec3{x, -0.35, -0.40};
+  r.base_yaw = 1.570796326794897;  // the base's x axis points into the shelf (+y)
+  r.standby = standby;
+  r.node = Vec2{x, -0.05};
+  const auto reach2 = [&](const Vec3& p) {
+    return (p.x - r.base.x) * (p.x - r.base.x) + (p.y - r.base.y) * (p.y - r.base.y);
+  };
+  std::stable_sort(slots.begin(), slots.end(), [&](const Vec3& a, const Vec3& b) { return reach2(a) > reach2(b); });
+  r.place_slots = std::move(slots);
+  return r;
+}
+
+// Slots on a grid: every (side * x, y) at the table height 0.
+std::vector<Vec3> slot_grid(double side, std::initializer_list<double> xs, std::initializer_list<double> ys) {
+  std::vector<Vec3> slots;
+  for (double y : ys)
+    for (double x : xs) slots.push_back(Vec3{side * x, y, 0.0});
+  return slots;
+}
+
 Scene paper_scene() {
   Scene s;
   s.name = "paper";
@@ -50,31 +117,14 @@ Scene paper_scene() {
   s.shelf = Shelf{1.1, 0.5, 0.85, 0.02};
   // Two Pandas side by side in front of the opening, facing +y; the shelf
   // floor 0.40 m above their mounting plane (DESIGN §3).  Robot 1 is the left one.
+  // Nine slots on a table beside each robot (top at the shelf floor's
+  // height), outside the shelf, on its own side, 10 cm apart.  No slots level
+  // with the base (y = -0.35): approached straight from the side, the hand
+  // (0.18 m across its fingers' axis) meets the objects on the slots 10 cm
+  // before and behind, and the other slots must come first.
   for (int id = 1; id <= 2; ++id) {
     const double side = id == 1 ? -1.0 : 1.0;
-    RobotSetup r;
-    r.id = id;
-    r.base = Vec3{side * 0.30, -0.35, -0.40};
-    r.base_yaw = 1.570796326794897;  // the base's x axis points into the shelf (+y)
-    r.standby = kStandby;
-    r.node = Vec2{side * 0.30, -0.05};
-    // Nine slots on a table beside each robot (top at the shelf floor's
-    // height), outside the shelf, on its own side, 10 cm apart, filled
-    // farthest from the base first: a place approaches its slot from the
-    // base, so objects already placed never stand in the way of the next
-    // (filled nearest first, the slot behind the first one was never used).
-    // No slots level with the base (y = -0.35): approached straight from the
-    // side, the hand (0.18 m across its fingers' axis) meets the objects on
-    // the slots 10 cm before and behind, and the other slots must come first.
-    const double xs[] = {0.70, 0.80, 0.90}, ys[] = {-0.15, -0.25, -0.45};
-    for (double y : ys)
-      for (double x : xs) r.place_slots.push_back(Vec3{side * x, y, 0.0});
-    const auto reach2 = [&](const Vec3& p) {
-      return (p.x - r.base.x) * (p.x - r.base.x) + (p.y - r.base.y) * (p.y - r.base.y);
-    };
-    std::stable_sort(r.place_slots.begin(), r.place_slots.end(),
-                     [&](const Vec3& a, const Vec3& b) { return reach2(a) > reach2(b); });
-    s.robots.push_back(r);
+    s.robots.push_back(front_robot(id, side * 0.30, kStandby, slot_grid(side, {0.70, 0.80, 0.90}, {-0.15, -0.25, -0.45})));
   }
   s.standby_height = 0.20;
   s.workspace.kind = "reach_grid";
@@ -91,12 +141,41 @@ Scene paper_scene() {
   return s;
 }
 
+// Three Pandas in front of a wider shelf (1.5 m), 0.45 m apart (issue 10):
+// not the paper's, a scene for M = 3 (at 0.35 m apart a standing neighbour's
+// elbow blocked every place of an outer arm).  The outer robots place beside
+// the shelf on their own side, 0.4-0.6 m from their base as in the paper
+// scene; the middle one on two tables behind it, left and right (its first
+// joint turns 148-159 deg to reach them).
+Scene three_scene() {
+  Scene s = paper_scene();
+  s.name = "three";
+  s.shelf = Shelf{1.5, 0.5, 0.85, 0.02};
+  s.robots.clear();
+  s.robots.push_back(front_robot(1, -0.45, kStandby, slot_grid(-1.0, {0.85, 0.95, 1.05}, {-0.15, -0.25, -0.45})));
+  std::vector<Vec3> middle = slot_grid(-1.0, {0.15, 0.25}, {-0.75, -0.85});
+  for (const Vec3& p : slot_grid(1.0, {0.15, 0.25}, {-0.75, -0.85})) middle.push_back(p);
+  s.robots.push_back(front_robot(2, 0.0, kStandby, middle));
+  s.robots.push_back(front_robot(3, 0.45, kStandby, slot_grid(1.0, {0.85, 0.95, 1.05}, {-0.15, -0.25, -0.45})));
+  s.workspace.origin = Vec2{-0.75, 0.0};
+  s.workspace.nx = 31;
+  s.workspace.ny = 11;
+  s.workspace.reachable.clear();
+  for (const auto* grid : {kThreeReach1, kThreeReach2, kThreeReach3}) {
+    std::string flags;
+    for (int iy = 0; iy < s.workspace.ny; ++iy) flags += grid[iy];
+    s.workspace.reachable.push_back(flags);
+  }
+  return s;
+}
+
 }  // namespace
 
-std::vector<std::string> scene_preset_names() { return {"paper"}; }
+std::vector<std::string> scene_preset_names() { return {"paper", "three"}; }
 
 std::optional<Scene> scene_preset(std::string_view name) {
   if (name == "paper") return paper_scene();
+  if (name == "three") return three_scene();
   return std::nullopt;
 }
 

@@ -29,9 +29,13 @@ json trajectory_to_json(const RunRecord& r, const Scene& scene, const Instance& 
                      {"carrying", carrying}, {"duration_s", m.duration_s}, {"samples", m.samples}});
   }
   const json inst = instance_to_json(instance);
+  std::string layout = "[t (s, from the step's start)";
+  for (int robot = 1; robot <= robot_count; ++robot)
+    layout += ", robot " + std::to_string(robot) + " q1..q" + std::to_string(kJoints);
+  layout += "], at most 10 ms apart";
   json out = {{"format", "duet.trajectory/2"}, {"instance", r.instance}, {"method", r.method}, {"success", r.success},
               {"timed", true}, {"scene", scene_to_json(scene)}, {"objects", inst["objects"]}, {"target", instance.target},
-              {"sample", "[t (s, from the step's start), robot 1 q1..q7, robot 2 q1..q7], at most 10 ms apart"},
+              {"sample", layout},
               {"steps", steps}};
   if (r.makespan_s) out["makespan_s"] = *r.makespan_s;
   return out;

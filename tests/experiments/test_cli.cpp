@@ -125,6 +125,41 @@ TEST_F(Cli, GenerateWritesTheDesignKeys) {
   for (const char* key : {"id", "x", "y", "r", "h"}) EXPECT_TRUE(j["instances"][0]["objects"][0].contains(key)) << key;
 }
 
+// M = 3 from the command line: the three-arm preset generates, runs every
+// method at task level and with motion (trajectories with 3 x 7 joints), and
+// the runs name all three robots.
+TEST_F(Cli, ThreeArmSceneRunsAtTaskLevelAndWithMotion) {
+  ASSERT_EQ(duet("generate --scene three --objects 12 --count 2 --seed 909 --out i3.json").status, 0);
+  EXPECT_EQ(json::parse(slurp(path("i3.json")))["scene"]["robots"].size(), 3u);
+  const Result task = duet("run --instances i3.json --motion none --no-progress --out t3.jsonl");
+  ASSERT_EQ(task.status, 0) << task.err;
+  const Result motion = duet("run --instances i3.json --no-progress --workers 2 --trajectories traj3 --out m3.jsonl");
+  ASSERT_EQ(motion.status, 0) << motion.err;
+  for (const char* file : {"t3.jsonl", "m3.jsonl"}) {
+    const std::vector<std::string> lines = comparable(file);
+    ASSERT_EQ(lines.size(), 1u + 2 * 4) << file;
+    EXPECT_EQ(json::parse(lines[0])["header"]["scene"]["robots"].size(), 3u);
+  }
+  std::set<int> robots;
+  int successes = 0;
+  for (const std::string& line : comparable("m3.jsonl")) {
+    const json r = json::parse(line);
+    if (!r.contains("sequence")) continue;
+    successes += r["success"].get<bool>();
+    for (const json& t : r["sequence"]) robots.insert(t["robot"].get<int>());
+  }
+  EXPECT_GT(successes, 0);
+  EXPECT_TRUE(robots.count(3) || robots.count(1)) << "an outer robot acts";
+  int files = 0;
+  for (const auto& entry : fs::directory_iterator(path("traj3"))) {
+    const json t = json::parse(slurp(entry.path().string()));
+    ++files;
+    EXPECT_EQ(t["sample"], "[t (s, from the step's start), robot 1 q1..q7, robot 2 q1..q7, robot 3 q1..q7], at most 10 ms apart");
+    for (const json& step : t["steps"]) EXPECT_EQ(step["samples"][0].size(), 22u);
+  }
+  EXPECT_EQ(files, 8);
+}
+
 TEST_F(Cli, RunWritesTheDesignKeys) {
   generate("i.json", 12, 2);
   ASSERT_EQ(duet("run --instances i.json --motion none --out r.jsonl").status, 0);

@@ -1,4 +1,5 @@
 // Invariants of every allocation of every method on 1200 seeded instances
+// (and 400 of the three-arm scene)
 // (DESIGN §5-§9): each robot could access its object at its turn, the target
 // comes last, the metrics and MMAS steps are consistent, and no method beats
 // SEARCH's switch penalty with an allocation of one of the same plans.
@@ -50,17 +51,17 @@ TEST(AllocationInvariants, MethodNamesAreSafeFileNames) {
   }
 }
 
-TEST(AllocationInvariants, EveryMethodOnManyInstances) {
-  const Scene scene = *scene_preset("paper");
+// Every method on `count` instances of each N in `scene`.
+void check_every_method(const Scene& scene, int count) {
   int runs = 0, instances = 0;
   for (int n : {8, 12, 16, 20}) {
-    const InstanceSet set = generate_instances(scene, n, 300, 31337);
+    const InstanceSet set = generate_instances(scene, n, count, 31337);
     for (const Instance& inst : set.instances) {
       ++instances;
       const Clutter clutter(inst, scene);
       AllocationState start;
       start.clutter = &clutter;
-      start.failed.assign(2, ObjectSet{});
+      start.failed.assign(static_cast<std::size_t>(scene.robot_count()), ObjectSet{});
       const std::vector<Plan> plans = robot_plans(start);
       std::optional<int> search_penalty;
       for (const AllocatorInfo& method : allocator_registry()) {
@@ -113,8 +114,17 @@ TEST(AllocationInvariants, EveryMethodOnManyInstances) {
       }
     }
   }
-  EXPECT_EQ(instances, 1200);
-  EXPECT_EQ(runs, 4800);
+  EXPECT_EQ(instances, 4 * count);
+  EXPECT_EQ(runs, 4 * count * static_cast<int>(allocator_registry().size()));
+}
+
+TEST(AllocationInvariants, EveryMethodOnManyInstances) { check_every_method(*scene_preset("paper"), 300); }
+
+// M = 3 (DESIGN §1): the same invariants hold with three robots.
+TEST(AllocationInvariants, EveryMethodOnManyInstancesWithThreeArms) {
+  const Scene scene = *scene_preset("three");
+  ASSERT_EQ(scene.robot_count(), 3);
+  check_every_method(scene, 100);
 }
 
 TEST(AllocationInvariants, OnlineMethodsFollowTheBestPlan) {

@@ -47,6 +47,38 @@ TEST(MotionRun, EveryPathPassesTheDenseRecheck) {
   EXPECT_GT(succeeded, 0);
 }
 
+// M = 3 (DESIGN §1): three arms, every method with motion; every path passes
+// the dense re-check, every robot acts somewhere, samples carry 3 x 7 joints.
+TEST(MotionRun, ThreeArmsEveryPathPassesTheDenseRecheck) {
+  const Scene three = *scene_preset("three");
+  const InstanceSet set = generate_instances(three, 12, 4, 909);
+  RunOptions options = with_motion();
+  options.verify_motions = true;
+  options.keep_motions = true;
+  int succeeded = 0, moved[4] = {0, 0, 0, 0};
+  for (const Instance& inst : set.instances)
+    for (const char* method : {"search", "greedy", "distance", "random"}) {
+      const RunRecord r = run_pipeline(three, inst, method, options);
+      EXPECT_EQ(r.verification_failures, 0) << inst.id << " " << method;
+      succeeded += r.success;
+      for (const Task& t : r.sequence) {
+        ASSERT_GE(t.robot, 1);
+        ASSERT_LE(t.robot, 3);
+        ++moved[t.robot];
+      }
+      for (const StepMotion& m : r.motions) {
+        EXPECT_EQ(m.carrying.size(), 3u);
+        for (const auto& sample : m.samples) EXPECT_EQ(sample.size(), 1u + 3 * kJoints);
+      }
+      if (r.success) {
+        ASSERT_TRUE(r.makespan_s);
+        EXPECT_GT(*r.makespan_s, 0.0);
+      }
+    }
+  EXPECT_GE(succeeded, 12);
+  for (int robot = 1; robot <= 3; ++robot) EXPECT_GT(moved[robot], 0) << "robot " << robot << " never acted";
+}
+
 TEST(MotionRun, InjectedPlannerFailuresAreReplanned) {
   const InstanceSet set = generate_instances(paper(), 12, 4, 62);
   int replanned_and_finished = 0;
