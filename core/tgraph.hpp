@@ -13,6 +13,7 @@
 #include "core/geometry.hpp"
 #include "core/instance.hpp"
 #include "core/object_set.hpp"
+#include "core/robots.hpp"
 #include "core/scene.hpp"
 
 namespace duet {
@@ -30,8 +31,8 @@ class Clutter {
   int object_count() const { return static_cast<int>(centres_.size()); }
   int target() const { return target_; }
   Vec2 centre(int object) const { return centres_[static_cast<std::size_t>(object)]; }
-  Vec2 robot_node(int robot) const { return robot_nodes_[static_cast<std::size_t>(robot - 1)]; }
-  int robot_count() const { return static_cast<int>(robot_nodes_.size()); }
+  Vec2 robot_node(int robot) const { return robot_nodes_[robot]; }
+  int robot_count() const { return robot_nodes_.size(); }
 
   /// Whether the segment between positions a and b is free of every present
   /// object other than the endpoints' own (endpoint ids -1 for none).
@@ -47,7 +48,7 @@ class Clutter {
  private:
   std::vector<Vec2> centres_;
   std::vector<double> threshold2_;
-  std::vector<Vec2> robot_nodes_;
+  PerRobot<Vec2> robot_nodes_;
   int target_ = 0;
 };
 

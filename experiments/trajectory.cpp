@@ -22,7 +22,7 @@ json trajectory_to_json(const RunRecord& r, const Scene& scene, const Instance& 
       moving.push_back(a.robot);
     }
     for (int robot = 1; robot <= robot_count; ++robot) {
-      const int c = m.carrying[static_cast<std::size_t>(robot - 1)];
+      const int c = m.carrying[robot];
       carrying[std::to_string(robot)] = c >= 0 ? json(c) : json(nullptr);
     }
     steps.push_back({{"step", s}, {"actions", actions}, {"moving", moving}, {"objects_present", m.present},

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "core/object_set.hpp"
+#include "core/robots.hpp"
 #include "core/tgraph.hpp"
 #include "planners/outcome.hpp"
 
@@ -29,13 +30,13 @@ struct Task {
 struct AllocationState {
   const Clutter* clutter = nullptr;  // the instance as the T-graph sees it
   ObjectSet removed;                 // S: objects already relocated
-  std::vector<ObjectSet> failed;     // F_i at failed[i - 1]: motion failures of robot i
+  PerRobot<ObjectSet> failed;        // F_i at failed[i]: motion failures of robot i
   int last_robot = 0;                // ℓ, the robot of the last executed task; 0 before any
   int tasks_done = 0;                // executed tasks so far
   bool replanning = false;           // a motion failure happened since the last decision
 
-  int robot_count() const { return static_cast<int>(failed.size()); }
-  const ObjectSet& failed_of(int robot) const { return failed[static_cast<std::size_t>(robot - 1)]; }
+  int robot_count() const { return failed.size(); }
+  const ObjectSet& failed_of(RobotId robot) const { return failed[robot]; }
 };
 
 struct Decision {

@@ -1,5 +1,7 @@
 #include "planners/motion/collision_world.hpp"
 
+#include "core/robots.hpp"
+
 #include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
 #include <fcl/geometry/shape/box.h>
 #include <fcl/geometry/shape/capsule.h>
@@ -176,16 +178,16 @@ struct CollisionWorld::Impl {
   std::vector<Tag> object_tags;
   std::vector<Eigen::Isometry3d> object_pose;      // world pose of each cylinder's centre
   std::vector<char> in_manager;
-  std::vector<int> carried;                        // per robot: object id or -1
-  std::vector<Eigen::Isometry3d> grasp;            // per robot: object pose in the TCP frame
+  PerRobot<int> carried;                           // object id or -1
+  PerRobot<Eigen::Isometry3d> grasp;               // object pose in the TCP frame
   std::unique_ptr<fcl::DynamicAABBTreeCollisionManagerd> env;
-  std::vector<std::vector<Piece>> arms;            // per robot
-  std::vector<Eigen::Isometry3d> bases;
+  PerRobot<std::vector<Piece>> arms;
+  PerRobot<Eigen::Isometry3d> bases;
   std::vector<std::pair<int, int>> self_pairs;     // piece indices checked for self-collision
   std::vector<Tag> shelf_tags;
 
   Eigen::Isometry3d tcp(int robot, const JointVector& q) const {
-    return bases[static_cast<std::size_t>(robot - 1)] * panda::tcp_pose(q.data());
+    return bases[robot] * panda::tcp_pose(q.data());
   }
 };
 
@@ -297,7 +299,7 @@ CollisionWorld::CollisionWorld(const Scene& scene, const Instance& instance, Col
   // Panda SRDF, nearer pairs are not checked: the coarse capsules of links one
   // or two apart overlap at poses the real arm reaches (link 1 / link 3 at q2
   // beyond 1.3 rad, for one).
-  const std::vector<Piece>& first = w.arms.front();
+  const std::vector<Piece>& first = w.arms[1];  // every arm has the same pieces
   for (std::size_t i = 0; i < first.size(); ++i)
     for (std::size_t j = i + 1; j < first.size(); ++j)
       if (panda::self_collision_pair(first[i].link, first[j].link))
@@ -323,10 +325,9 @@ void CollisionWorld::remove_objects(const ObjectSet& objects) {
 
 void CollisionWorld::grasp(int robot, int object, const JointVector& q) {
   Impl& w = *impl_;
-  const auto r = static_cast<std::size_t>(robot - 1);
   const auto i = static_cast<std::size_t>(object);
-  w.grasp[r] = w.tcp(robot, q).inverse() * w.object_pose[i];
-  w.carried[r] = object;
+  w.grasp[robot] = w.tcp(robot, q).inverse() * w.object_pose[i];
+  w.carried[robot] = object;
   w.object_tags[i].robot = robot;
   if (w.in_manager[i]) {
     w.env->unregisterObject(w.objects[i].get());
@@ -337,15 +338,14 @@ void CollisionWorld::grasp(int robot, int object, const JointVector& q) {
 
 void CollisionWorld::release(int robot, const JointVector& q) {
   Impl& w = *impl_;
-  const auto r = static_cast<std::size_t>(robot - 1);
-  const int object = w.carried[r];
+  const int object = w.carried[robot];
   if (object < 0) return;
   const auto i = static_cast<std::size_t>(object);
-  w.object_pose[i] = w.tcp(robot, q) * w.grasp[r];
+  w.object_pose[i] = w.tcp(robot, q) * w.grasp[robot];
   w.objects[i]->setTransform(w.object_pose[i]);
   w.objects[i]->computeAABB();  // FCL 0.7: setTransform does not update the box
   w.object_tags[i].robot = 0;
-  w.carried[r] = -1;
+  w.carried[robot] = -1;
   w.env->registerObject(w.objects[i].get());
   w.in_manager[i] = 1;
   w.env->update();
@@ -355,7 +355,7 @@ Eigen::Isometry3d CollisionWorld::object_pose(int object) const {
   return impl_->object_pose[static_cast<std::size_t>(object)];
 }
 
-int CollisionWorld::carried_by(int robot) const { return impl_->carried[static_cast<std::size_t>(robot - 1)]; }
+int CollisionWorld::carried_by(int robot) const { return impl_->carried[robot]; }
 
 Eigen::Isometry3d CollisionWorld::tcp_in_world(int robot, const JointVector& q) const { return impl_->tcp(robot, q); }
 
@@ -371,10 +371,9 @@ Contact CollisionWorld::contact(std::span<const ArmPose> arms, std::span<const E
   // Place every piece of every arm (and its carried object) in the world.
   std::vector<Object3*> carried;
   for (const ArmPose& arm : arms) {
-    const auto r = static_cast<std::size_t>(arm.robot - 1);
     const auto frames = panda::link_frames(arm.q.data());
-    for (const Piece& p : w.arms[r]) {
-      const Eigen::Isometry3d link = w.bases[r] * frames[static_cast<std::size_t>(p.link)];
+    for (const Piece& p : w.arms[arm.robot]) {
+      const Eigen::Isometry3d link = w.bases[arm.robot] * frames[static_cast<std::size_t>(p.link)];
       const Eigen::Isometry3d pose = link * p.local;
       p.env->setTransform(pose);
       p.env->computeAABB();
@@ -386,17 +385,17 @@ Contact CollisionWorld::contact(std::span<const ArmPose> arms, std::span<const E
         p.raw->computeAABB();
       }
     }
-    const int object = w.carried[r];
+    const int object = w.carried[arm.robot];
     if (object >= 0) {
       Object3* obj = w.carried_geometry[static_cast<std::size_t>(object)].get();
-      obj->setTransform(w.bases[r] * frames[10] * w.grasp[r]);
+      obj->setTransform(w.bases[arm.robot] * frames[10] * w.grasp[arm.robot]);
       obj->computeAABB();
       carried.push_back(obj);
     }
   }
   // Self-collision: raw capsules of non-adjacent links.
   for (const ArmPose& arm : arms) {
-    const auto& pieces = w.arms[static_cast<std::size_t>(arm.robot - 1)];
+    const auto& pieces = w.arms[arm.robot];
     for (const auto& [i, j] : w.self_pairs) {
       const Piece& pi = pieces[static_cast<std::size_t>(i)];
       const Piece& pj = pieces[static_cast<std::size_t>(j)];
@@ -415,8 +414,8 @@ Contact CollisionWorld::contact(std::span<const ArmPose> arms, std::span<const E
   // Arm against arm (and carried objects against the other arm).
   for (std::size_t x = 0; x < arms.size(); ++x)
     for (std::size_t y = x + 1; y < arms.size(); ++y) {
-      const auto& px = w.arms[static_cast<std::size_t>(arms[x].robot - 1)];
-      const auto& py = w.arms[static_cast<std::size_t>(arms[y].robot - 1)];
+      const auto& px = w.arms[arms[x].robot];
+      const auto& py = w.arms[arms[y].robot];
       for (const Piece& a : px)
         for (const Piece& b : py) {
           if (!a.env->getAABB().overlap(b.env->getAABB())) continue;
@@ -428,7 +427,7 @@ Contact CollisionWorld::contact(std::span<const ArmPose> arms, std::span<const E
     }
   // Everything against the environment, and carried objects against the arms.
   for (const ArmPose& arm : arms)
-    for (const Piece& p : w.arms[static_cast<std::size_t>(arm.robot - 1)]) {
+    for (const Piece& p : w.arms[arm.robot]) {
       w.env->collide(p.env.get(), &query, collide_callback);
       if (query.hit) return make_contact(p.tag, p.link, query.a == &p.tag ? *query.b : *query.a, 0, robot);
       for (Object3* obj : carried) {

@@ -11,7 +11,7 @@ namespace duet {
 IkSolver::IkSolver(const Scene& scene, IkOptions options) : options_(options) {
   for (const RobotSetup& r : scene.robots) {
     bases_.push_back(panda::base_in_world(r));
-    bases_inverse_.push_back(bases_.back().inverse());
+    bases_inverse_.push_back(bases_[r.id].inverse());
   }
   const double lo = panda::kLower[6] + options_.limit_margin, hi = panda::kUpper[6] - options_.limit_margin;
   const int steps = static_cast<int>(std::floor((hi - lo) / options_.q7_step + 1e-9));
@@ -20,7 +20,7 @@ IkSolver::IkSolver(const Scene& scene, IkOptions options) : options_(options) {
 }
 
 std::pair<double, double> IkSolver::error(int robot, const Eigen::Isometry3d& tcp_world, const JointVector& q) const {
-  const Eigen::Isometry3d tcp = bases_[static_cast<std::size_t>(robot - 1)] * panda::tcp_pose(q.data());
+  const Eigen::Isometry3d tcp = bases_[robot] * panda::tcp_pose(q.data());
   const double position = (tcp.translation() - tcp_world.translation()).norm();
   const double angle = Eigen::AngleAxisd(tcp.linear().transpose() * tcp_world.linear()).angle();
   return {position, angle};
@@ -28,7 +28,7 @@ std::pair<double, double> IkSolver::error(int robot, const Eigen::Isometry3d& tc
 
 std::vector<IkSolution> IkSolver::solutions(int robot, std::span<const Eigen::Isometry3d> poses,
                                             const JointVector& current) const {
-  const Eigen::Isometry3d& to_base = bases_inverse_[static_cast<std::size_t>(robot - 1)];
+  const Eigen::Isometry3d& to_base = bases_inverse_[robot];
   const double m = options_.limit_margin;
   const auto inside = [m](const JointVector& q) {
     for (std::size_t i = 0; i < q.size(); ++i)

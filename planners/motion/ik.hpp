@@ -14,6 +14,7 @@
 #include <span>
 #include <vector>
 
+#include "core/robots.hpp"
 #include "core/panda.hpp"
 #include "core/scene.hpp"
 
@@ -55,8 +56,8 @@ class IkSolver {
 
  private:
   IkOptions options_;
-  std::vector<Eigen::Isometry3d> bases_inverse_;
-  std::vector<Eigen::Isometry3d> bases_;
+  PerRobot<Eigen::Isometry3d> bases_inverse_;
+  PerRobot<Eigen::Isometry3d> bases_;
   std::vector<double> q7_grid_;
 };
 

@@ -42,14 +42,14 @@ NumericIkSolver::NumericIkSolver(const Scene& scene, NumericIkOptions options) :
 }
 
 std::pair<double, double> NumericIkSolver::error(int robot, const Eigen::Isometry3d& tcp_world, const JointVector& q) const {
-  const Eigen::Isometry3d tcp = bases_[static_cast<std::size_t>(robot - 1)] * panda::tcp_pose(q.data());
+  const Eigen::Isometry3d tcp = bases_[robot] * panda::tcp_pose(q.data());
   const double position = (tcp.translation() - tcp_world.translation()).norm();
   const double angle = Eigen::AngleAxisd(tcp.linear().transpose() * tcp_world.linear()).angle();
   return {position, angle};
 }
 
 std::optional<JointVector> NumericIkSolver::solve_from(int robot, const Eigen::Isometry3d& tcp_world, const JointVector& seed) const {
-  const Eigen::Isometry3d target = bases_[static_cast<std::size_t>(robot - 1)].inverse() * tcp_world;
+  const Eigen::Isometry3d target = bases_[robot].inverse() * tcp_world;
   JointVector q = seed;
   const double m = options_.limit_margin;
   for (std::size_t i = 0; i < q.size(); ++i) q[i] = std::clamp(q[i], panda::kLower[i] + m, panda::kUpper[i] - m);

@@ -12,6 +12,7 @@
 #include <optional>
 #include <vector>
 
+#include "core/robots.hpp"
 #include "core/scene.hpp"
 #include "planners/motion/ik.hpp"  // ConfigurationCheck
 
@@ -48,7 +49,7 @@ class NumericIkSolver {
   Scene scene_;
   NumericIkOptions options_;
   std::vector<JointVector> seeds_;
-  std::vector<Eigen::Isometry3d> bases_;
+  PerRobot<Eigen::Isometry3d> bases_;
 };
 
 }  // namespace duet

@@ -5,6 +5,7 @@
 #include <optional>
 
 #include "core/panda.hpp"
+#include "core/robots.hpp"
 #include "core/random.hpp"
 #include "core/tgraph.hpp"
 #include "planners/allocation/registry.hpp"
@@ -69,11 +70,7 @@ class StepPlanner {
         local_ik_(scene, NumericIkOptions{0, 1e-7, 1e-7, 50, 1, panda::kPlanningLimitMargin}),
         planner_(world_, options.planner),
         seeds_(derive_seed(seed, hash_name("motion"))) {
-    for (const RobotSetup& r : scene.robots) {
-      config_.push_back(r.standby);
-      next_slot_.push_back(0);
-      flip_.push_back(false);
-    }
+    for (const RobotSetup& r : scene.robots) arms_.push_back(ArmState{r.standby, 0, false});
   }
 
   // Plans and executes step `s` of the schedule.
@@ -85,7 +82,7 @@ class StepPlanner {
     std::vector<std::pair<int, std::size_t>> placed;  // (robot, slot index) of place actions
     for (const Action& a : step) {
       query.robots.push_back(a.robot);
-      query.start.push_back(config_[static_cast<std::size_t>(a.robot - 1)]);
+      query.start.push_back(arms_[a.robot].q);
       if (a.kind == ActionKind::pick) {
         pick = Task{a.object, a.robot};
         pick_task = a.task;
@@ -94,7 +91,7 @@ class StepPlanner {
     for (const RobotSetup& r : scene_.robots) {
       bool moving = false;
       for (int m : query.robots) moving = moving || m == r.id;
-      if (!moving) query.fixed.push_back(ArmPose{r.id, config_[static_cast<std::size_t>(r.id - 1)]});
+      if (!moving) query.fixed.push_back(ArmPose{r.id, arms_[r.id].q});
     }
     Execution out;  // what the step did
     const auto pick_failure = [&](ReplanCause cause) {
@@ -121,8 +118,8 @@ class StepPlanner {
     bool lifts = false, lowers = false;
     for (std::size_t k = 0; k < step.size(); ++k) {
       const Action& a = step[k];
-      const auto r = static_cast<std::size_t>(a.robot - 1);
-      const JointVector& current = config_[r];
+      ArmState& arm = arms_[a.robot];
+      const JointVector& current = arm.q;
       std::optional<JointVector> goal, approach;
       switch (a.kind) {
         case ActionKind::pick: {
@@ -138,7 +135,7 @@ class StepPlanner {
             return out;
           }
           goal = found.q;
-          flip_[r] = flipped(poses[static_cast<std::size_t>(found.pose)]);
+          arm.flipped = flipped(poses[static_cast<std::size_t>(found.pose)]);
           break;
         }
         case ActionKind::standby_carrying: {
@@ -148,7 +145,7 @@ class StepPlanner {
           exempt.push_back(Exemption{a.robot, Exemption::kSupport});
           std::vector<ArmPose> others;  // during the lift every other arm is where it starts
           for (const RobotSetup& o : scene_.robots)
-            if (o.id != a.robot) others.push_back(ArmPose{o.id, config_[static_cast<std::size_t>(o.id - 1)]});
+            if (o.id != a.robot) others.push_back(ArmPose{o.id, arms_[o.id].q});
           const auto up = straight_move(a.robot, current, kLiftHeight, others, exempt);
           if (!up) return failed(Failure::no_lift, " for robot " + std::to_string(a.robot) + " in step " + std::to_string(s));
           lifted[k] = *up;
@@ -160,8 +157,8 @@ class StepPlanner {
           break;
         case ActionKind::place: {
           const auto& slots = scene_.robot(a.robot).place_slots;
-          for (std::size_t slot = next_slot_[r]; slot < slots.size() && !goal; ++slot) {
-            const auto poses = place_candidates(scene_, a.robot, slots[slot], flip_[r]);
+          for (std::size_t slot = arm.next_slot; slot < slots.size() && !goal; ++slot) {
+            const auto poses = place_candidates(scene_, a.robot, slots[slot], arm.flipped);
             const GoalSearch found = search(a.robot, poses, current, placed_arms, at_goals, true);
             if (found.q) {
               goal = found.q;
@@ -199,8 +196,8 @@ class StepPlanner {
           ++out.verification_failures;
     // The lifts and lowerings of all moving arms together, re-checked with
     // every arm where it is then (each goal was found against earlier ones only).
-    const std::vector<double> start_all = concat(query.start), lifted_all = concat(lifted);
-    const std::vector<double> approach_all = concat(lowered_from), goal_all = concat(goals);
+    const StackedConfig start_all = stack(query.start), lifted_all = stack(lifted);
+    const StackedConfig approach_all = stack(lowered_from), goal_all = stack(goals);
     MotionQuery support = main;  // a carried object may touch the floor it leaves, the table it is set on
     support.exempt = at_goals;
     if ((lifts && !planner_.segment_valid(support, start_all, lifted_all, options_.planner.resolution_m)) ||
@@ -228,11 +225,11 @@ class StepPlanner {
     // Execute: the arms are at their goals; grasps and releases take effect.
     for (std::size_t k = 0; k < step.size(); ++k) {
       const Action& a = step[k];
-      config_[static_cast<std::size_t>(a.robot - 1)] = goals[k];
+      arms_[a.robot].q = goals[k];
       if (a.kind == ActionKind::pick) world_.grasp(a.robot, a.object, goals[k]);
       if (a.kind == ActionKind::place) world_.release(a.robot, goals[k]);
     }
-    for (const auto& [robot, slot] : placed) next_slot_[static_cast<std::size_t>(robot - 1)] = slot + 1;
+    for (const auto& [robot, slot] : placed) arms_[robot].next_slot = slot + 1;
     // The carrying standby takes the object out of the clutter (DESIGN §7).
     for (const Action& a : step)
       if (a.kind == ActionKind::standby_carrying) out.tasks.push_back(Task{a.object, a.robot});
@@ -243,12 +240,6 @@ class StepPlanner {
   void took_out(int object) { present_removed_.insert(object); }
 
  private:
-  static std::vector<double> concat(const std::vector<JointVector>& qs) {
-    std::vector<double> v;
-    for (const JointVector& q : qs) v.insert(v.end(), q.begin(), q.end());
-    return v;
-  }
-
   // The arms of `placed` with `robot` at q.
   static std::vector<ArmPose> with(const std::vector<ArmPose>& placed, int robot, const JointVector& q) {
     std::vector<ArmPose> arms = placed;
@@ -275,7 +266,7 @@ class StepPlanner {
     const auto straight = [&](const JointVector& to) {
       for (int k = 1; k < 8; ++k) {
         JointVector mid;
-        for (std::size_t j = 0; j < 7; ++j) mid[j] = q[j] + (to[j] - q[j]) * k / 8.0;
+        for (std::size_t j = 0; j < kJoints; ++j) mid[j] = q[j] + (to[j] - q[j]) * k / 8.0;
         const Eigen::Isometry3d t = world_.tcp_in_world(robot, mid);
         const Eigen::Vector3d p = t.translation();
         if (std::hypot(p.x() - from.translation().x(), p.y() - from.translation().y()) > kStraightTolerance ||
@@ -329,7 +320,7 @@ class StepPlanner {
     const PathLimits limits = path_limits(scene_.limits, arms);
     const auto displacement = [arms](const double* dq) {
       double d = 0.0;
-      for (std::size_t k = 0; k < arms; ++k) d = std::max(d, displacement_bound(dq + 7 * k));
+      for (std::size_t k = 0; k < arms; ++k) d = std::max(d, displacement_bound(dq + kJoints * k));
       return d;
     };
     TimingOptions options;
@@ -365,13 +356,13 @@ class StepPlanner {
       for (const RobotSetup& r : scene_.robots) out = out || world_.carried_by(r.id) == o;
       if (!out) m.present.push_back(o);
     }
-    for (const RobotSetup& r : scene_.robots) m.carrying.push_back(world_.carried_by(r.id));
+    for (const RobotSetup& r : scene_.robots) m.carrying.push_back(world_.carried_by(r.id));  // in robot order
     // Samples at most 10 ms apart: [t, every robot's joints]; the moving ones
     // from the timed trajectory, the others fixed; the gripper's actuation at the end holds still.
     m.duration_s = timing.duration_s + gripper;
     const double motion = timing.duration_s;
     const int count = std::max(1, static_cast<int>(std::ceil(motion / kSampleStep)));
-    std::vector<double> q(7 * result.path.robots.size());
+    StackedConfig q(kJoints * result.path.robots.size());
     for (int k = 0; k <= count; ++k) {
       const double t = motion * k / count;
       timing.trajectory->sample(t, q.data(), nullptr, nullptr);
@@ -380,8 +371,9 @@ class StepPlanner {
         std::size_t moving = result.path.robots.size();
         for (std::size_t i = 0; i < result.path.robots.size(); ++i)
           if (result.path.robots[i] == r.id) moving = i;
-        for (std::size_t j = 0; j < 7; ++j)
-          sample.push_back(moving < result.path.robots.size() ? q[7 * moving + j] : config_[static_cast<std::size_t>(r.id - 1)][j]);
+        const std::span<const double> joints =
+            moving < result.path.robots.size() ? arm_span(q, moving) : std::span<const double>(arms_[r.id].q);
+        sample.insert(sample.end(), joints.begin(), joints.end());
       }
       m.samples.push_back(std::move(sample));
     }
@@ -399,9 +391,13 @@ class StepPlanner {
   NumericIkSolver local_ik_;  // local solves for straight lifts and lowerings
   MotionPlanner planner_;
   std::uint64_t seeds_;
-  std::vector<JointVector> config_;
-  std::vector<std::size_t> next_slot_;
-  std::vector<bool> flip_;  // per robot: the roll of its last grasp, kept to the place
+  // Where each arm is and what it has done.
+  struct ArmState {
+    JointVector q;              // its configuration
+    std::size_t next_slot = 0;  // its next free place slot
+    bool flipped = false;       // the roll of its last grasp, kept to the place
+  };
+  PerRobot<ArmState> arms_;
   int injected_ = 0;
   int queries_ = 0;  // motion-planner queries so far: each query's seed
   static constexpr double kSampleStep = 0.01;  // s, trajectory export

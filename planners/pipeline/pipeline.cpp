@@ -50,7 +50,7 @@ RunRecord run_pipeline(const Scene& scene, const Instance& instance, const std::
   const std::unique_ptr<Executor> executor = make_executor(scene, instance, options, seed);
   AllocationState state;
   state.clutter = &clutter;
-  state.failed.assign(static_cast<std::size_t>(scene.robot_count()), ObjectSet{});
+  state.failed.assign(scene.robot_count(), ObjectSet{});
   std::vector<Task> decided;  // the allocator's tasks not given up by a replan
   bool retrieved = false;
   const auto target_decided = [&] { return !decided.empty() && decided.back().object == clutter.target(); };
@@ -92,7 +92,7 @@ RunRecord run_pipeline(const Scene& scene, const Instance& instance, const std::
         case Execution::Kind::replan: {
           // A motion failure of (robot, object) re-enters the allocator (DESIGN §6).
           const Task refused{e.replan.object, e.replan.robot};
-          state.failed[static_cast<std::size_t>(refused.robot - 1)].insert(refused.object);
+          state.failed[refused.robot].insert(refused.object);
           state.replanning = true;
           ++record.replans;
           ++record.replan_causes[e.replan.cause];

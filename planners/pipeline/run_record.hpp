@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/json_io.hpp"
+#include "core/robots.hpp"
 #include "planners/allocation/allocator.hpp"
 #include "planners/outcome.hpp"
 #include "planners/sequencing/mmas.hpp"
@@ -20,8 +21,8 @@ struct StepMotion {
   std::vector<Action> actions;
   std::vector<int> slots;              // per action: the place slot index of a place, else -1
   std::vector<int> present;            // objects in the shelf when the step starts
-  std::vector<int> carrying;           // per robot (index robot-1): object in the hand, or -1
-  std::vector<std::vector<double>> samples;  // [t, the 7 joints of every robot (robot order)], at most 10 ms apart
+  PerRobot<int> carrying;              // per robot: object in the hand, or -1
+  std::vector<std::vector<double>> samples;  // [t, the kJoints joints of every robot (robot order)], at most 10 ms apart
   double duration_s = 0.0;                   // the step: motion plus gripper actuation
 };
 

@@ -61,7 +61,7 @@ void check_every_method(const Scene& scene, int count) {
       const Clutter clutter(inst, scene);
       AllocationState start;
       start.clutter = &clutter;
-      start.failed.assign(static_cast<std::size_t>(scene.robot_count()), ObjectSet{});
+      start.failed.assign(scene.robot_count(), ObjectSet{});
       const std::vector<Plan> plans = robot_plans(start);
       std::optional<int> search_penalty;
       for (const AllocatorInfo& method : allocator_registry()) {

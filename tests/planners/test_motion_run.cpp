@@ -131,7 +131,7 @@ TEST(MotionRun, MotionsDescribeTheExecutedSteps) {
     EXPECT_EQ(m.actions, r.schedule.steps[s]);
     ASSERT_GE(m.samples.size(), 2u);
     for (std::size_t k = 0; k < m.samples.size(); ++k) {
-      EXPECT_EQ(m.samples[k].size(), 15u);  // t and 2 x 7 joints
+      EXPECT_EQ(m.samples[k].size(), 1u + 2 * kJoints);  // t and 2 arms' joints
       if (k > 0) {
         EXPECT_LE(m.samples[k][0] - m.samples[k - 1][0], 0.01 + 1e-12);
       }
@@ -139,11 +139,11 @@ TEST(MotionRun, MotionsDescribeTheExecutedSteps) {
     for (const Action& a : m.actions) {
       // A pick starts empty-handed with its object in the shelf; a place starts carrying it.
       if (a.kind == ActionKind::pick) {
-        EXPECT_EQ(m.carrying[static_cast<std::size_t>(a.robot - 1)], -1);
+        EXPECT_EQ(m.carrying[a.robot], -1);
         EXPECT_NE(std::find(m.present.begin(), m.present.end(), a.object), m.present.end());
       }
       if (a.kind == ActionKind::place) {
-        EXPECT_EQ(m.carrying[static_cast<std::size_t>(a.robot - 1)], a.object);
+        EXPECT_EQ(m.carrying[a.robot], a.object);
       }
     }
   }

@@ -100,7 +100,7 @@ TEST(Search, AgreesWithBruteForceOnSeededInstances) {
             if (o == inst.target) continue;
             const auto u = rng.uniform_index(10);
             if (u < 2) state.removed.insert(o);
-            else if (u == 2) state.failed[rng.uniform_index(2)].insert(o);
+            else if (u == 2) state.failed[static_cast<RobotId>(rng.uniform_index(2)) + 1].insert(o);
           }
           state.tasks_done = state.removed.size();
           state.last_robot = state.tasks_done > 0 ? static_cast<int>(1 + rng.uniform_index(2)) : 0;
