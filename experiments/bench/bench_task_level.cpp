@@ -53,7 +53,7 @@ void BM_Search(benchmark::State& state) {
     AllocationState s;
     s.clutter = &clutters[i++ % clutters.size()];
     s.failed.assign(2, ObjectSet{});
-    auto search = make_search(0);
+    auto search = make_search(0, ParameterValues(search_parameters()));
     benchmark::DoNotOptimize(search->decide(s));
   }
 }

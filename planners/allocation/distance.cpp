@@ -17,6 +17,8 @@ class DistanceAllocator final : public PlanFollowingAllocator {
 
 }  // namespace
 
-std::unique_ptr<Allocator> make_distance(std::uint64_t) { return std::make_unique<DistanceAllocator>(); }
+std::vector<ParameterSpec> distance_parameters() { return {}; }
+
+std::unique_ptr<Allocator> make_distance(std::uint64_t, const ParameterValues&) { return std::make_unique<DistanceAllocator>(); }
 
 }  // namespace duet

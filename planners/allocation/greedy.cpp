@@ -42,6 +42,8 @@ class GreedyAllocator final : public PlanFollowingAllocator {
 
 }  // namespace
 
-std::unique_ptr<Allocator> make_greedy(std::uint64_t) { return std::make_unique<GreedyAllocator>(); }
+std::vector<ParameterSpec> greedy_parameters() { return {}; }
+
+std::unique_ptr<Allocator> make_greedy(std::uint64_t, const ParameterValues&) { return std::make_unique<GreedyAllocator>(); }
 
 }  // namespace duet

@@ -25,6 +25,8 @@ class RandomAllocator final : public PlanFollowingAllocator {
 
 }  // namespace
 
-std::unique_ptr<Allocator> make_random(std::uint64_t seed) { return std::make_unique<RandomAllocator>(seed); }
+std::vector<ParameterSpec> random_parameters() { return {}; }
+
+std::unique_ptr<Allocator> make_random(std::uint64_t seed, const ParameterValues&) { return std::make_unique<RandomAllocator>(seed); }
 
 }  // namespace duet

@@ -1,7 +1,11 @@
 // The allocation methods by name (DESIGN §6, §13): the command-line tool and
 // the results header both read this table.  A new method is one new file in
-// this folder defining make_<name>(), plus one line in registry.cpp (the
-// build picks up every .cpp file here).
+// this folder defining
+//   std::vector<ParameterSpec> <name>_parameters();   // its declared parameters ({} if none)
+//   std::unique_ptr<Allocator> make_<name>(std::uint64_t run_seed, const ParameterValues& parameters);
+// plus one line in registry.cpp, which declares both (the build picks up
+// every .cpp file here).  The factory reads its parameters from `parameters`
+// (the defaults unless the user set them: see allocator_parameters()).
 #pragma once
 
 #include <cstdint>
@@ -11,16 +15,18 @@
 #include <vector>
 
 #include "planners/allocation/allocator.hpp"
+#include "planners/parameters.hpp"
 
 namespace duet {
 
-using AllocatorFactory = std::unique_ptr<Allocator> (*)(std::uint64_t run_seed);
+using AllocatorFactory = std::unique_ptr<Allocator> (*)(std::uint64_t run_seed, const ParameterValues& parameters);
 
 struct AllocatorInfo {
   std::string name;         // as on the command line: "search"
   std::string label;        // as in the paper's tables: "SEARCH"
   bool offline = false;     // plans every task before execution (paper §IV-C)
   std::string description;
+  std::vector<ParameterSpec> parameters;  // declared parameters, for --param and the results header
   AllocatorFactory create = nullptr;
 };
 
@@ -30,11 +36,18 @@ const std::vector<AllocatorInfo>& allocator_registry();
 const AllocatorInfo* find_allocator(std::string_view name);
 /// "search, greedy, distance, random": for error messages.
 std::string allocator_names();
+/// The method's declared parameters at their defaults: what create() takes
+/// unless the user sets some.
+ParameterValues allocator_parameters(const AllocatorInfo& info);
 
-// The paper's factories, one per file (tests and benchmarks call them directly).
-std::unique_ptr<Allocator> make_search(std::uint64_t run_seed);
-std::unique_ptr<Allocator> make_greedy(std::uint64_t run_seed);
-std::unique_ptr<Allocator> make_distance(std::uint64_t run_seed);
-std::unique_ptr<Allocator> make_random(std::uint64_t run_seed);
+// The paper's factories and parameters, one per file (tests and benchmarks call them directly).
+std::vector<ParameterSpec> search_parameters();  // node_limit
+std::vector<ParameterSpec> greedy_parameters();  // none
+std::vector<ParameterSpec> distance_parameters();  // none
+std::vector<ParameterSpec> random_parameters();  // none
+std::unique_ptr<Allocator> make_search(std::uint64_t run_seed, const ParameterValues& parameters);
+std::unique_ptr<Allocator> make_greedy(std::uint64_t run_seed, const ParameterValues& parameters);
+std::unique_ptr<Allocator> make_distance(std::uint64_t run_seed, const ParameterValues& parameters);
+std::unique_ptr<Allocator> make_random(std::uint64_t run_seed, const ParameterValues& parameters);
 
 }  // namespace duet

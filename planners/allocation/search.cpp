@@ -6,6 +6,7 @@
 // more than its parent iff it is the second or later task overall and its
 // robot is its parent's (no switch).  The frontier is ordered by cost, then
 // generation order (FIFO); the goal test is applied when a node is chosen.
+// Parameter node_limit: a memory guard, far beyond the paper's sizes.
 #include <algorithm>
 #include <queue>
 
@@ -17,6 +18,7 @@ namespace {
 
 class SearchAllocator final : public Allocator {
  public:
+  explicit SearchAllocator(std::size_t node_limit) : node_limit_(node_limit) {}
   Decision decide(const AllocationState& state) override;
 
  private:
@@ -29,7 +31,7 @@ class SearchAllocator final : public Allocator {
     int cost = 0;       // g(n)
     ObjectSet removed;
   };
-  static constexpr std::size_t kNodeLimit = 4'000'000;  // memory guard; far beyond the paper's sizes
+  std::size_t node_limit_;
 };
 
 Decision SearchAllocator::decide(const AllocationState& state) {
@@ -54,7 +56,7 @@ Decision SearchAllocator::decide(const AllocationState& state) {
       std::reverse(decision.tasks.begin(), decision.tasks.end());
       return decision;
     }
-    if (nodes.size() + 2 * static_cast<std::size_t>(state.robot_count()) > kNodeLimit) {
+    if (nodes.size() + 2 * static_cast<std::size_t>(state.robot_count()) > node_limit_) {
       decision.failure = "search limit";
       return decision;
     }
@@ -84,6 +86,13 @@ Decision SearchAllocator::decide(const AllocationState& state) {
 
 }  // namespace
 
-std::unique_ptr<Allocator> make_search(std::uint64_t) { return std::make_unique<SearchAllocator>(); }
+std::vector<ParameterSpec> search_parameters() {
+  return {{"node_limit", ParameterType::integer, 4'000'000, 1, 100'000'000,
+           "memory guard: the search fails with 'search limit' beyond this many nodes"}};
+}
+
+std::unique_ptr<Allocator> make_search(std::uint64_t, const ParameterValues& parameters) {
+  return std::make_unique<SearchAllocator>(static_cast<std::size_t>(parameters.integer("node_limit")));
+}
 
 }  // namespace duet

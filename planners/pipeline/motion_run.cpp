@@ -406,7 +406,7 @@ RunRecord run_with_motion(const Scene& scene, const Instance& instance, const st
   record.motion = true;
   const std::uint64_t seed = run_seed(instance, method);
   const Clutter clutter(instance, scene);
-  const std::unique_ptr<Allocator> allocator = info.create(seed);
+  const std::unique_ptr<Allocator> allocator = info.create(seed, allocator_parameters(info));
   MotionRun run(scene, instance, options, seed);
   AllocationState state;
   state.clutter = &clutter;

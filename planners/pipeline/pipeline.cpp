@@ -53,7 +53,7 @@ RunRecord run_pipeline(const Scene& scene, const Instance& instance, const std::
 
   RunRecord record = empty_record(instance, method);
   const Clutter clutter(instance, scene);
-  const std::unique_ptr<Allocator> allocator = info.create(run_seed(instance, method));
+  const std::unique_ptr<Allocator> allocator = info.create(run_seed(instance, method), allocator_parameters(info));
   AllocationState state;
   state.clutter = &clutter;
   state.failed.assign(static_cast<std::size_t>(scene.robot_count()), ObjectSet{});

@@ -107,7 +107,7 @@ TEST(Search, AgreesWithBruteForceOnSeededInstances) {
         }
         int best = 0;
         const std::vector<Task> expected = brute_force(state, &best);
-        const Decision got = make_search(0)->decide(state);
+        const Decision got = make_search(0, ParameterValues(search_parameters()))->decide(state);
         ASSERT_EQ(got.tasks, expected) << inst.id << " variant " << variant;
         if (!expected.empty()) {
           EXPECT_EQ(penalty(got.tasks, state.last_robot), best);
@@ -140,7 +140,7 @@ TEST(Search, LastRobotCarriesOverAfterAReplan) {
     for (int last : {1, 2}) {
       state.last_robot = last;
       state.tasks_done = 1;
-      const Decision d = make_search(0)->decide(state);
+      const Decision d = make_search(0, ParameterValues(search_parameters()))->decide(state);
       ASSERT_FALSE(d.tasks.empty());
       EXPECT_NE(d.tasks.front().robot, last) << inst.id;
     }
