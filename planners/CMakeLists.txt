@@ -3,7 +3,7 @@
 file(GLOB DUET_ALLOCATION_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/allocation/*.cpp)
 set(DUET_PLANNERS_SOURCES
     ${DUET_ALLOCATION_SOURCES}
-    parameters.cpp
+    parameters.cpp versions.cpp
     sequencing/mmas.cpp
     pipeline/run_record.cpp pipeline/pipeline.cpp pipeline/motion_run.cpp
     motion/collision_world.cpp motion/ik.cpp motion/numeric_ik.cpp motion/grasps.cpp motion/motion_planner.cpp motion/reachability.cpp
