@@ -1,9 +1,13 @@
 # duet::planners — the decisions (DESIGN §1): allocation, sequencing, pipeline.
 # Every file in allocation/: a new method is one new file there (plus its registry line).
 file(GLOB DUET_ALLOCATION_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/allocation/*.cpp)
+# Every file in motion/ompl_planners/: a new motion planner is one new file there (plus its registry line).
+file(GLOB DUET_MOTION_PLANNER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/motion/ompl_planners/*.cpp)
 set(DUET_PLANNERS_SOURCES
     ${DUET_ALLOCATION_SOURCES}
     parameters.cpp versions.cpp
+    ${DUET_MOTION_PLANNER_SOURCES}
+    motion/query_check.cpp motion/planner_registry.cpp
     sequencing/mmas.cpp
     pipeline/run_record.cpp pipeline/pipeline.cpp pipeline/motion_run.cpp
     motion/collision_world.cpp motion/ik.cpp motion/numeric_ik.cpp motion/grasps.cpp motion/motion_planner.cpp motion/reachability.cpp

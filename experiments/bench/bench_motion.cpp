@@ -161,7 +161,7 @@ void BM_RRTConnectOneArm(benchmark::State& state) {
   for (auto _ : state) {
     for (const Pick& p : picks()) {
       const CollisionWorld world(scene(), p.instance);
-      const MotionPlanner planner(world);
+      const auto planner = make_motion_planner(world);
       MotionQuery q;
       q.robots = {p.robot};
       q.start = {scene().robot(p.robot).standby};
@@ -170,7 +170,7 @@ void BM_RRTConnectOneArm(benchmark::State& state) {
       q.exempt = {Exemption{p.robot, p.object}};
       q.seed = 1;
       const auto t0 = Clock::now();
-      const MotionResult r = planner.plan(q);
+      const MotionResult r = planner->plan(q);
       ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
       solved += r.success;
       ++total;
@@ -198,7 +198,7 @@ void BM_RRTConnectTwoArms(benchmark::State& state) {
       for (const auto& pose : place)
         if ((q2 = ik.solve(2, pose, scene().robot(2).standby, check))) break;
       if (!q2) continue;
-      const MotionPlanner planner(world);
+      const auto planner = make_motion_planner(world);
       MotionQuery q;
       q.robots = {1, 2};
       q.start = {scene().robot(1).standby, scene().robot(2).standby};
@@ -206,7 +206,7 @@ void BM_RRTConnectTwoArms(benchmark::State& state) {
       q.exempt = {Exemption{1, p.object}};
       q.seed = 2;
       const auto t0 = Clock::now();
-      const MotionResult r = planner.plan(q);
+      const MotionResult r = planner->plan(q);
       ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
       solved += r.success;
       ++total;

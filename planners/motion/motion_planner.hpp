@@ -1,11 +1,18 @@
-// Joint-space motion planning with OMPL 1.5.2 RRTConnect (DESIGN §8) for the
-// robots that move in a step: 7 or 14 DOF (7 per moving arm), the other arms
-// held where they are.
+// Joint-space motion planning (DESIGN §8) for the robots that move in a
+// step: 7 or 14 DOF (7 per moving arm), the other arms held where they are.
 //
-// Determinism: each query samples from its own seeded stream (our sampler,
-// not OMPL's global generator), nearest neighbours are searched linearly (no
-// random pivots), the budget is an iteration count, and shortcutting is
-// greedy.  Same query and seed, same path, on any thread.
+// MotionChecker is the collision checking of a query's configurations and
+// straight segments, usable without a planner.  MotionPlanner is the
+// interface of a planner; the planners are registered by name in
+// planner_registry.hpp (rrtconnect, the default, bitrrt, kpiece1: OMPL
+// 1.5.2), each with its declared parameters.
+//
+// Determinism (DESIGN §8, §10): every random draw of a planner comes from
+// the query's seed (our sampler, not OMPL's global generator, and each OMPL
+// planner's own generators reseeded from it), nearest neighbours are searched
+// linearly (no random pivots), the budget is an iteration count, and
+// shortcutting is greedy.  Same query and seed, same path, on any thread,
+// whatever was planned before in the process.
 #pragma once
 
 #include <cstdint>
@@ -15,15 +22,16 @@
 #include <vector>
 
 #include "planners/motion/collision_world.hpp"
+#include "planners/parameters.hpp"
 
 namespace duet {
 
+/// What every planner shares, and which planner with which parameters.
 struct MotionPlannerOptions {
-  int max_iterations = 4000;      // RRTConnect iterations (the deterministic budget)
-  double time_limit_s = 10.0;     // wall-clock ceiling, a safety net only
-  double resolution_m = 0.01;     // no robot point moves more than this between checks
-  int shortcut_attempts = 8;      // shortcuts tried from each kept waypoint (farthest first)
-  double range = 1.0;             // RRTConnect's extension length (rad, joint-space L2); 0: OMPL's default
+  std::string planner = "rrtconnect";  // a name of planner_registry()
+  ParameterValues parameters;          // the planner's declared parameters; empty: its defaults
+  double time_limit_s = 10.0;          // wall-clock ceiling, a safety net only
+  double resolution_m = 0.01;          // no robot point moves more than this between checks
 };
 
 struct MotionQuery {
@@ -44,19 +52,19 @@ struct JointPath {
 struct MotionResult {
   bool success = false;
   JointPath path;
-  int iterations = 0;        // RRTConnect iterations used
-  std::string failure;       // "start in collision", "goal in collision", "no path in budget"
+  int iterations = 0;        // planner iterations used (the budget's unit)
+  std::string failure;       // "start in collision", "goal in collision", "no path in budget", "no path in time"
 };
 
 /// Upper bound of how far any point of an arm (a carried object included)
 /// moves when its joints move by dq: sum over joints of lever_j |dq_j|.
 double displacement_bound(const double* dq);
 
-class MotionPlanner {
+/// Collision checks of a query's configurations (all moving coordinates,
+/// concatenated per robot) against the world, without planning.
+class MotionChecker {
  public:
-  MotionPlanner(const CollisionWorld& world, MotionPlannerOptions options = {});
-
-  MotionResult plan(const MotionQuery& query) const;
+  explicit MotionChecker(const CollisionWorld& world) : world_(world) {}
 
   /// Whether the straight joint-space segment from a to b (all moving robots)
   /// is collision-free when checked every `resolution_m` of robot motion.
@@ -66,11 +74,51 @@ class MotionPlanner {
   /// The query's state test (all moving coordinates), for re-checking timed trajectories.
   std::function<bool(const double*)> state_check(const MotionQuery& query) const;
 
-  const MotionPlannerOptions& options() const { return options_; }
+  const CollisionWorld& world() const { return world_; }
 
  private:
   const CollisionWorld& world_;
+};
+
+/// A motion planner: plan() finds a collision-free joint path from the
+/// query's start to its goal, within the bounds shrunk by
+/// panda::kPlanningLimitMargin.  Planners are const and hold no state
+/// between queries.  Create them with make_motion_planner().
+class MotionPlanner : public MotionChecker {
+ public:
+  virtual ~MotionPlanner() = default;
+  MotionPlanner(const MotionPlanner&) = delete;
+  MotionPlanner& operator=(const MotionPlanner&) = delete;
+
+  virtual MotionResult plan(const MotionQuery& query) const = 0;
+
+  /// The planner's name and the values in force (options().parameters,
+  /// never empty here) and the common options.
+  const std::string& name() const { return options_.planner; }
+  const ParameterValues& parameters() const { return options_.parameters; }
+  const MotionPlannerOptions& options() const { return options_; }
+
+ protected:
+  /// `options.parameters` must hold the planner's declared parameters.
+  MotionPlanner(const CollisionWorld& world, MotionPlannerOptions options)
+      : MotionChecker(world), options_(std::move(options)) {}
+
+ private:
   MotionPlannerOptions options_;
 };
+
+/// The planner `name` of planner_registry() with `params` (its declared
+/// parameters; empty: its defaults) and the common options of `common` (its
+/// `planner` and `parameters` fields are ignored).  std::invalid_argument for
+/// an unknown name or parameters declared by another planner.
+std::unique_ptr<MotionPlanner> make_motion_planner(const std::string& name, const CollisionWorld& world,
+                                                   const MotionPlannerOptions& common, const ParameterValues& params);
+/// The same with options.planner and options.parameters.
+std::unique_ptr<MotionPlanner> make_motion_planner(const CollisionWorld& world, const MotionPlannerOptions& options = {});
+
+/// The parameters a planner made from `options` uses: options.parameters,
+/// or the planner's defaults if empty (for results headers).
+/// std::invalid_argument as make_motion_planner().
+ParameterValues resolved_parameters(const MotionPlannerOptions& options);
 
 }  // namespace duet

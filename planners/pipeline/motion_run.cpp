@@ -64,7 +64,7 @@ class MotionRun {
         world_(scene, instance),
         ik_(scene),
         local_ik_(scene, NumericIkOptions{0, 1e-7, 1e-7, 50, 1, panda::kPlanningLimitMargin}),
-        planner_(world_, options.planner),
+        planner_(make_motion_planner(world_, options.planner)),
         seeds_(derive_seed(seed, hash_name("motion"))) {
     for (const RobotSetup& r : scene.robots) {
       config_.push_back(r.standby);
@@ -181,15 +181,15 @@ class MotionRun {
     main.goal = lowered_from;
     main.seed = derive_seed(seeds_, static_cast<std::uint64_t>(record.motion_queries));
     ++record.motion_queries;
-    MotionResult result = planner_.plan(main);
+    MotionResult result = planner_->plan(main);
     if (!result.success) {
       if (pick) return pick_failure("no_path");
       return StepOutcome{StepOutcome::failed, {}, -1, "no motion for step " + std::to_string(s) + " (" + result.failure + ")", {}};
     }
     if (options_.verify_motions)
       for (std::size_t i = 0; i + 1 < result.path.waypoints.size(); ++i)
-        if (!planner_.segment_valid(main, result.path.waypoints[i], result.path.waypoints[i + 1],
-                                    options_.planner.resolution_m / 4))
+        if (!planner_->segment_valid(main, result.path.waypoints[i], result.path.waypoints[i + 1],
+                                     options_.planner.resolution_m / 4))
           ++record.verification_failures;
     // The lifts and lowerings of all moving arms together, re-checked with
     // every arm where it is then (each goal was found against earlier ones only).
@@ -197,8 +197,8 @@ class MotionRun {
     const std::vector<double> approach_all = concat(lowered_from), goal_all = concat(goals);
     MotionQuery support = main;  // a carried object may touch the floor it leaves, the table it is set on
     support.exempt = at_goals;
-    if ((lifts && !planner_.segment_valid(support, start_all, lifted_all, options_.planner.resolution_m)) ||
-        (lowers && !planner_.segment_valid(support, approach_all, goal_all, options_.planner.resolution_m)))
+    if ((lifts && !planner_->segment_valid(support, start_all, lifted_all, options_.planner.resolution_m)) ||
+        (lowers && !planner_->segment_valid(support, approach_all, goal_all, options_.planner.resolution_m)))
       return StepOutcome{StepOutcome::failed, {}, -1, "no motion for step " + std::to_string(s) + " (lift or lowering blocked)", {}};
     // Timing (DESIGN §8): the step lasts its motion plus the gripper's actuation.
     const auto timing_start = std::chrono::steady_clock::now();
@@ -269,7 +269,7 @@ class MotionRun {
     };
     const auto accept = [&](const JointVector& c) {
       const std::vector<double> a(q.begin(), q.end()), b(c.begin(), c.end());
-      return straight(c) && planner_.segment_valid(segment, a, b, options_.planner.resolution_m);
+      return straight(c) && planner_->segment_valid(segment, a, b, options_.planner.resolution_m);
     };
     if (const auto local = local_ik_.solve_from(robot, target, q); local && accept(*local)) return local;
     // The closed-form sweep only when the local solve did not do.
@@ -317,7 +317,7 @@ class MotionRun {
     };
     TimingOptions options;
     options.check_resolution_m = options_.planner.resolution_m;
-    TimingResult t = time_parametrize(result.path.waypoints, limits, planner_.state_check(query), displacement, options);
+    TimingResult t = time_parametrize(result.path.waypoints, limits, planner_->state_check(query), displacement, options);
     std::vector<std::shared_ptr<const TimedPath>> pieces;
     const auto straight = [&](const std::vector<double>& a, const std::vector<double>& b) {
       auto piece = stop_and_go({a, b}, limits);
@@ -382,7 +382,7 @@ class MotionRun {
   CollisionWorld world_;
   IkSolver ik_;
   NumericIkSolver local_ik_;  // local solves for straight lifts and lowerings
-  MotionPlanner planner_;
+  std::unique_ptr<const MotionPlanner> planner_;
   std::uint64_t seeds_;
   std::vector<JointVector> config_;
   std::vector<std::size_t> next_slot_;

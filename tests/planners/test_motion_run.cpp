@@ -1,6 +1,7 @@
 // Runs with motion (DESIGN §6-§8): every planned path passes a dense
 // re-check, injected planner failures are replanned around, and the same
-// inputs give the same runs and paths on any thread.
+// inputs give the same runs and paths on any thread; every registered
+// motion planner can be chosen.
 #include <gtest/gtest.h>
 
 #include <set>
@@ -8,6 +9,7 @@
 
 #include "core/sampler.hpp"
 #include "planners/allocation/registry.hpp"
+#include "planners/motion/planner_registry.hpp"
 #include "planners/pipeline/pipeline.hpp"
 
 namespace duet {
@@ -45,6 +47,23 @@ TEST(MotionRun, EveryPathPassesTheDenseRecheck) {
     }
   EXPECT_GT(steps, 40);
   EXPECT_GT(succeeded, 0);
+}
+
+TEST(MotionRun, EveryMotionPlannerRunsThePipeline) {
+  // The planner is chosen by name in the options; every one gives runs
+  // whose paths pass the dense re-check, the same on a second run.
+  const Instance inst = generate_instances(paper(), 12, 1, 61).instances.front();
+  for (const PlannerInfo& info : planner_registry()) {
+    RunOptions options = with_motion();
+    options.verify_motions = true;
+    options.planner.planner = info.name;
+    const RunRecord r = run_pipeline(paper(), inst, "search", options);
+    EXPECT_TRUE(r.success) << info.name << ": " << r.failure;
+    EXPECT_EQ(r.verification_failures, 0) << info.name;
+    const RunRecord again = run_pipeline(paper(), inst, "search", options);
+    EXPECT_EQ(again.sequence, r.sequence) << info.name;
+    EXPECT_EQ(again.makespan_s, r.makespan_s) << info.name;  // the same paths, timed
+  }
 }
 
 TEST(MotionRun, InjectedPlannerFailuresAreReplanned) {

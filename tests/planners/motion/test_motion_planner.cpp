@@ -1,9 +1,15 @@
-// RRTConnect motion (DESIGN §8): every planned path, re-checked densely and
+// Motion planning (DESIGN §8): every planned path, re-checked densely and
 // independently (four times finer than the planner), is collision-free; the
 // arms never collide in two-arm steps; the same seed gives the same path,
-// whatever thread plans it.
+// whatever thread plans it.  Each registered planner (rrtconnect, bitrrt,
+// kpiece1, ...) solves two-arm queries that need a search, inside the
+// limits, and gives the same path for the same query and seed whatever the
+// process planned before and on any thread; the default RRTConnect gives the
+// paths of the first version.
 #include <gtest/gtest.h>
 
+#include <bit>
+#include <map>
 #include <thread>
 
 #include "core/panda.hpp"
@@ -13,6 +19,7 @@
 #include "planners/motion/grasps.hpp"
 #include "planners/motion/ik.hpp"
 #include "planners/motion/motion_planner.hpp"
+#include "planners/motion/planner_registry.hpp"
 
 namespace duet {
 namespace {
@@ -62,6 +69,28 @@ MotionQuery pick_query(const Scene& scene, const PickProblem& p, std::uint64_t s
   return q;
 }
 
+// Instances where both robots have a pick of different objects: (robot 1's, robot 2's).
+std::vector<std::pair<PickProblem, PickProblem>> two_arm_problems(const std::vector<PickProblem>& problems) {
+  std::vector<std::pair<PickProblem, PickProblem>> out;
+  for (std::size_t i = 0; i + 1 < problems.size(); ++i) {
+    const PickProblem& a = problems[i];
+    const PickProblem& b = problems[i + 1];
+    if (a.instance.id == b.instance.id && a.robot == 1 && b.robot == 2 && a.object != b.object) out.push_back({a, b});
+  }
+  return out;
+}
+
+// Both arms at once to their grasps (14 DOF); each hand may touch its own target.
+MotionQuery two_arm_query(const Scene& scene, const PickProblem& a, const PickProblem& b, std::uint64_t seed) {
+  MotionQuery q;
+  q.robots = {1, 2};
+  q.start = {scene.robot(1).standby, scene.robot(2).standby};
+  q.goal = {a.grasp, b.grasp};
+  q.seed = seed;
+  q.exempt = {Exemption{1, a.object}, Exemption{2, b.object}};
+  return q;
+}
+
 void expect_dense_valid(const MotionPlanner& planner, const MotionQuery& q, const MotionResult& r) {
   ASSERT_TRUE(r.success) << r.failure;
   ASSERT_GE(r.path.waypoints.size(), 2u);
@@ -84,12 +113,12 @@ TEST(MotionPlanner, OneArmPathsAreCollisionFreeWhenRecheckedDensely) {
   int solved = 0;
   for (const PickProblem& p : problems) {
     const CollisionWorld world(scene, p.instance);
-    const MotionPlanner planner(world);
+    const auto planner = make_motion_planner(world);
     const MotionQuery q = pick_query(scene, p, 7);
-    const MotionResult r = planner.plan(q);
+    const MotionResult r = planner->plan(q);
     if (!r.success) continue;
     ++solved;
-    expect_dense_valid(planner, q, r);
+    expect_dense_valid(*planner, q, r);
   }
   EXPECT_GE(solved, static_cast<int>(problems.size()) * 8 / 10);
 }
@@ -100,24 +129,15 @@ TEST(MotionPlanner, TwoArmPathsKeepTheArmsApart) {
   const Scene scene = *scene_preset("paper");
   const auto problems = pick_problems(12);
   int solved = 0, tried = 0;
-  for (std::size_t i = 0; i + 1 < problems.size(); ++i) {
-    const PickProblem& a = problems[i];
-    const PickProblem& b = problems[i + 1];
-    if (a.instance.id != b.instance.id || a.robot != 1 || b.robot != 2 || a.object == b.object) continue;
+  for (const auto& [a, b] : two_arm_problems(problems)) {
     const CollisionWorld world(scene, a.instance);
-    const MotionPlanner planner(world);
-    MotionQuery q;
-    q.robots = {1, 2};
-    q.start = {scene.robot(1).standby, scene.robot(2).standby};
-    q.goal = {a.grasp, b.grasp};
-    q.seed = 11;
-    // Each robot's hand may touch its own target.
-    q.exempt = {Exemption{1, a.object}, Exemption{2, b.object}};
+    const auto planner = make_motion_planner(world);
+    const MotionQuery q = two_arm_query(scene, a, b, 11);
     ++tried;
-    const MotionResult r = planner.plan(q);
+    const MotionResult r = planner->plan(q);
     if (!r.success) continue;
     ++solved;
-    expect_dense_valid(planner, q, r);
+    expect_dense_valid(*planner, q, r);
   }
   EXPECT_GT(tried, 0);
   // The property must be checked on real paths: most of these queries solve
@@ -132,18 +152,18 @@ TEST(MotionPlanner, SameSeedSamePathOnAnyThread) {
   std::vector<MotionResult> here, there(problems.size());
   for (const PickProblem& p : problems) {
     const CollisionWorld world(scene, p.instance);
-    here.push_back(MotionPlanner(world).plan(pick_query(scene, p, 99)));
+    here.push_back(make_motion_planner(world)->plan(pick_query(scene, p, 99)));
   }
   std::thread t([&] {
     for (std::size_t i = 0; i < problems.size(); ++i) {
       const CollisionWorld world(scene, problems[i].instance);
-      there[i] = MotionPlanner(world).plan(pick_query(scene, problems[i], 99));
+      there[i] = make_motion_planner(world)->plan(pick_query(scene, problems[i], 99));
     }
   });
   // Meanwhile plan other queries here, so the two threads interleave.
   for (const PickProblem& p : problems) {
     const CollisionWorld world(scene, p.instance);
-    MotionPlanner(world).plan(pick_query(scene, p, 5));
+    make_motion_planner(world)->plan(pick_query(scene, p, 5));
   }
   t.join();
   for (std::size_t i = 0; i < problems.size(); ++i) {
@@ -158,12 +178,203 @@ TEST(MotionPlanner, StartOrGoalInCollisionIsReported) {
   ASSERT_FALSE(problems.empty());
   const PickProblem& p = problems.front();
   const CollisionWorld world(scene, p.instance);
-  const MotionPlanner planner(world);
+  const auto planner = make_motion_planner(world);
   MotionQuery q = pick_query(scene, p, 1);
   q.exempt.clear();  // without the pick exemption the grasp touches the target
-  const MotionResult r = planner.plan(q);
+  const MotionResult r = planner->plan(q);
   EXPECT_FALSE(r.success);
   EXPECT_EQ(r.failure, "goal in collision");
+}
+
+// The two-arm queries of two_arm_problems() whose start and goal are free
+// but whose direct motion collides: every planner has to search.
+struct SearchQuery {
+  Instance instance;
+  MotionQuery query;
+};
+
+std::vector<SearchQuery> search_queries(const Scene& scene, std::uint64_t seed) {
+  std::vector<SearchQuery> out;
+  for (const auto& [a, b] : two_arm_problems(pick_problems(12))) {
+    const CollisionWorld world(scene, a.instance);
+    const MotionChecker checker(world);  // no planner needed
+    const MotionQuery q = two_arm_query(scene, a, b, seed);
+    std::vector<double> start, goal;
+    for (std::size_t k = 0; k < 2; ++k) {
+      start.insert(start.end(), q.start[k].begin(), q.start[k].end());
+      goal.insert(goal.end(), q.goal[k].begin(), q.goal[k].end());
+    }
+    const auto valid = checker.state_check(q);
+    if (valid(start.data()) && valid(goal.data()) && !checker.segment_valid(q, start, goal, 0.01))
+      out.push_back({a.instance, q});
+  }
+  return out;
+}
+
+std::uint64_t waypoint_hash(const JointPath& path) {  // FNV-1a over the bits of every coordinate
+  std::uint64_t h = 14695981039346656037ull;
+  for (const auto& w : path.waypoints)
+    for (double v : w) {
+      h ^= std::bit_cast<std::uint64_t>(v);
+      h *= 1099511628211ull;
+    }
+  return h;
+}
+
+TEST(MotionPlanner, RRTConnectGivesThePathsOfTheFirstVersion) {
+  // Waypoint hashes of the four two-arm search queries, recorded with the
+  // single-class RRTConnect planner before the planners were registered.
+  const Scene scene = *scene_preset("paper");
+  const std::map<std::uint64_t, std::vector<std::uint64_t>> recorded{
+      {11, {0x82622c64e6e263e2, 0xc4363a25540482b0, 0x55d4f9212c8f461b, 0x8dc7ab71a93951c0}},
+      {2022, {0x30518202344bbb83, 0xb95cd8210b7f9cea, 0x4a8472127e7010de, 0xae9274b58271c9a8}}};
+  for (const auto& [seed, hashes] : recorded) {
+    const auto queries = search_queries(scene, seed);
+    ASSERT_EQ(queries.size(), hashes.size());
+    for (std::size_t i = 0; i < queries.size(); ++i) {
+      const CollisionWorld world(scene, queries[i].instance);
+      EXPECT_EQ(waypoint_hash(make_motion_planner(world)->plan(queries[i].query).path), hashes[i])
+          << "query " << i << ", seed " << seed;
+    }
+  }
+}
+
+TEST(MotionPlanner, RegistryNamesPlannersAndTheirParameters) {
+  ASSERT_FALSE(planner_registry().empty());
+  EXPECT_EQ(planner_registry().front().name, MotionPlannerOptions{}.planner);  // the default first
+  EXPECT_EQ(planner_names(), "rrtconnect, bitrrt, kpiece1");
+  const PlannerInfo* rrt = find_planner("rrtconnect");
+  ASSERT_NE(rrt, nullptr);
+  const ParameterValues p = planner_parameters(*rrt);
+  EXPECT_EQ(p.to_json(), (nlohmann::json{{"max_iterations", 4000}, {"range", 1.0}, {"shortcut_attempts", 8}}));
+  EXPECT_EQ(find_planner("prm"), nullptr);
+
+  const Scene scene = *scene_preset("paper");
+  const CollisionWorld world(scene, generate_instances(scene, 12, 1, 1).instances.front());
+  for (const PlannerInfo& info : planner_registry()) {
+    const auto planner = make_motion_planner(info.name, world, {}, {});
+    EXPECT_EQ(planner->name(), info.name);
+    EXPECT_EQ(planner->parameters().to_json(), planner_parameters(info).to_json());  // empty: the defaults
+  }
+  try {
+    make_motion_planner("prm", world, {}, {});
+    ADD_FAILURE() << "an unknown planner was made";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()), "unknown motion planner \"prm\" (rrtconnect, bitrrt, kpiece1)");
+  }
+  EXPECT_THROW(make_motion_planner("kpiece1", world, {}, p), std::invalid_argument);  // rrtconnect's parameters
+  MotionPlannerOptions options;
+  options.planner = "bitrrt";
+  EXPECT_EQ(resolved_parameters(options).to_json(), planner_parameters(*find_planner("bitrrt")).to_json());
+}
+
+TEST(MotionPlanner, DeclaredParametersReachThePlanner) {
+  // One iteration is not enough for a query that needs a search (our
+  // budget), and another range gives another path (OMPL's ParamSet).
+  const Scene scene = *scene_preset("paper");
+  const auto queries = search_queries(scene, 11);
+  ASSERT_FALSE(queries.empty());
+  const MotionQuery& q = queries.front().query;
+  const CollisionWorld world(scene, queries.front().instance);
+  for (const PlannerInfo& info : planner_registry()) {
+    ParameterValues p = planner_parameters(info);
+    p.set("max_iterations", "1");
+    const MotionResult r = make_motion_planner(info.name, world, {}, p)->plan(q);
+    EXPECT_FALSE(r.success) << info.name;
+    EXPECT_EQ(r.failure, "no path in budget") << info.name;
+    EXPECT_EQ(r.iterations, 1) << info.name;
+
+    ParameterValues shorter = planner_parameters(info);
+    shorter.set("range", "0.1");
+    const MotionResult a = make_motion_planner(info.name, world, {}, {})->plan(q);
+    const MotionResult b = make_motion_planner(info.name, world, {}, shorter)->plan(q);
+    EXPECT_TRUE(a.success) << info.name << ": " << a.failure;
+    EXPECT_TRUE(a.iterations != b.iterations || a.path.waypoints != b.path.waypoints) << info.name;
+  }
+}
+
+// Every registered planner, by name.
+class EveryPlanner : public ::testing::TestWithParam<std::string> {};
+
+std::vector<std::string> registered_planners() {
+  std::vector<std::string> names;
+  for (const PlannerInfo& info : planner_registry()) names.push_back(info.name);
+  return names;
+}
+
+INSTANTIATE_TEST_SUITE_P(Registry, EveryPlanner, ::testing::ValuesIn(registered_planners()),
+                         [](const auto& planner) { return planner.param; });
+
+// Every waypoint inside the planning bounds; the path is straight between
+// them, so all of it is.
+void expect_inside_limits(const MotionResult& r) {
+  for (const auto& w : r.path.waypoints)
+    for (std::size_t i = 0; i < w.size(); ++i) {
+      EXPECT_GE(w[i], panda::kLower[i % 7] + panda::kPlanningLimitMargin - 1e-12) << "joint " << i;
+      EXPECT_LE(w[i], panda::kUpper[i % 7] - panda::kPlanningLimitMargin + 1e-12) << "joint " << i;
+    }
+}
+
+TEST_P(EveryPlanner, SolvesTwoArmSearchQueriesCollisionFreeInsideTheLimits) {
+  const Scene scene = *scene_preset("paper");
+  const auto queries = search_queries(scene, 11);
+  ASSERT_EQ(queries.size(), 4u);
+  for (const SearchQuery& sq : queries) {
+    const CollisionWorld world(scene, sq.instance);
+    const auto planner = make_motion_planner(GetParam(), world, {}, {});
+    const MotionResult r = planner->plan(sq.query);
+    // All four solve within the default budgets (deterministically).
+    ASSERT_TRUE(r.success) << r.failure;
+    EXPECT_GE(r.path.waypoints.size(), 3u);  // a search, not the direct motion
+    expect_dense_valid(*planner, sq.query, r);
+    expect_inside_limits(r);
+  }
+}
+
+TEST_P(EveryPlanner, SameQueryAndSeedSamePathWhateverRanBeforeAndOnAnyThread) {
+  // A two-arm search query and the one-arm picks of six instances.  With
+  // either of KPIECE1's generators left at OMPL's process-wide seed, some of
+  // these paths change from one run to the next.
+  const Scene scene = *scene_preset("paper");
+  std::vector<SearchQuery> queries = search_queries(scene, 2022);
+  ASSERT_FALSE(queries.empty());
+  queries.resize(1);
+  const std::vector<PickProblem> picks = pick_problems(6);
+  for (const PickProblem& p : picks) queries.push_back({p.instance, pick_query(scene, p, 3)});
+  const auto plan_all = [&](const std::string& name) {
+    std::vector<MotionResult> results;
+    for (const SearchQuery& sq : queries) {
+      const CollisionWorld world(scene, sq.instance);  // each thread its own world
+      results.push_back(make_motion_planner(name, world, {}, {})->plan(sq.query));
+    }
+    return results;
+  };
+  const auto plan_other = [&] {  // the first pick with another seed
+    const CollisionWorld world(scene, picks.front().instance);
+    for (const std::string& name : registered_planners())
+      make_motion_planner(name, world, {}, {})->plan(pick_query(scene, picks.front(), 5));
+  };
+  const std::vector<MotionResult> first = plan_all(GetParam());
+  ASSERT_TRUE(first.front().success) << first.front().failure;
+  const auto expect_same = [&](const std::vector<MotionResult>& again, const char* when) {
+    ASSERT_EQ(again.size(), first.size());
+    for (std::size_t i = 0; i < first.size(); ++i) {
+      EXPECT_EQ(again[i].success, first[i].success) << when << ", query " << i;
+      EXPECT_EQ(again[i].path.waypoints, first[i].path.waypoints) << when << ", query " << i;
+    }
+  };
+
+  // Every planner (this one too) plans in between: OMPL's process-wide seed
+  // sequence moves on with every generator they create.
+  plan_other();
+  expect_same(plan_all(GetParam()), "after other planners");
+
+  // On another thread, while this one plans other queries.
+  std::vector<MotionResult> there;
+  std::thread t([&] { there = plan_all(GetParam()); });
+  plan_other();
+  t.join();
+  expect_same(there, "on another thread");
 }
 
 TEST(MotionPlanner, DisplacementBoundIsConservative) {

@@ -1,0 +1,205 @@
+#include "planners/motion/ompl_planners/ompl_planner.hpp"
+
+#include <ompl/base/MotionValidator.h>
+#include <ompl/base/Planner.h>
+#include <ompl/base/SpaceInformation.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/geometric/PathGeometric.h>
+#include <ompl/util/Console.h>
+
+#include <algorithm>
+#include <chrono>
+#include <stdexcept>
+#include <string>
+
+#include "core/panda.hpp"
+#include "core/random.hpp"
+#include "planners/motion/query_check.hpp"
+
+namespace duet {
+namespace ob = ompl::base;
+namespace og = ompl::geometric;
+
+namespace {
+
+const double* values(const ob::State* s) { return s->as<ob::RealVectorStateSpace::StateType>()->values; }
+
+// Samples uniformly from the query's own portable stream.
+class SeededSampler final : public ob::StateSampler {
+ public:
+  SeededSampler(const ob::StateSpace* space, std::uint64_t seed) : ob::StateSampler(space), rng_(seed) {}
+  void sampleUniform(ob::State* state) override {
+    const auto* rv = space_->as<ob::RealVectorStateSpace>();
+    const ob::RealVectorBounds& b = rv->getBounds();
+    double* v = state->as<ob::RealVectorStateSpace::StateType>()->values;
+    for (unsigned i = 0; i < rv->getDimension(); ++i) v[i] = b.low[i] + rng_.uniform01() * (b.high[i] - b.low[i]);
+  }
+  void sampleUniformNear(ob::State* state, const ob::State* near, double distance) override {
+    const auto* rv = space_->as<ob::RealVectorStateSpace>();
+    const ob::RealVectorBounds& b = rv->getBounds();
+    double* v = state->as<ob::RealVectorStateSpace::StateType>()->values;
+    const double* c = values(near);
+    for (unsigned i = 0; i < rv->getDimension(); ++i)
+      v[i] = std::clamp(c[i] + (2 * rng_.uniform01() - 1) * distance, b.low[i], b.high[i]);
+  }
+  void sampleGaussian(ob::State* state, const ob::State* mean, double stdDev) override {
+    sampleUniformNear(state, mean, stdDev);  // none of our planners uses it
+  }
+
+ private:
+  RandomStream rng_;
+};
+
+class BoundedMotionValidator final : public ob::MotionValidator {
+ public:
+  BoundedMotionValidator(const ob::SpaceInformationPtr& si, const QueryCheck& check, double step)
+      : ob::MotionValidator(si), check_(check), step_(step) {}
+  bool checkMotion(const ob::State* s1, const ob::State* s2) const override {
+    const bool ok = check_.segment(values(s1), values(s2), step_);
+    ok ? ++valid_ : ++invalid_;
+    return ok;
+  }
+  // The last valid state, for planners that keep the valid part of a motion
+  // (KPIECE1); RRTConnect and BiTRRT do not ask for it.
+  bool checkMotion(const ob::State* s1, const ob::State* s2, std::pair<ob::State*, double>& last) const override {
+    const double fraction = check_.valid_fraction(values(s1), values(s2), step_);
+    const bool ok = fraction >= 1.0;
+    ok ? ++valid_ : ++invalid_;
+    if (!ok) {
+      if (last.first) si_->getStateSpace()->interpolate(s1, s2, fraction, last.first);
+      last.second = fraction;
+    }
+    return ok;
+  }
+
+ private:
+  const QueryCheck& check_;
+  double step_;
+};
+
+// Greedy and deterministic: from each kept waypoint, jump to the farthest
+// later one that is directly reachable, trying at most `attempts` of them
+// (farthest first).  Planner paths have few waypoints, so this tries every
+// useful shortcut at most once.
+std::vector<std::vector<double>> shortcut(std::vector<std::vector<double>> waypoints, const QueryCheck& check,
+                                          int attempts, double resolution_m) {
+  std::vector<std::vector<double>> shortened{waypoints.front()};
+  for (std::size_t i = 0; i + 1 < waypoints.size();) {
+    std::size_t j = waypoints.size() - 1;
+    int tries = 0;
+    while (j > i + 1 &&
+           (tries++ >= attempts || !check.segment(waypoints[i].data(), waypoints[j].data(), resolution_m)))
+      --j;
+    shortened.push_back(waypoints[j]);
+    i = j;
+  }
+  return shortened;
+}
+
+// The shared parameters are ours; the planner's own are set by their OMPL names.
+bool shared_parameter(const std::string& name) { return name == "max_iterations" || name == "shortcut_attempts"; }
+
+void set_declared_parameters(ob::Planner& planner, const ParameterValues& values) {
+  for (const ParameterSpec& spec : values.specs()) {
+    if (shared_parameter(spec.name)) continue;
+    const std::string text =
+        spec.type == ParameterType::boolean ? (values.boolean(spec.name) ? "1" : "0") : values.text(spec.name);
+    if (!planner.params().setParam(spec.name, text))
+      throw std::logic_error(planner.getName() + " has no parameter " + spec.name + " = " + text);
+  }
+}
+
+}  // namespace
+
+std::uint_fast32_t ompl_seed(std::uint64_t seed) { return static_cast<std::uint_fast32_t>(seed & 0xffffffffu); }
+
+std::vector<ParameterSpec> ompl_planner_parameters(int max_iterations, std::vector<ParameterSpec> own) {
+  std::vector<ParameterSpec> specs{{"max_iterations", ParameterType::integer, static_cast<double>(max_iterations), 1,
+                                    10'000'000,
+                                    "the deterministic budget: planner iterations (calls of the termination condition)"}};
+  specs.insert(specs.end(), own.begin(), own.end());
+  specs.push_back({"shortcut_attempts", ParameterType::integer, 8, 0, 1000,
+                   "shortcuts tried from each kept waypoint of the path (farthest first)"});
+  return specs;
+}
+
+OmplMotionPlanner::OmplMotionPlanner(const CollisionWorld& world, MotionPlannerOptions options,
+                                     OmplPlannerBuilder build)
+    : MotionPlanner(world, std::move(options)), build_(build) {
+  ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
+}
+
+MotionResult OmplMotionPlanner::plan(const MotionQuery& query) const {
+  const MotionPlannerOptions& common = options();
+  const int max_iterations = parameters().integer("max_iterations");
+  MotionResult result;
+  result.path.robots = query.robots;
+  const unsigned dim = static_cast<unsigned>(7 * query.robots.size());
+  const QueryCheck check(world(), query);
+  std::vector<double> start, goal;
+  for (std::size_t k = 0; k < query.robots.size(); ++k) {
+    start.insert(start.end(), query.start[k].begin(), query.start[k].end());
+    goal.insert(goal.end(), query.goal[k].begin(), query.goal[k].end());
+  }
+  if (!check.valid(start.data())) {
+    result.failure = "start in collision";
+    return result;
+  }
+  if (!check.valid(goal.data())) {
+    result.failure = "goal in collision";
+    return result;
+  }
+  // The direct motion first: many standby moves need no search.
+  if (check.segment(start.data(), goal.data(), common.resolution_m)) {
+    result.success = true;
+    result.path.waypoints = {start, goal};
+    return result;
+  }
+
+  auto space = std::make_shared<ob::RealVectorStateSpace>(dim);
+  ob::RealVectorBounds bounds(dim);
+  for (unsigned i = 0; i < dim; ++i) {
+    bounds.setLow(i, panda::kLower[i % 7] + panda::kPlanningLimitMargin);
+    bounds.setHigh(i, panda::kUpper[i % 7] - panda::kPlanningLimitMargin);
+  }
+  space->setBounds(bounds);
+  const std::uint64_t sampler_seed = derive_seed(query.seed, 1);
+  space->setStateSamplerAllocator(
+      [sampler_seed](const ob::StateSpace* s) { return std::make_shared<SeededSampler>(s, sampler_seed); });
+  auto si = std::make_shared<ob::SpaceInformation>(space);
+  si->setStateValidityChecker([&check](const ob::State* s) { return check.valid(values(s)); });
+  si->setMotionValidator(std::make_shared<BoundedMotionValidator>(si, check, common.resolution_m));
+  si->setup();
+
+  auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+  ob::ScopedState<> s(space), g(space);
+  for (unsigned i = 0; i < dim; ++i) {
+    s[i] = start[i];
+    g[i] = goal[i];
+  }
+  pdef->setStartAndGoalStates(s, g);
+  const std::shared_ptr<ob::Planner> planner = build_(si, derive_seed(query.seed, 2));
+  set_declared_parameters(*planner, parameters());
+  planner->setProblemDefinition(pdef);
+  planner->setup();
+  int iterations = 0;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(common.time_limit_s);
+  const ob::PlannerTerminationCondition ptc([&] {
+    return ++iterations > max_iterations || std::chrono::steady_clock::now() > deadline;
+  });
+  const ob::PlannerStatus status = planner->solve(ptc);
+  result.iterations = std::min(iterations, max_iterations);
+  if (status != ob::PlannerStatus::EXACT_SOLUTION) {
+    result.failure = iterations > max_iterations ? "no path in budget" : "no path in time";
+    return result;
+  }
+  auto* path = pdef->getSolutionPath()->as<og::PathGeometric>();
+  std::vector<std::vector<double>> waypoints;
+  for (const ob::State* st : path->getStates()) waypoints.emplace_back(values(st), values(st) + dim);
+  result.success = true;
+  result.path.waypoints =
+      shortcut(std::move(waypoints), check, parameters().integer("shortcut_attempts"), common.resolution_m);
+  return result;
+}
+
+}  // namespace duet
