@@ -1,7 +1,8 @@
 // Motion microbenchmarks against DESIGN §11: one collision check of both
-// arms in an N = 20 shelf, IK for one grasp pose, and RRTConnect queries for
-// one arm (7 DOF) and both arms (14 DOF) on problems drawn from seeded
-// instances (median, 95th percentile and success rate as counters).
+// arms in an N = 20 shelf, IK for one grasp pose, and motion queries for one
+// arm (7 DOF, RRTConnect) and both arms (14 DOF, every registered planner) on
+// problems drawn from seeded instances (median, 95th percentile and success
+// rate as counters).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -14,6 +15,7 @@
 #include "planners/motion/ik.hpp"
 #include "planners/motion/motion_planner.hpp"
 #include "planners/motion/numeric_ik.hpp"
+#include "planners/motion/planner_registry.hpp"
 #include "planners/pipeline/pipeline.hpp"
 
 namespace {
@@ -180,7 +182,7 @@ void BM_RRTConnectOneArm(benchmark::State& state) {
 }
 BENCHMARK(BM_RRTConnectOneArm)->Iterations(1)->Unit(benchmark::kMillisecond);
 
-void BM_RRTConnectTwoArms(benchmark::State& state) {
+void BM_MotionTwoArms(benchmark::State& state, const std::string& planner_name) {
   // Robot 1 goes to its grasp while robot 2 goes to a place-like pose above its slot table.
   std::vector<double> ms;
   int solved = 0, total = 0;
@@ -198,7 +200,7 @@ void BM_RRTConnectTwoArms(benchmark::State& state) {
       for (const auto& pose : place)
         if ((q2 = ik.solve(2, pose, scene().robot(2).standby, check))) break;
       if (!q2) continue;
-      const auto planner = make_motion_planner(world);
+      const auto planner = make_motion_planner(planner_name, world, {}, {});
       MotionQuery q;
       q.robots = {1, 2};
       q.start = {scene().robot(1).standby, scene().robot(2).standby};
@@ -215,7 +217,14 @@ void BM_RRTConnectTwoArms(benchmark::State& state) {
   }
   report(state, ms, solved, total);
 }
-BENCHMARK(BM_RRTConnectTwoArms)->Iterations(1)->Unit(benchmark::kMillisecond);
+// One benchmark per registered planner: BM_MotionTwoArms/rrtconnect, ...
+const bool two_arm_benchmarks = [] {
+  for (const PlannerInfo& info : planner_registry())
+    benchmark::RegisterBenchmark(("BM_MotionTwoArms/" + info.name).c_str(), BM_MotionTwoArms, info.name)
+        ->Iterations(1)
+        ->Unit(benchmark::kMillisecond);
+  return true;
+}();
 
 }  // namespace
 
