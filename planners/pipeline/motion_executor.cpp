@@ -68,7 +68,7 @@ class StepPlanner {
         world_(scene, instance),
         ik_(scene),
         local_ik_(scene, NumericIkOptions{0, 1e-7, 1e-7, 50, 1, panda::kPlanningLimitMargin}),
-        planner_(world_, options.planner),
+        planner_(make_motion_planner(world_, options.planner)),
         seeds_(derive_seed(seed, hash_name("motion"))) {
     for (const RobotSetup& r : scene.robots) arms_.push_back(ArmState{r.standby, 0, false});
   }
@@ -182,7 +182,7 @@ class StepPlanner {
     main.goal = lowered_from;
     main.seed = derive_seed(seeds_, static_cast<std::uint64_t>(queries_++));
     out.motion_queries = 1;
-    MotionResult result = planner_.plan(main);
+    MotionResult result = planner_->plan(main);
     if (!result.success) {
       if (pick) return pick_failure(ReplanCause::no_path);
       Execution e = failed(Failure::no_motion, " for step " + std::to_string(s) + " (" + result.failure + ")");
@@ -191,8 +191,8 @@ class StepPlanner {
     }
     if (options_.verify_motions)
       for (std::size_t i = 0; i + 1 < result.path.waypoints.size(); ++i)
-        if (!planner_.segment_valid(main, result.path.waypoints[i], result.path.waypoints[i + 1],
-                                    options_.planner.resolution_m / 4))
+        if (!planner_->segment_valid(main, result.path.waypoints[i], result.path.waypoints[i + 1],
+                                     options_.planner.resolution_m / 4))
           ++out.verification_failures;
     // The lifts and lowerings of all moving arms together, re-checked with
     // every arm where it is then (each goal was found against earlier ones only).
@@ -200,8 +200,8 @@ class StepPlanner {
     const StackedConfig approach_all = stack(lowered_from), goal_all = stack(goals);
     MotionQuery support = main;  // a carried object may touch the floor it leaves, the table it is set on
     support.exempt = at_goals;
-    if ((lifts && !planner_.segment_valid(support, start_all, lifted_all, options_.planner.resolution_m)) ||
-        (lowers && !planner_.segment_valid(support, approach_all, goal_all, options_.planner.resolution_m)))
+    if ((lifts && !planner_->segment_valid(support, start_all, lifted_all, options_.planner.resolution_m)) ||
+        (lowers && !planner_->segment_valid(support, approach_all, goal_all, options_.planner.resolution_m)))
     {
       Execution e = failed(Failure::no_motion, " for step " + std::to_string(s) + " (lift or lowering blocked)");
       e.motion_queries = out.motion_queries;
@@ -277,7 +277,7 @@ class StepPlanner {
     };
     const auto accept = [&](const JointVector& c) {
       const std::vector<double> a(q.begin(), q.end()), b(c.begin(), c.end());
-      return straight(c) && planner_.segment_valid(segment, a, b, options_.planner.resolution_m);
+      return straight(c) && planner_->segment_valid(segment, a, b, options_.planner.resolution_m);
     };
     if (const auto local = local_ik_.solve_from(robot, target, q); local && accept(*local)) return local;
     // The closed-form sweep only when the local solve did not do.
@@ -325,7 +325,7 @@ class StepPlanner {
     };
     TimingOptions options;
     options.check_resolution_m = options_.planner.resolution_m;
-    TimingResult t = time_parametrize(result.path.waypoints, limits, planner_.state_check(query), displacement, options);
+    TimingResult t = time_parametrize(result.path.waypoints, limits, planner_->state_check(query), displacement, options);
     std::vector<std::shared_ptr<const TimedPath>> pieces;
     const auto straight = [&](const std::vector<double>& a, const std::vector<double>& b) {
       auto piece = stop_and_go({a, b}, limits);
@@ -389,7 +389,7 @@ class StepPlanner {
   CollisionWorld world_;
   IkSolver ik_;
   NumericIkSolver local_ik_;  // local solves for straight lifts and lowerings
-  MotionPlanner planner_;
+  std::unique_ptr<const MotionPlanner> planner_;
   std::uint64_t seeds_;
   // Where each arm is and what it has done.
   struct ArmState {

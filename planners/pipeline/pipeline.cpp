@@ -46,7 +46,9 @@ RunRecord run_pipeline(const Scene& scene, const Instance& instance, const std::
 
   const std::uint64_t seed = run_seed(instance, method);
   const Clutter clutter(instance, scene);
-  const std::unique_ptr<Allocator> allocator = info.create(seed);
+  const auto given = options.method_parameters.find(method);
+  const std::unique_ptr<Allocator> allocator =
+      info.create(seed, given != options.method_parameters.end() ? given->second : allocator_parameters(info));
   const std::unique_ptr<Executor> executor = make_executor(scene, instance, options, seed);
   AllocationState state;
   state.clutter = &clutter;

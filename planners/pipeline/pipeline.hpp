@@ -5,6 +5,7 @@
 #pragma once
 
 #include <functional>
+#include <map>
 #include <memory>
 #include <string>
 
@@ -13,6 +14,7 @@
 #include "planners/allocation/registry.hpp"
 #include "planners/motion/motion_planner.hpp"
 #include "planners/outcome.hpp"
+#include "planners/parameters.hpp"
 #include "planners/pipeline/executor.hpp"
 #include "planners/pipeline/run_record.hpp"
 
@@ -31,6 +33,9 @@ struct RunOptions {
   bool keep_motions = false;    // keep each step's joint path in the record (trajectory export)
   bool verify_motions = false;  // re-check every planned path 4x finer (tests)
   PickFeasibility feasible;     // task level: empty means every task is feasible
+  // The allocation methods' declared parameters, by method name (duet run
+  // --param METHOD.KEY=VALUE); a method not named here runs with its defaults.
+  std::map<std::string, ParameterValues> method_parameters;
 };
 
 /// The seed of a run's own stream: from the instance seed and the method name.
