@@ -7,6 +7,7 @@
 #include <string>
 
 #include "core/versions.hpp"
+#include "planners/versions.hpp"
 #include "duet_commit.hpp"  // generated at build time: DUET_GIT_COMMIT
 #ifndef DUET_VERSION
 #define DUET_VERSION "unknown"
@@ -16,6 +17,7 @@ namespace duet {
 
 nlohmann::json build_info() {
   nlohmann::json libraries = core_library_versions();
+  libraries.update(planner_library_versions());
   libraries["cli11"] = CLI11_VERSION;
   return {{"duet", DUET_VERSION},
           {"commit", DUET_GIT_COMMIT},

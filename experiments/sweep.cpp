@@ -1,5 +1,6 @@
 #include "experiments/sweep.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -12,6 +13,7 @@
 #include "experiments/build_info.hpp"
 #include "experiments/runner.hpp"
 #include "planners/allocation/registry.hpp"
+#include "planners/motion/planner_registry.hpp"
 #include "planners/motion/reachability.hpp"
 
 namespace duet {
@@ -23,10 +25,45 @@ namespace {
 RunOptions run_options(const SweepOptions& options) {
   RunOptions run = options.run;
   run.motion = options.motion == "none" ? MotionMode::none : MotionMode::planned;
+  if (run.motion == MotionMode::planned) run.planner.planner = options.motion;
   return run;
 }
 
+// The values in force of a method's declared parameters.
+ParameterValues method_values(const SweepOptions& options, const AllocatorInfo& info) {
+  const auto given = options.run.method_parameters.find(info.name);
+  return given != options.run.method_parameters.end() ? given->second : allocator_parameters(info);
+}
+
 }  // namespace
+
+void set_parameters(SweepOptions& options, const std::vector<std::string>& assignments) {
+  for (const std::string& text : assignments) {
+    const std::size_t dot = text.find('.'), equals = text.find('=');
+    if (dot == std::string::npos || equals == std::string::npos || dot == 0 || equals < dot + 2)
+      throw InputError("--param", "", "expected NAME.KEY=VALUE (NAME a method or the motion planner), got \"" + text + "\"");
+    const std::string name = text.substr(0, dot), key = text.substr(dot + 1, equals - dot - 1),
+                      value = text.substr(equals + 1);
+    try {
+      if (const AllocatorInfo* method = find_allocator(name)) {
+        if (std::find(options.methods.begin(), options.methods.end(), name) == options.methods.end())
+          throw std::invalid_argument("method \"" + name + "\" is not among --methods");
+        auto [it, fresh] = options.run.method_parameters.try_emplace(name, allocator_parameters(*method));
+        it->second.set(key, value);
+      } else if (const PlannerInfo* planner = find_planner(name)) {
+        if (options.motion != name)
+          throw std::invalid_argument("planner \"" + name + "\" is not the run's (--motion " + options.motion + ")");
+        if (options.run.planner.parameters.specs().empty()) options.run.planner.parameters = planner_parameters(*planner);
+        options.run.planner.parameters.set(key, value);
+      } else {
+        throw std::invalid_argument("\"" + name + "\" is neither a method (" + allocator_names() +
+                                    ") nor a motion planner (" + planner_names() + ")");
+      }
+    } catch (const std::invalid_argument& e) {
+      throw InputError("--param", "", text + ": " + e.what());
+    }
+  }
+}
 
 std::vector<std::string> parse_methods(const std::string& list) {
   if (list.empty()) throw InputError("--methods", "", "no method given (known: " + allocator_names() + ")");
@@ -59,9 +96,13 @@ ResultsHeader results_header(const InstanceSet& set, const SweepOptions& options
   h.instances.generator = set.generator;
   for (const std::string& name : options.methods) {
     const AllocatorInfo* info = find_allocator(name);
-    h.methods.push_back({info->name, info->label, info->offline, json::object()});
+    h.methods.push_back({info->name, info->label, info->offline, method_values(options, *info).to_json()});
   }
   h.motion = options.motion;
+  if (options.motion != "none") {
+    const RunOptions run = run_options(options);
+    h.planner = {{"name", run.planner.planner}, {"parameters", resolved_parameters(run.planner).to_json()}};
+  }
   h.time_limit_s = options.run.time_limit_s;
   h.max_replans = options.run.max_replans;
   for (const Instance& inst : set.instances) h.seeds.emplace_back(inst.id, inst.seed);
@@ -78,8 +119,8 @@ namespace {
 
 // Everything but the files: checked before anything is read or written.
 void check_options(const SweepOptions& options) {
-  if (options.motion != "none" && options.motion != "rrtconnect")
-    throw InputError("--motion", "", "unknown motion planner \"" + options.motion + "\" (known: rrtconnect, none)");
+  if (options.motion != "none" && !find_planner(options.motion))
+    throw InputError("--motion", "", "unknown motion planner \"" + options.motion + "\" (known: none, " + planner_names() + ")");
   if (options.workers < 1 || options.workers > 256) throw InputError("--workers", "", "expected 1 to 256");
   if (options.shard.count < 1 || options.shard.index < 0 || options.shard.index >= options.shard.count)
     throw InputError("--shard", "", "expected i/n with 0 <= i < n");

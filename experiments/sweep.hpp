@@ -19,7 +19,7 @@ namespace duet {
 struct SweepOptions {
   std::string instances_path;
   std::vector<std::string> methods;
-  std::string motion = "none";  // "none" (task level) or a motion planner's name
+  std::string motion = "none";  // "none" (task level) or a motion planner's name (planner_registry)
   int workers = 1;
   bool resume = false;
   std::string out;
@@ -47,5 +47,10 @@ SweepSummary run_sweep(const SweepOptions& options);
 
 /// Splits "a,b,c" and checks every name against the registry (InputError on the flag).
 std::vector<std::string> parse_methods(const std::string& list);
+
+/// Applies `--param NAME.KEY=VALUE` assignments, NAME a method of the sweep or
+/// its motion planner, KEY one of its declared parameters (InputError on
+/// --param otherwise).  Call after methods and motion are set.
+void set_parameters(SweepOptions& options, const std::vector<std::string>& assignments);
 
 }  // namespace duet

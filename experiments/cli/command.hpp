@@ -33,6 +33,7 @@ CommandAction declare_show(CLI::App& c);
 CommandAction declare_calibrate(CLI::App& c);
 CommandAction declare_reproduce(CLI::App& c);
 CommandAction declare_schema(CLI::App& c);
+CommandAction declare_params(CLI::App& c);
 
 // Shared flag parsers: InputError naming the flag.
 /// An integer from 0 to 2^64 - 1.

@@ -5,24 +5,29 @@
 #include "experiments/cli/command.hpp"
 #include "experiments/sweep.hpp"
 #include "planners/allocation/registry.hpp"
+#include "planners/motion/planner_registry.hpp"
 
 namespace duet {
 
 CommandAction declare_run(CLI::App& c) {
   struct Options {
     SweepOptions sweep;
-    std::string methods = "search,greedy,distance,random", time_limit, shard;
+    std::string methods = "search,greedy,distance,random", time_limit, shard, planner;
+    std::vector<std::string> parameters;
     bool no_progress = false;
     CLI::Option* shard_option = nullptr;
+    CLI::Option* motion_option = nullptr;
   };
   auto o = std::make_shared<Options>();
   o->sweep.motion = "rrtconnect";
   o->time_limit = default_text(o->sweep.run.time_limit_s);
   c.add_option("--instances", o->sweep.instances_path, "instances file")->required();
   c.add_option("--methods", o->methods, "comma-separated methods (" + allocator_names() + ")")->capture_default_str();
-  c.add_option("--motion", o->sweep.motion, "rrtconnect (default) or none (task level)")
-      ->check(CLI::IsMember({"rrtconnect", "none"}))
+  o->motion_option = c.add_option("--motion", o->sweep.motion, "none (task level) or a motion planner: " + planner_names())
       ->capture_default_str();
+  c.add_option("--planner", o->planner, "the motion planner (" + planner_names() + "); the same as --motion NAME");
+  c.add_option("--param", o->parameters,
+               "NAME.KEY=VALUE: a declared parameter of a method or of the motion planner (repeatable; see duet params)");
   c.add_option("--workers", o->sweep.workers, "parallel runs")->check(CLI::Range(1, 256))->capture_default_str();
   c.add_flag("--resume", o->sweep.resume, "continue an interrupted results file");
   c.add_option("--time-limit", o->time_limit, "seconds per run (finite, positive)")->capture_default_str();
@@ -36,6 +41,12 @@ CommandAction declare_run(CLI::App& c) {
   return [o] {
     SweepOptions& sweep = o->sweep;
     sweep.methods = parse_methods(o->methods);
+    if (!o->planner.empty()) {
+      if (o->motion_option->count() > 0 && o->sweep.motion != o->planner)
+        throw InputError("--planner", "", "\"" + o->planner + "\" contradicts --motion " + o->sweep.motion);
+      sweep.motion = o->planner;
+    }
+    set_parameters(sweep, o->parameters);
     sweep.progress = !o->no_progress;
     sweep.run.time_limit_s = parse_time_limit(o->time_limit);
     // Given means checked: --shard "" is an error, not "no shard".

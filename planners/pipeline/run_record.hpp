@@ -62,7 +62,7 @@ struct RunRecord {
   std::map<ReplanCause, int> replan_causes;  // with motion: replans by ReplanEntry::cause
   std::vector<ReplanEntry> replan_log;       // with motion: every replan, in order
   int verification_failures = 0;    // with RunOptions::verify_motions: paths that failed the dense re-check
-  int motion_queries = 0;           // RRTConnect queries (with motion)
+  int motion_queries = 0;           // motion-planner queries (with motion)
   std::vector<StepMotion> motions;  // with RunOptions::keep_motions
 
   int relocated() const { return static_cast<int>(sequence.size()); }  // k, target included

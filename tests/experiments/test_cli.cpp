@@ -160,6 +160,44 @@ TEST_F(Cli, ThreeArmSceneRunsAtTaskLevelAndWithMotion) {
   EXPECT_EQ(files, 8);
 }
 
+// Declared parameters from the command line (issue 10): --param sets one,
+// the header records every parameter in force and the libraries' versions,
+// --planner selects another motion planner; bad assignments are one line.
+TEST_F(Cli, ParamSetsADeclaredParameterAndTheHeaderShowsIt) {
+  generate("i.json", 12, 2);
+  const Result limited = duet("run --instances i.json --motion none --param search.node_limit=3 --no-progress --out p.jsonl");
+  ASSERT_EQ(limited.status, 0) << limited.err;
+  const std::vector<std::string> lines = comparable("p.jsonl");
+  const json header = json::parse(lines[0])["header"];
+  EXPECT_EQ(header["methods"][0]["parameters"], json({{"node_limit", 3}}));
+  EXPECT_EQ(header["methods"][1]["parameters"], json::object());
+  for (const char* lib : {"ompl", "fcl", "ceres", "eigen", "cgal", "nlohmann_json", "cli11"})
+    EXPECT_TRUE(header["libraries"][lib].is_string()) << lib;
+  int search_limited = 0;
+  for (std::size_t i = 1; i < lines.size(); ++i) {
+    const json r = json::parse(lines[i]);
+    if (r["method"] == "search") search_limited += r["failure"] == "search limit";
+  }
+  EXPECT_EQ(search_limited, 2);  // three nodes cannot reach any target
+
+  const Result other = duet("run --instances i.json --planner kpiece1 --param kpiece1.goal_bias=0.1 --methods greedy "
+                            "--no-progress --out k.jsonl");
+  ASSERT_EQ(other.status, 0) << other.err;
+  const json k = json::parse(comparable("k.jsonl")[0])["header"]["parameters"];
+  EXPECT_EQ(k["motion"], "kpiece1");
+  EXPECT_EQ(k["planner"]["name"], "kpiece1");
+  EXPECT_EQ(k["planner"]["parameters"]["goal_bias"], 0.1);
+  EXPECT_EQ(k["planner"]["parameters"]["max_iterations"], 20000);
+
+  expect_bad("run --instances i.json --param search.nope=1 --out out.jsonl", "--param: (document): search.nope=1: unknown parameter \"nope\"");
+  expect_bad("run --instances i.json --param search.node_limit=1.5 --out out.jsonl", "is not an integer");
+  expect_bad("run --instances i.json --param search.node_limit=0 --out out.jsonl", "node_limit");
+  expect_bad("run --instances i.json --param mine.x=1 --out out.jsonl", "\"mine\" is neither a method");
+  expect_bad("run --instances i.json --motion none --param rrtconnect.range=1 --out out.jsonl", "is not the run's");
+  expect_bad("run --instances i.json --planner bitrrt --motion rrtconnect --out out.jsonl", "contradicts --motion");
+  expect_bad("run --instances i.json --motion prm --out out.jsonl", "unknown motion planner \"prm\"");
+}
+
 TEST_F(Cli, RunWritesTheDesignKeys) {
   generate("i.json", 12, 2);
   ASSERT_EQ(duet("run --instances i.json --motion none --out r.jsonl").status, 0);

@@ -143,7 +143,7 @@ TEST(Parameters, SearchFailsWithSearchLimitBeyondItsNodeLimit) {
   p.set("node_limit", "3");
   const Decision limited = make_search(0, p)->decide(state);
   EXPECT_TRUE(limited.tasks.empty());
-  EXPECT_EQ(limited.failure, "search limit");
+  EXPECT_EQ(limited.failure.kind, Failure::search_limit);
 }
 
 }  // namespace
