@@ -137,7 +137,7 @@ json results_schema() {
           {"failures", failures},
           {"replan_causes", causes},
           {"blockers", blockers},
-          {"motion_none", "none"},
+          {"motion_none", kTaskLevel},
           {"actions", {"pick", "standby", "place"}}};
 }
 

@@ -24,7 +24,7 @@ namespace {
 
 RunOptions run_options(const SweepOptions& options) {
   RunOptions run = options.run;
-  run.motion = options.motion == "none" ? MotionMode::none : MotionMode::planned;
+  run.motion = motion_mode(options.motion);
   if (run.motion == MotionMode::planned) run.planner.planner = options.motion;
   return run;
 }
@@ -99,7 +99,7 @@ ResultsHeader results_header(const InstanceSet& set, const SweepOptions& options
     h.methods.push_back({info->name, info->label, info->offline, method_values(options, *info).to_json()});
   }
   h.motion = options.motion;
-  if (options.motion != "none") {
+  if (motion_mode(options.motion) == MotionMode::planned) {
     const RunOptions run = run_options(options);
     h.planner = {{"name", run.planner.planner}, {"parameters", resolved_parameters(run.planner).to_json()}};
   }
@@ -119,7 +119,7 @@ namespace {
 
 // Everything but the files: checked before anything is read or written.
 void check_options(const SweepOptions& options) {
-  if (options.motion != "none" && !find_planner(options.motion))
+  if (motion_mode(options.motion) == MotionMode::planned && !find_planner(options.motion))
     throw InputError("--motion", "", "unknown motion planner \"" + options.motion + "\" (known: none, " + planner_names() + ")");
   if (options.workers < 1 || options.workers > 256) throw InputError("--workers", "", "expected 1 to 256");
   if (options.shard.count < 1 || options.shard.index < 0 || options.shard.index >= options.shard.count)
@@ -129,7 +129,7 @@ void check_options(const SweepOptions& options) {
     if (!find_allocator(m)) throw InputError("--methods", "", "unknown method \"" + m + "\"");
   if (!(std::isfinite(options.run.time_limit_s) && options.run.time_limit_s > 0.0))
     throw InputError("--time-limit", "", "expected a finite positive number of seconds");
-  if (!options.trajectories.empty() && options.motion == "none")
+  if (!options.trajectories.empty() && motion_mode(options.motion) == MotionMode::none)
     throw InputError("--trajectories", "", "needs motion (not --motion none)");
 }
 

@@ -33,6 +33,14 @@ constexpr std::array<std::pair<Blocker, std::string_view>, 3> kBlockerNames{{
     {Blocker::self, "self"},
 }};
 
+constexpr std::array<std::pair<MotionStatus, std::string_view>, 5> kMotionStatusNames{{
+    {MotionStatus::solved, "solved"},
+    {MotionStatus::start_in_collision, "start in collision"},
+    {MotionStatus::goal_in_collision, "goal in collision"},
+    {MotionStatus::no_path_in_budget, "no path in budget"},
+    {MotionStatus::no_path_in_time, "no path in time"},
+}};
+
 template <class Table, class E>
 std::string_view name_in(const Table& table, E value) {
   for (const auto& [v, name] : table)
@@ -59,6 +67,7 @@ std::vector<E> values_of(const Table& table) {
 std::string_view failure_name(Failure kind) { return name_in(kFailureNames, kind); }
 std::string_view replan_cause_name(ReplanCause cause) { return name_in(kCauseNames, cause); }
 std::string_view blocker_name(Blocker blocker) { return name_in(kBlockerNames, blocker); }
+std::string_view motion_status_name(MotionStatus status) { return name_in(kMotionStatusNames, status); }
 
 std::string failure_text(const RunFailure& failure) {
   return std::string(failure_name(failure.kind)) + failure.detail;
@@ -87,6 +96,10 @@ const std::vector<Failure>& all_failures() {
 }
 const std::vector<ReplanCause>& all_replan_causes() {
   static const std::vector<ReplanCause> values = values_of<ReplanCause>(kCauseNames);
+  return values;
+}
+const std::vector<MotionStatus>& all_motion_statuses() {
+  static const std::vector<MotionStatus> values = values_of<MotionStatus>(kMotionStatusNames);
   return values;
 }
 const std::vector<Blocker>& all_blockers() {

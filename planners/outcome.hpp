@@ -47,14 +47,23 @@ enum class ReplanCause {
 /// What a colliding IK solution touched first, besides a present object.
 enum class Blocker { shelf, other_arm, self };
 
+/// How a motion-planner query ended (MotionResult).
+enum class MotionStatus { solved, start_in_collision, goal_in_collision, no_path_in_budget, no_path_in_time };
+
 /// Task level ("none": every task executable unless a failure model says
 /// otherwise) or with motion planning (named by the motion planner).
 enum class MotionMode { none, planned };
+/// The name of MotionMode::none on the command line and in results headers
+/// ("motion"); planned runs are named by their motion planner.
+inline constexpr const char* kTaskLevel = "none";
+/// The mode a command-line or header name stands for.
+inline MotionMode motion_mode(std::string_view name) { return name == kTaskLevel ? MotionMode::none : MotionMode::planned; }
 
 // Names: one table per enum.
 std::string_view failure_name(Failure kind);          // "time limit", "no lift", "internal error", ...
 std::string_view replan_cause_name(ReplanCause cause);  // "unreachable", "collision", "no_path", "injected"
 std::string_view blocker_name(Blocker blocker);         // "shelf", "other_arm", "self"
+std::string_view motion_status_name(MotionStatus status);  // "solved", "start in collision", "no path in budget", ...
 
 /// The record's text: the name, then the detail.
 std::string failure_text(const RunFailure& failure);
@@ -68,5 +77,6 @@ std::optional<Blocker> parse_blocker(std::string_view name);
 const std::vector<Failure>& all_failures();
 const std::vector<ReplanCause>& all_replan_causes();
 const std::vector<Blocker>& all_blockers();
+const std::vector<MotionStatus>& all_motion_statuses();
 
 }  // namespace duet

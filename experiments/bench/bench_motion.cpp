@@ -212,7 +212,7 @@ void BM_MotionTwoArms(benchmark::State& state, const std::string& planner_name) 
       ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
       solved += r.success;
       ++total;
-      if (!r.success) state.SetLabel(r.failure);
+      if (!r.success) state.SetLabel(std::string(motion_status_name(r.status)));
     }
   }
   report(state, ms, solved, total);

@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "planners/outcome.hpp"
 #include "planners/motion/collision_world.hpp"
 #include "planners/parameters.hpp"
 
@@ -53,7 +54,7 @@ struct MotionResult {
   bool success = false;
   JointPath path;
   int iterations = 0;        // planner iterations used (the budget's unit)
-  std::string failure;       // "start in collision", "goal in collision", "no path in budget", "no path in time"
+  MotionStatus status = MotionStatus::no_path_in_budget;  // solved iff success
 };
 
 /// Upper bound of how far any point of an arm (a carried object included)

@@ -185,7 +185,7 @@ class StepPlanner {
     MotionResult result = planner_->plan(main);
     if (!result.success) {
       if (pick) return pick_failure(ReplanCause::no_path);
-      Execution e = failed(Failure::no_motion, " for step " + std::to_string(s) + " (" + result.failure + ")");
+      Execution e = failed(Failure::no_motion, " for step " + std::to_string(s) + " (" + std::string(motion_status_name(result.status)) + ")");
       e.motion_queries = 1;
       return e;
     }

@@ -102,6 +102,11 @@ TEST(Names, EveryNameRoundTrips) {
   for (ReplanCause c : all_replan_causes()) EXPECT_EQ(parse_replan_cause(replan_cause_name(c)), c);
   for (Blocker b : all_blockers()) EXPECT_EQ(parse_blocker(blocker_name(b)), b);
   EXPECT_FALSE(parse_replan_cause("ik"));
+  std::set<std::string_view> statuses;
+  for (MotionStatus m : all_motion_statuses()) statuses.insert(motion_status_name(m));
+  EXPECT_EQ(statuses.size(), all_motion_statuses().size());
+  EXPECT_EQ(motion_mode(kTaskLevel), MotionMode::none);
+  EXPECT_EQ(motion_mode("rrtconnect"), MotionMode::planned);
 }
 
 TEST(Schema, ReaderRefusesWhatTheWriterNeverWrites) {

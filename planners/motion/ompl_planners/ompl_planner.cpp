@@ -142,16 +142,17 @@ MotionResult OmplMotionPlanner::plan(const MotionQuery& query) const {
     goal.insert(goal.end(), query.goal[k].begin(), query.goal[k].end());
   }
   if (!check.valid(start.data())) {
-    result.failure = "start in collision";
+    result.status = MotionStatus::start_in_collision;
     return result;
   }
   if (!check.valid(goal.data())) {
-    result.failure = "goal in collision";
+    result.status = MotionStatus::goal_in_collision;
     return result;
   }
   // The direct motion first: many standby moves need no search.
   if (check.segment(start.data(), goal.data(), common.resolution_m)) {
     result.success = true;
+    result.status = MotionStatus::solved;
     result.path.waypoints = {start, goal};
     return result;
   }
@@ -190,13 +191,14 @@ MotionResult OmplMotionPlanner::plan(const MotionQuery& query) const {
   const ob::PlannerStatus status = planner->solve(ptc);
   result.iterations = std::min(iterations, max_iterations);
   if (status != ob::PlannerStatus::EXACT_SOLUTION) {
-    result.failure = iterations > max_iterations ? "no path in budget" : "no path in time";
+    result.status = iterations > max_iterations ? MotionStatus::no_path_in_budget : MotionStatus::no_path_in_time;
     return result;
   }
   auto* path = pdef->getSolutionPath()->as<og::PathGeometric>();
   std::vector<std::vector<double>> waypoints;
   for (const ob::State* st : path->getStates()) waypoints.emplace_back(values(st), values(st) + dim);
   result.success = true;
+  result.status = MotionStatus::solved;
   result.path.waypoints =
       shortcut(std::move(waypoints), check, parameters().integer("shortcut_attempts"), common.resolution_m);
   return result;

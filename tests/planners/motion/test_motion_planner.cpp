@@ -92,7 +92,7 @@ MotionQuery two_arm_query(const Scene& scene, const PickProblem& a, const PickPr
 }
 
 void expect_dense_valid(const MotionPlanner& planner, const MotionQuery& q, const MotionResult& r) {
-  ASSERT_TRUE(r.success) << r.failure;
+  ASSERT_TRUE(r.success) << motion_status_name(r.status);
   ASSERT_GE(r.path.waypoints.size(), 2u);
   std::vector<double> start, goal;
   for (std::size_t k = 0; k < q.robots.size(); ++k) {
@@ -183,7 +183,7 @@ TEST(MotionPlanner, StartOrGoalInCollisionIsReported) {
   q.exempt.clear();  // without the pick exemption the grasp touches the target
   const MotionResult r = planner->plan(q);
   EXPECT_FALSE(r.success);
-  EXPECT_EQ(r.failure, "goal in collision");
+  EXPECT_EQ(r.status, MotionStatus::goal_in_collision);
 }
 
 // The two-arm queries of two_arm_problems() whose start and goal are free
@@ -281,14 +281,14 @@ TEST(MotionPlanner, DeclaredParametersReachThePlanner) {
     p.set("max_iterations", "1");
     const MotionResult r = make_motion_planner(info.name, world, {}, p)->plan(q);
     EXPECT_FALSE(r.success) << info.name;
-    EXPECT_EQ(r.failure, "no path in budget") << info.name;
+    EXPECT_EQ(r.status, MotionStatus::no_path_in_budget) << info.name;
     EXPECT_EQ(r.iterations, 1) << info.name;
 
     ParameterValues shorter = planner_parameters(info);
     shorter.set("range", "0.1");
     const MotionResult a = make_motion_planner(info.name, world, {}, {})->plan(q);
     const MotionResult b = make_motion_planner(info.name, world, {}, shorter)->plan(q);
-    EXPECT_TRUE(a.success) << info.name << ": " << a.failure;
+    EXPECT_TRUE(a.success) << info.name << ": " << motion_status_name(a.status);
     EXPECT_TRUE(a.iterations != b.iterations || a.path.waypoints != b.path.waypoints) << info.name;
   }
 }
@@ -324,7 +324,7 @@ TEST_P(EveryPlanner, SolvesTwoArmSearchQueriesCollisionFreeInsideTheLimits) {
     const auto planner = make_motion_planner(GetParam(), world, {}, {});
     const MotionResult r = planner->plan(sq.query);
     // All four solve within the default budgets (deterministically).
-    ASSERT_TRUE(r.success) << r.failure;
+    ASSERT_TRUE(r.success) << motion_status_name(r.status);
     EXPECT_GE(r.path.waypoints.size(), 3u);  // a search, not the direct motion
     expect_dense_valid(*planner, sq.query, r);
     expect_inside_limits(r);
@@ -355,7 +355,7 @@ TEST_P(EveryPlanner, SameQueryAndSeedSamePathWhateverRanBeforeAndOnAnyThread) {
       make_motion_planner(name, world, {}, {})->plan(pick_query(scene, picks.front(), 5));
   };
   const std::vector<MotionResult> first = plan_all(GetParam());
-  ASSERT_TRUE(first.front().success) << first.front().failure;
+  ASSERT_TRUE(first.front().success) << motion_status_name(first.front().status);
   const auto expect_same = [&](const std::vector<MotionResult>& again, const char* when) {
     ASSERT_EQ(again.size(), first.size());
     for (std::size_t i = 0; i < first.size(); ++i) {
