@@ -7,7 +7,18 @@
 #include <string_view>
 #include <vector>
 
+#include "planners/parameters.hpp"
+
 namespace duet {
+
+/// What every entry of a registry says of itself; registries add their
+/// factory and their own facts.
+struct NamedEntry {
+  std::string name;         // as on the command line: "search", "rrtconnect"
+  std::string label;        // as in tables: "SEARCH", "RRTConnect"
+  std::string description;
+  std::vector<ParameterSpec> parameters;  // declared parameters, for --param and the results header
+};
 
 /// The entry called `name`, or nullptr.
 template <typename Info>

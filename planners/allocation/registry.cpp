@@ -20,7 +20,8 @@ namespace duet {
 DUET_ALLOCATORS(DUET_DECLARE_FACTORY)
 
 const std::vector<AllocatorInfo>& allocator_registry() {
-#define DUET_ENTRY(name, label, offline, description) {#name, label, offline, description, name##_parameters(), make_##name},
+#define DUET_ENTRY(name, label, offline, description) \
+  {{#name, label, description, name##_parameters()}, offline, make_##name},
   static const std::vector<AllocatorInfo> registry{DUET_ALLOCATORS(DUET_ENTRY)};
   return registry;
 }

@@ -15,18 +15,15 @@
 #include <vector>
 
 #include "planners/allocation/allocator.hpp"
+#include "planners/named_registry.hpp"
 #include "planners/parameters.hpp"
 
 namespace duet {
 
 using AllocatorFactory = std::unique_ptr<Allocator> (*)(std::uint64_t run_seed, const ParameterValues& parameters);
 
-struct AllocatorInfo {
-  std::string name;         // as on the command line: "search"
-  std::string label;        // as in the paper's tables: "SEARCH"
-  bool offline = false;     // plans every task before execution (paper §IV-C)
-  std::string description;
-  std::vector<ParameterSpec> parameters;  // declared parameters, for --param and the results header
+struct AllocatorInfo : NamedEntry {  // name and label as in the paper's tables
+  bool offline = false;               // plans every task before execution (paper §IV-C)
   AllocatorFactory create = nullptr;
 };
 

@@ -19,7 +19,7 @@ namespace duet {
 DUET_MOTION_PLANNERS(DUET_DECLARE_PLANNER)
 
 const std::vector<PlannerInfo>& planner_registry() {
-#define DUET_PLANNER_ENTRY(name, label, description) {#name, label, description, name##_parameters(), make_##name},
+#define DUET_PLANNER_ENTRY(name, label, description) {{#name, label, description, name##_parameters()}, make_##name},
   static const std::vector<PlannerInfo> registry{DUET_MOTION_PLANNERS(DUET_PLANNER_ENTRY)};
   return registry;
 }

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "planners/motion/motion_planner.hpp"
+#include "planners/named_registry.hpp"
 #include "planners/parameters.hpp"
 
 namespace duet {
@@ -23,11 +24,7 @@ namespace duet {
 using MotionPlannerFactory = std::unique_ptr<MotionPlanner> (*)(const CollisionWorld& world,
                                                                 MotionPlannerOptions options);
 
-struct PlannerInfo {
-  std::string name;         // as on the command line: "rrtconnect"
-  std::string label;        // as in OMPL and in tables: "RRTConnect"
-  std::string description;
-  std::vector<ParameterSpec> parameters;  // declared parameters, for --param and the results header
+struct PlannerInfo : NamedEntry {  // label as in OMPL
   MotionPlannerFactory create = nullptr;
 };
 
