@@ -14,7 +14,7 @@ namespace {
 // radius, held at 0.08 m) included.  Joint j turning by dq moves every point
 // beyond it by at most lever_j * |dq| (chord <= arc), so the sum bounds the
 // displacement of every point.
-constexpr double kLever[7] = {1.35, 1.35, 1.05, 0.95, 0.55, 0.50, 0.25};
+constexpr double kLever[kJoints] = {1.35, 1.35, 1.05, 0.95, 0.55, 0.50, 0.25};
 
 const PlannerInfo& planner_or_throw(const std::string& name) {
   const PlannerInfo* info = find_planner(name);
@@ -36,7 +36,7 @@ ParameterValues parameters_for(const PlannerInfo& info, const ParameterValues& p
 
 double displacement_bound(const double* dq) {
   double sum = 0.0;
-  for (int j = 0; j < 7; ++j) sum += kLever[j] * std::abs(dq[j]);
+  for (int j = 0; j < kJoints; ++j) sum += kLever[j] * std::abs(dq[j]);
   return sum;
 }
 

@@ -58,9 +58,9 @@ std::optional<JointVector> NumericIkSolver::solve_from(int robot, const Eigen::I
       q == seed && p0 <= options_.position_tolerance && a0 <= options_.angle_tolerance)
     return q;
   ceres::Problem problem;
-  auto* cost = new ceres::AutoDiffCostFunction<PoseResidual, 12, 7>(new PoseResidual{target.translation(), target.linear()});
+  auto* cost = new ceres::AutoDiffCostFunction<PoseResidual, 12, kJoints>(new PoseResidual{target.translation(), target.linear()});
   problem.AddResidualBlock(cost, nullptr, q.data());
-  for (int i = 0; i < 7; ++i) {
+  for (int i = 0; i < kJoints; ++i) {
     problem.SetParameterLowerBound(q.data(), i, panda::kLower[static_cast<std::size_t>(i)] + m);
     problem.SetParameterUpperBound(q.data(), i, panda::kUpper[static_cast<std::size_t>(i)] - m);
   }

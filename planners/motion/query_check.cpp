@@ -7,14 +7,14 @@
 namespace duet {
 
 QueryCheck::QueryCheck(const CollisionWorld& world, const MotionQuery& query)
-    : world_(world), query_(query), scratch_(7 * query.robots.size()) {
+    : world_(world), query_(query), scratch_(kJoints * query.robots.size()) {
   for (int r : query.robots) arms_.push_back(ArmPose{r, {}});
   arms_.insert(arms_.end(), query.fixed.begin(), query.fixed.end());
 }
 
 bool QueryCheck::valid(const double* v) const {
   for (std::size_t k = 0; k < query_.robots.size(); ++k)
-    for (std::size_t j = 0; j < 7; ++j) arms_[k].q[j] = v[7 * k + j];
+    for (std::size_t j = 0; j < kJoints; ++j) arms_[k].q[j] = v[kJoints * k + j];
   return world_.valid(arms_, query_.exempt);
 }
 
@@ -22,8 +22,8 @@ bool QueryCheck::valid(const double* v) const {
 int QueryCheck::check_count(const double* a, const double* b, double step) const {
   double bound = 0.0;
   for (std::size_t k = 0; k < query_.robots.size(); ++k) {
-    double dq[7];
-    for (std::size_t j = 0; j < 7; ++j) dq[j] = b[7 * k + j] - a[7 * k + j];
+    double dq[kJoints];
+    for (std::size_t j = 0; j < kJoints; ++j) dq[j] = b[kJoints * k + j] - a[kJoints * k + j];
     bound = std::max(bound, displacement_bound(dq));
   }
   return std::max(1, static_cast<int>(std::ceil(bound / step)));

@@ -23,7 +23,7 @@ class QueryCheck {
   /// last valid check (1 if all are valid).
   double valid_fraction(const double* a, const double* b, double step) const;
 
-  std::size_t dimension() const { return 7 * query_.robots.size(); }
+  std::size_t dimension() const { return kJoints * query_.robots.size(); }  // a stacked configuration
 
  private:
   int check_count(const double* a, const double* b, double step) const;

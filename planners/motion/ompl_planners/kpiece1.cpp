@@ -53,7 +53,7 @@ class SeededKPIECE1 final : public og::KPIECE1 {
 std::shared_ptr<ob::Planner> build(const ob::SpaceInformationPtr& si, std::uint64_t seed) {
   auto planner = std::make_shared<SeededKPIECE1>(si, seed);
   std::vector<unsigned> joints;
-  for (unsigned first = 0; first < si->getStateDimension(); first += 7) joints.insert(joints.end(), {first, first + 1});
+  for (unsigned first = 0; first < si->getStateDimension(); first += kJoints) joints.insert(joints.end(), {first, first + 1});
   planner->setProjectionEvaluator(
       std::make_shared<ob::RealVectorOrthogonalProjectionEvaluator>(si->getStateSpace(), joints));
   return planner;

@@ -134,7 +134,7 @@ MotionResult OmplMotionPlanner::plan(const MotionQuery& query) const {
   const int max_iterations = parameters().integer("max_iterations");
   MotionResult result;
   result.path.robots = query.robots;
-  const unsigned dim = static_cast<unsigned>(7 * query.robots.size());
+  const unsigned dim = static_cast<unsigned>(kJoints * query.robots.size());  // a stacked configuration
   const QueryCheck check(world(), query);
   std::vector<double> start, goal;
   for (std::size_t k = 0; k < query.robots.size(); ++k) {
@@ -160,8 +160,8 @@ MotionResult OmplMotionPlanner::plan(const MotionQuery& query) const {
   auto space = std::make_shared<ob::RealVectorStateSpace>(dim);
   ob::RealVectorBounds bounds(dim);
   for (unsigned i = 0; i < dim; ++i) {
-    bounds.setLow(i, panda::kLower[i % 7] + panda::kPlanningLimitMargin);
-    bounds.setHigh(i, panda::kUpper[i % 7] - panda::kPlanningLimitMargin);
+    bounds.setLow(i, panda::kLower[i % kJoints] + panda::kPlanningLimitMargin);
+    bounds.setHigh(i, panda::kUpper[i % kJoints] - panda::kPlanningLimitMargin);
   }
   space->setBounds(bounds);
   const std::uint64_t sampler_seed = derive_seed(query.seed, 1);
