@@ -31,7 +31,7 @@ const AllocatorInfo& allocator_or_throw(const std::string& method) {
 std::unique_ptr<Executor> make_executor(const Scene& scene, const Instance& instance, const RunOptions& options,
                                         std::uint64_t seed) {
   if (options.motion == MotionMode::planned) return std::make_unique<MotionExecutor>(scene, instance, options, seed);
-  return std::make_unique<TaskExecutor>(instance, scene, options.feasible);
+  return std::make_unique<TaskExecutor>(instance, options.feasible);
 }
 
 RunRecord run_pipeline(const Scene& scene, const Instance& instance, const std::string& method,
@@ -55,6 +55,7 @@ RunRecord run_pipeline(const Scene& scene, const Instance& instance, const std::
   state.failed.assign(scene.robot_count(), ObjectSet{});
   std::vector<Task> decided;  // the allocator's tasks not given up by a replan
   bool retrieved = false;
+  double trapezoid = 0.0;  // the executed steps with the stop-and-go baseline
   const auto target_decided = [&] { return !decided.empty() && decided.back().object == clutter.target(); };
   const auto over_time = [&] {
     if (seconds_since(start) <= options.time_limit_s) return false;
@@ -108,7 +109,7 @@ RunRecord run_pipeline(const Scene& scene, const Instance& instance, const std::
         case Execution::Kind::executed:
           if (e.duration_s) {
             record.step_durations_s.push_back(*e.duration_s);
-            record.makespan_trapezoid_s = record.makespan_trapezoid_s.value_or(0.0) + e.trapezoid_s;
+            trapezoid += e.trapezoid_s;
           }
           if (e.motion) record.motions.push_back(std::move(*e.motion));
           // The task's object is out of the clutter (DESIGN §7: its carrying standby).
@@ -134,8 +135,7 @@ RunRecord run_pipeline(const Scene& scene, const Instance& instance, const std::
     double makespan = 0.0;  // the sum of the executed steps' durations (DESIGN §9)
     for (double d : record.step_durations_s) makespan += d;
     record.makespan_s = makespan;
-  } else {
-    record.makespan_trapezoid_s.reset();
+    record.makespan_trapezoid_s = trapezoid;
   }
   record.tamp_time_s = seconds_since(start);
   if (record.success && record.tamp_time_s > options.time_limit_s) {  // retrieved, but too late

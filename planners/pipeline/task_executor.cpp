@@ -4,7 +4,7 @@
 
 namespace duet {
 
-TaskExecutor::TaskExecutor(const Instance& instance, const Scene&, Feasibility feasible)
+TaskExecutor::TaskExecutor(const Instance& instance, Feasibility feasible)
     : instance_(instance), feasible_(std::move(feasible)) {}
 
 void TaskExecutor::add(const std::vector<Task>& tasks) { decided_.insert(decided_.end(), tasks.begin(), tasks.end()); }

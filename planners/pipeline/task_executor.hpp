@@ -15,7 +15,7 @@ namespace duet {
 class TaskExecutor final : public Executor {
  public:
   using Feasibility = std::function<bool(const Task& task, int attempt)>;
-  TaskExecutor(const Instance& instance, const Scene& scene, Feasibility feasible);
+  TaskExecutor(const Instance& instance, Feasibility feasible);
 
   void add(const std::vector<Task>& tasks) override;
   bool ready() const override { return next_ < decided_.size(); }
