@@ -3,6 +3,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -49,11 +50,38 @@ constexpr bool is_safe_file_name(std::string_view name) {
   return true;
 }
 
+/// What the sampler's draws became (DESIGN §4).  Redraws select instances:
+/// many infeasible draws bias a set toward sparse shelves, so every generated
+/// set records them.  total = accepted + infeasible + trivial + no_target +
+/// unplaced.
+struct DrawCounts {
+  std::int64_t total = 0;
+  std::int64_t accepted = 0;
+  std::int64_t infeasible = 0;  // no robot has a plan
+  std::int64_t trivial = 0;     // a robot reaches the target directly
+  std::int64_t no_target = 0;   // no object inside every workspace and the target region
+  std::int64_t unplaced = 0;    // the objects did not fit without overlap
+  DrawCounts& operator+=(const DrawCounts& o);
+  double fraction(std::int64_t part) const { return total > 0 ? static_cast<double>(part) / static_cast<double>(total) : 0.0; }
+  friend bool operator==(const DrawCounts&, const DrawCounts&) = default;
+};
+
+inline DrawCounts& DrawCounts::operator+=(const DrawCounts& o) {
+  total += o.total;
+  accepted += o.accepted;
+  infeasible += o.infeasible;
+  trivial += o.trivial;
+  no_target += o.no_target;
+  unplaced += o.unplaced;
+  return *this;
+}
+
 /// How an instance set was drawn (absent for hand-made sets).
 struct GeneratorInfo {
   std::uint64_t seed = 0;
   int objects = 0;
   int count = 0;
+  std::optional<DrawCounts> draws;  // absent in files of the first version
   friend bool operator==(const GeneratorInfo&, const GeneratorInfo&) = default;
 };
 

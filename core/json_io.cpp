@@ -222,6 +222,7 @@ json scene_to_json(const Scene& s) {
                   {"acceleration_scaling", s.limits.acceleration_scaling}}},
       {"gripper", {{"close_s", s.gripper.close_s}, {"open_s", s.gripper.open_s}}},
       {"workspace", workspace_to_json(s.workspace)},
+      {"target_region", {{"y_min", s.target_region.y_min}, {"y_max", s.target_region.y_max}}},
   };
 }
 
@@ -303,6 +304,14 @@ Scene scene_from_json(const JsonCursor& c) {
     }
   } else {
     ws.at("kind").fail("unknown workspace model (known: reach_grid, planar_reach)");
+  }
+  // Absent in files of the first version: the whole shelf.
+  s.target_region = TargetRegion{0.0, s.shelf.depth};
+  if (c.has("target_region")) {
+    const JsonCursor tr = c.at("target_region");
+    s.target_region = TargetRegion{tr.at("y_min").non_negative(), tr.at("y_max").positive()};
+    if (s.target_region.y_max > s.shelf.depth) tr.at("y_max").fail("beyond the shelf's depth (" + json(s.shelf.depth).dump() + ")");
+    if (!(s.target_region.y_min < s.target_region.y_max)) tr.at("y_min").fail("must be below y_max");
   }
   validate_scene(s, c.file(), c.pointer());
   return s;
@@ -419,10 +428,15 @@ Instance instance_from_json(const JsonCursor& c, const Scene& scene) {
 json instances_to_json(const InstanceSet& set) {
   json instances = json::array();
   for (const Instance& inst : set.instances) instances.push_back(instance_to_json(inst));
+  json generator = {{"seed", set.generator.seed}, {"objects", set.generator.objects}, {"count", set.generator.count}};
+  if (const auto& d = set.generator.draws)
+    generator["draws"] = {{"total", d->total},         {"accepted", d->accepted},   {"infeasible", d->infeasible},
+                          {"trivial", d->trivial},     {"no_target", d->no_target}, {"unplaced", d->unplaced},
+                          {"infeasible_fraction", d->fraction(d->infeasible)},
+                          {"trivial_fraction", d->fraction(d->trivial)}};
   return json{{"format", kInstancesFormat},
               {"scene", scene_to_json(set.scene)},
-              {"generator", {{"seed", set.generator.seed}, {"objects", set.generator.objects},
-                             {"count", set.generator.count}}},
+              {"generator", generator},
               {"instances", instances}};
 }
 
@@ -436,6 +450,21 @@ InstanceSet instances_from_json(const JsonCursor& c) {
   set.generator.seed = gen.at("seed").unsigned_integer();
   set.generator.objects = static_cast<int>(gen.at("objects").integer(0, kMaxObjects));
   set.generator.count = static_cast<int>(gen.at("count").integer(0, 100000000));
+  if (gen.has("draws")) {
+    const JsonCursor d = gen.at("draws");
+    constexpr std::int64_t kMaxDraws = std::int64_t{1} << 52;
+    DrawCounts draws{d.at("total").integer(0, kMaxDraws),     d.at("accepted").integer(0, kMaxDraws),
+                     d.at("infeasible").integer(0, kMaxDraws), d.at("trivial").integer(0, kMaxDraws),
+                     d.at("no_target").integer(0, kMaxDraws),  d.at("unplaced").integer(0, kMaxDraws)};
+    if (draws.accepted + draws.infeasible + draws.trivial + draws.no_target + draws.unplaced != draws.total)
+      d.at("total").fail("is not the sum of accepted, infeasible, trivial, no_target and unplaced");
+    for (const char* key : {"infeasible_fraction", "trivial_fraction"}) {
+      const double found = d.at(key).number();
+      const double expected = draws.fraction(std::string(key) == "trivial_fraction" ? draws.trivial : draws.infeasible);
+      if (found != expected) d.at(key).fail("disagrees with the counts (expected " + json(expected).dump() + ")");
+    }
+    set.generator.draws = draws;
+  }
   const JsonCursor list = c.at("instances");
   const std::size_t count = list.array_size();
   if (count == 0) list.fail("expected at least one instance");

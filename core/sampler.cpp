@@ -73,26 +73,50 @@ std::string instance_defect(const Scene& scene, const Instance& instance) {
   return any_plan ? "" : "infeasible";
 }
 
-Instance draw_instance(const Scene& scene, int objects, std::uint64_t seed, int index) {
+std::string describe_draws(const DrawCounts& d) {
+  char text[200];
+  std::snprintf(text, sizeof text, "%lld draws for %lld instances: %.1f %% infeasible, %.1f %% trivial, %.1f %% without a target",
+                static_cast<long long>(d.total), static_cast<long long>(d.accepted), 100.0 * d.fraction(d.infeasible),
+                100.0 * d.fraction(d.trivial), 100.0 * d.fraction(d.no_target));
+  std::string line = text;
+  if (d.unplaced > 0) line += ", " + std::to_string(d.unplaced) + " overfull";
+  return line;
+}
+
+Instance draw_instance(const Scene& scene, int objects, std::uint64_t seed, int index, DrawCounts* draws) {
   Instance inst;
   inst.seed = instance_stream_seed(seed, objects, index);
   char id[96];
   std::snprintf(id, sizeof id, "n%d-s%llu-%04d", objects, static_cast<unsigned long long>(seed),
                 index);
   inst.id = id;
+  DrawCounts local;
+  DrawCounts& count = draws != nullptr ? *draws : local;
   RandomStream rng(inst.seed);
   for (int attempt = 0; attempt < kAttempts; ++attempt) {
-    if (!place_objects(scene, objects, rng, inst.objects)) continue;
+    ++count.total;
+    if (!place_objects(scene, objects, rng, inst.objects)) {
+      ++count.unplaced;
+      continue;
+    }
     std::vector<int> candidates;
     for (const Object& o : inst.objects) {
-      bool everywhere = true;
+      bool everywhere = scene.target_region.contains(o.centre());
       for (const RobotSetup& r : scene.robots)
         everywhere = everywhere && in_workspace(scene, r.id, o.centre());
       if (everywhere) candidates.push_back(o.id);
     }
-    if (candidates.empty()) continue;
+    if (candidates.empty()) {
+      ++count.no_target;
+      continue;
+    }
     inst.target = candidates[rng.uniform_index(candidates.size())];
-    if (instance_defect(scene, inst).empty()) return inst;
+    const std::string defect = instance_defect(scene, inst);
+    if (defect.empty()) {
+      ++count.accepted;
+      return inst;
+    }
+    ++(defect == "trivial" ? count.trivial : count.infeasible);
   }
   throw SamplingError("could not draw instance " + std::to_string(index) + " with " +
                       std::to_string(objects) + " objects in " + std::to_string(kAttempts) +
@@ -102,8 +126,8 @@ Instance draw_instance(const Scene& scene, int objects, std::uint64_t seed, int 
 InstanceSet generate_instances(const Scene& scene, int objects, int count, std::uint64_t seed) {
   InstanceSet set;
   set.scene = scene;
-  set.generator = GeneratorInfo{seed, objects, count};
-  for (int i = 0; i < count; ++i) set.instances.push_back(draw_instance(scene, objects, seed, i));
+  set.generator = GeneratorInfo{seed, objects, count, DrawCounts{}};
+  for (int i = 0; i < count; ++i) set.instances.push_back(draw_instance(scene, objects, seed, i, &*set.generator.draws));
   return set;
 }
 

@@ -171,10 +171,19 @@ Scene three_scene() {
 
 }  // namespace
 
-std::vector<std::string> scene_preset_names() { return {"paper", "three"}; }
+// The first preset, kept under its own name (issue 11): every file made
+// before the calibration of DESIGN §14 was drawn in it as "paper".
+Scene paper_v1_scene() {
+  Scene s = paper_scene();
+  s.name = "paper-v1";
+  return s;
+}
+
+std::vector<std::string> scene_preset_names() { return {"paper", "paper-v1", "three"}; }
 
 std::optional<Scene> scene_preset(std::string_view name) {
   if (name == "paper") return paper_scene();
+  if (name == "paper-v1") return paper_v1_scene();
   if (name == "three") return three_scene();
   return std::nullopt;
 }

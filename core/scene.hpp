@@ -40,7 +40,7 @@ struct RobotSetup {
 /// Surrogate of the gripper for the T-graph (DESIGN §5): an edge is blocked by
 /// object k when the segment passes closer than r_k + gripper_radius + margin.
 struct TGraphParams {
-  double gripper_radius = 0.060;  // calibrated: paper_results/calibration
+  double gripper_radius = 0.060;  // calibrated: paper_results/paper-v1/calibration
   double margin = 0.005;
   friend bool operator==(const TGraphParams&, const TGraphParams&) = default;
 };
@@ -53,6 +53,17 @@ struct ObjectRanges {
   double height_max = 0.20;
   double gap = 0.01;  // least clearance between two objects' surfaces
   friend bool operator==(const ObjectRanges&, const ObjectRanges&) = default;
+};
+
+/// Where the sampler may draw the target (DESIGN §3, §4): a band of depth y
+/// in [y_min, y_max] (shelf frame), intersected with every robot's workspace.
+/// The paper does not say where its targets lie; the whole shelf is the
+/// first preset's (paper-v1) choice.
+struct TargetRegion {
+  double y_min = 0.0;
+  double y_max = 0.5;
+  friend bool operator==(const TargetRegion&, const TargetRegion&) = default;
+  bool contains(Vec2 p) const { return p.y >= y_min && p.y <= y_max; }
 };
 
 /// Joint velocity and acceleration limits with their scaling (DESIGN §8).
@@ -101,6 +112,7 @@ struct Scene {
   JointLimits limits;
   GripperTimes gripper;
   WorkspaceModel workspace;
+  TargetRegion target_region;
   friend bool operator==(const Scene&, const Scene&) = default;
 
   int robot_count() const { return static_cast<int>(robots.size()); }

@@ -16,7 +16,7 @@ minimising the summed squared relative error of SEARCH's means against the
 paper's, the smaller r_g on a tie.
 
 Usage: scripts/calibrate-gripper-radius.py --duet build/experiments/duet \
-           --out paper_results/calibration
+           --out paper_results/paper-v1/calibration
 """
 import argparse
 import json

@@ -1,9 +1,11 @@
-// duet calibrate: a scene's standby configurations and reach grid, by IK.
+// duet calibrate: a scene's standby configurations and reach grid, by IK,
+// optionally for a new layout of its robots (planners/motion/layout.hpp).
 #include <cstdio>
 #include <memory>
 
 #include "core/json_io.hpp"
 #include "experiments/cli/command.hpp"
+#include "planners/motion/layout.hpp"
 #include "planners/motion/reachability.hpp"
 
 namespace duet {
@@ -12,13 +14,27 @@ CommandAction declare_calibrate(CLI::App& c) {
   struct Options {
     std::string scene = "paper", out;
     double spacing = 0.05;
+    double node_separation = 0.0, base_separation = 0.0;
   };
   auto o = std::make_shared<Options>();
   c.add_option("--scene", o->scene, "scene preset or JSON file")->capture_default_str();
   c.add_option("--spacing", o->spacing, "reach grid spacing (m)")->check(CLI::Range(0.01, 0.5))->capture_default_str();
+  auto* node = c.add_option("--node-separation", o->node_separation,
+                             "move the two robot nodes to x = ±S/2 (m) before calibrating")->check(CLI::PositiveNumber);
+  auto* base = c.add_option("--base-separation", o->base_separation,
+                             "move the two bases (and their place slots) to x = ±B/2 (m)")->check(CLI::PositiveNumber);
   c.add_option("--out", o->out, "scene JSON file to write")->required();
-  return [o] {
-    const Scene scene = calibrate_scene(load_scene(o->scene), o->spacing);
+  return [o, node, base] {
+    const Scene loaded = load_scene(o->scene);
+    Scene scene;
+    if (node->count() > 0 || base->count() > 0) {
+      Layout layout = layout_of(loaded);
+      if (node->count() > 0) layout.node_separation = o->node_separation;
+      if (base->count() > 0) layout.base_separation = o->base_separation;
+      scene = apply_layout(loaded, layout, o->scene, o->spacing);
+    } else {
+      scene = calibrate_scene(loaded, o->spacing);
+    }
     write_file_atomic(o->out, dump_pretty(scene_to_json(scene)));
     std::fprintf(stderr, "duet: wrote the calibrated scene to %s\n", o->out.c_str());
     return 0;

@@ -27,7 +27,8 @@ CommandAction declare_generate(CLI::App& c) {
     check_standby_clear(scene, o->scene);
     const InstanceSet set = generate_instances(scene, o->objects, o->count, seed);
     write_file_atomic(o->out, dump_pretty(instances_to_json(set)));
-    std::fprintf(stderr, "duet: wrote %d instances of %d objects to %s\n", o->count, o->objects, o->out.c_str());
+    std::fprintf(stderr, "duet: wrote %d instances of %d objects to %s (%s)\n", o->count, o->objects, o->out.c_str(),
+                 describe_draws(*set.generator.draws).c_str());
     return 0;
   };
 }

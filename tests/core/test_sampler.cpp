@@ -84,6 +84,44 @@ TEST(Sampler, RoundTripsThroughJson) {
   EXPECT_EQ(dump_pretty(instances_to_json(back)), dump_pretty(j));
 }
 
+// The target region (DESIGN §3) bounds where the target is drawn, not the
+// other objects.
+TEST(Sampler, TargetRegionBoundsTheTargetOnly) {
+  Scene deep = paper();
+  deep.target_region = TargetRegion{0.35, 0.5};
+  int others_in_front = 0;
+  for (const Instance& inst : generate_instances(deep, 16, 40, 21).instances) {
+    const Object& t = inst.objects[static_cast<std::size_t>(inst.target)];
+    EXPECT_GE(t.y, 0.35) << inst.id;
+    for (int robot : {1, 2}) EXPECT_TRUE(in_workspace(deep, robot, t.centre())) << inst.id;
+    for (const Object& o : inst.objects) others_in_front += o.y < 0.35 ? 1 : 0;
+  }
+  EXPECT_GT(others_in_front, 0);
+  // The same streams with the whole shelf give other targets.
+  EXPECT_NE(generate_instances(deep, 16, 10, 21).instances, generate_instances(paper(), 16, 10, 21).instances);
+}
+
+// Every draw is counted once, as what it became; a set's counts are the sum
+// of its instances'.
+TEST(Sampler, DrawCountsAddUpAndFollowTheScene) {
+  const InstanceSet set = generate_instances(paper(), 20, 25, 17);
+  ASSERT_TRUE(set.generator.draws.has_value());
+  const DrawCounts& d = *set.generator.draws;
+  EXPECT_EQ(d.accepted, 25);
+  EXPECT_EQ(d.total, d.accepted + d.infeasible + d.trivial + d.no_target + d.unplaced);
+  DrawCounts sum;
+  for (int i = 0; i < 25; ++i) draw_instance(paper(), 20, 17, i, &sum);
+  EXPECT_EQ(sum, d);
+  // At N = 20 with the disc rule most redraws are infeasible (DESIGN §4).
+  EXPECT_GT(d.infeasible, d.trivial);
+  // A thin band at the back of the shelf holds a target in few draws.
+  Scene thin = paper();
+  thin.target_region = TargetRegion{0.44, 0.46};
+  const DrawCounts t = *generate_instances(thin, 12, 10, 17).generator.draws;
+  EXPECT_GT(t.fraction(t.no_target), 0.5);
+  EXPECT_NE(describe_draws(t).find("without a target"), std::string::npos);
+}
+
 TEST(Sampler, ImpossibleRequestsFailCleanly) {
   EXPECT_THROW(generate_instances(paper(), 120, 1, 1), SamplingError);
 }

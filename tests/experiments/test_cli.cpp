@@ -119,7 +119,16 @@ TEST_F(Cli, GenerateWritesTheDesignKeys) {
   EXPECT_TRUE(j["scene"]["robots"][1]["node"].is_array());
   EXPECT_TRUE(j["scene"]["tgraph"]["gripper_radius"].is_number());
   EXPECT_TRUE(j["scene"]["tgraph"]["margin"].is_number());
-  EXPECT_EQ(j["generator"], (json{{"seed", 1}, {"objects", 12}, {"count", 3}}));
+  EXPECT_EQ(j["generator"]["seed"], 1);
+  EXPECT_EQ(j["generator"]["objects"], 12);
+  EXPECT_EQ(j["generator"]["count"], 3);
+  // The draws the set was selected from (DESIGN §4): every draw counted once.
+  const json& d = j["generator"]["draws"];
+  EXPECT_EQ(d["accepted"], 3);
+  EXPECT_EQ(d["total"].get<int>(), d["accepted"].get<int>() + d["infeasible"].get<int>() + d["trivial"].get<int>() +
+                                       d["no_target"].get<int>() + d["unplaced"].get<int>());
+  EXPECT_DOUBLE_EQ(d["infeasible_fraction"].get<double>(), d["infeasible"].get<double>() / d["total"].get<double>());
+  EXPECT_TRUE(j["scene"]["target_region"]["y_min"].is_number());
   ASSERT_EQ(j["instances"].size(), 3u);
   for (const char* key : {"id", "seed", "target", "objects"}) EXPECT_TRUE(j["instances"][0].contains(key)) << key;
   for (const char* key : {"id", "x", "y", "r", "h"}) EXPECT_TRUE(j["instances"][0]["objects"][0].contains(key)) << key;

@@ -1,7 +1,10 @@
-// The frozen protocol (issue 5, DESIGN §10): the instance sets committed in
-// paper_results/instances are what the sampler draws for the paper preset and
-// seed 2022, byte for byte.  If this fails, the sampler, the preset or the
-// file format changed, and every published number with it.
+// The frozen protocol (issue 5, DESIGN §10).  The first preset's sets,
+// committed in paper_results/paper-v1/instances before the preset was kept
+// as "paper-v1" (issue 11), are what the sampler still draws for it and seed
+// 2022: the same instances, object for object, and the same scene but for
+// its name and the keys added since (target_region, the draw counts), which
+// load as the first version's values.  If this fails, the sampler or the
+// preset changed, and every published number of the first reproduction with it.
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -14,19 +17,29 @@
 namespace duet {
 namespace {
 
-TEST(Protocol, FrozenInstanceSetsAreWhatTheSamplerDraws) {
-  const Scene scene = *scene_preset("paper");
+TEST(Protocol, FirstPresetsFrozenSetsAreWhatTheSamplerDraws) {
+  const Scene scene = *scene_preset("paper-v1");
   for (int n : {12, 16, 20}) {
-    const std::string path = std::string(DUET_SOURCE_DIR) + "/paper_results/instances/instances-n" + std::to_string(n) + ".json";
+    const std::string path =
+        std::string(DUET_SOURCE_DIR) + "/paper_results/paper-v1/instances/instances-n" + std::to_string(n) + ".json";
+    const InstanceSet frozen = load_instances(path);
+    const InstanceSet drawn = generate_instances(scene, n, 30, kProtocolSeed);
+    EXPECT_EQ(frozen.instances, drawn.instances) << path;
+    EXPECT_EQ(frozen.generator.seed, drawn.generator.seed) << path;
+    EXPECT_FALSE(frozen.generator.draws.has_value()) << path;
+    Scene renamed = frozen.scene;
+    EXPECT_EQ(renamed.name, "paper");
+    renamed.name = "paper-v1";
+    EXPECT_EQ(renamed, scene) << path;
+    // Its bytes are the first version's writer: every key but the new ones.
     std::ifstream in(path, std::ios::binary);
-    ASSERT_TRUE(in) << path;
-    std::stringstream frozen;
-    frozen << in.rdbuf();
-    EXPECT_EQ(dump_pretty(instances_to_json(generate_instances(scene, n, 30, kProtocolSeed))), frozen.str()) << path;
-    // And the file loads as a valid instance set of the paper scene.
-    const InstanceSet set = load_instances(path);
-    EXPECT_EQ(set.instances.size(), 30u);
-    EXPECT_EQ(set.scene, scene);
+    std::stringstream bytes;
+    bytes << in.rdbuf();
+    nlohmann::json now = instances_to_json(drawn);
+    now["scene"]["name"] = "paper";
+    now["scene"].erase("target_region");
+    now["generator"].erase("draws");
+    EXPECT_EQ(dump_pretty(now), bytes.str()) << path;
   }
 }
 

@@ -1,0 +1,76 @@
+// The robots' layout as a scene key (DESIGN §3, §14): applying one moves the
+// nodes, the bases and their slots, and recalibrates standby and reach grid;
+// a layout that breaks a physical limit is refused with the pointer /layout.
+#include <gtest/gtest.h>
+
+#include "core/json_io.hpp"
+#include "planners/motion/collision_world.hpp"
+#include "planners/motion/grasps.hpp"
+#include "planners/motion/ik.hpp"
+#include "planners/motion/layout.hpp"
+
+namespace duet {
+namespace {
+
+TEST(Layout, NodesMoveAndTheStandbyRealisesThem) {
+  const Scene paper = *scene_preset("paper");
+  const Scene near = apply_layout(paper, Layout{0.30, std::nullopt}, "test");
+  EXPECT_DOUBLE_EQ(near.robot(1).node.x, -0.15);
+  EXPECT_DOUBLE_EQ(near.robot(2).node.x, 0.15);
+  EXPECT_EQ(near.robot(1).base, paper.robot(1).base);  // bases kept
+  EXPECT_EQ(near.robot(2).place_slots, paper.robot(2).place_slots);
+  const IkSolver ik(near);
+  Instance empty;
+  empty.id = "empty";
+  const CollisionWorld world(near, empty);
+  for (int r = 1; r <= 2; ++r) {
+    // The standby is the IK solution of the horizontal pose above the new node...
+    const auto [position, angle] = ik.error(r, standby_pose(near, r), near.robot(r).standby);
+    EXPECT_LT(position, 1e-3);
+    EXPECT_LT(angle, 0.01);
+    EXPECT_NE(near.robot(r).standby, paper.robot(r).standby);
+  }
+  // ...both arms clear of each other, and the scene passes DESIGN §3's limits.
+  const ArmPose both[] = {{1, near.robot(1).standby}, {2, near.robot(2).standby}};
+  EXPECT_EQ(world.first_contact(both), "");
+  EXPECT_NO_THROW(validate_scene(near, "test"));
+  EXPECT_EQ(layout_of(near).node_separation, 0.30);
+}
+
+// The preset's own layout reproduces the preset: its standby and grid are calibrated.
+TEST(Layout, ThePresetsOwnLayoutIsThePreset) {
+  const Scene paper = *scene_preset("paper");
+  EXPECT_EQ(apply_layout(paper, layout_of(paper), "test"), paper);
+}
+
+TEST(Layout, BasesCarryTheirSlots) {
+  const Scene paper = *scene_preset("paper");
+  const Scene wide = apply_layout(paper, Layout{0.60, 0.90}, "test");
+  EXPECT_DOUBLE_EQ(wide.robot(2).base.x, 0.45);
+  for (std::size_t k = 0; k < paper.robot(2).place_slots.size(); ++k)
+    EXPECT_NEAR(wide.robot(2).place_slots[k].x - paper.robot(2).place_slots[k].x, 0.15, 1e-12);
+}
+
+TEST(Layout, PhysicallyImpossibleLayoutsAreRefused) {
+  const Scene paper = *scene_preset("paper");
+  const auto refused = [&](Layout layout) {
+    try {
+      apply_layout(paper, layout, "plan.json");
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.file(), "plan.json");
+      EXPECT_EQ(e.pointer().rfind("/layout", 0), 0u) << e.pointer();
+      return true;
+    }
+    return false;
+  };
+  EXPECT_TRUE(refused(Layout{0.10, std::nullopt}));  // the standby hands would overlap
+  EXPECT_TRUE(refused(Layout{0.60, 0.20}));          // the bases would overlap
+  EXPECT_TRUE(refused(Layout{0.0, std::nullopt}));
+  EXPECT_TRUE(refused(Layout{2.0, std::nullopt}));   // wider than the shelf
+  EXPECT_FALSE(refused(Layout{0.60, 0.60}));
+  // Not two robots side by side: no layout.
+  EXPECT_THROW(apply_layout(*scene_preset("three"), Layout{0.3, std::nullopt}, "x"), InputError);
+}
+
+}  // namespace
+}  // namespace duet
