@@ -15,7 +15,6 @@ definitions, tolerances and the collision model's error bound.
 from __future__ import annotations
 
 import argparse
-import gzip
 import json
 import math
 import os
@@ -28,10 +27,9 @@ import numpy as np
 
 from . import panda_model as pm
 from .report import _rounded, write_file_atomic
-from .results import InputError, _Cursor, _found, _read_bytes, _reject_constant, load_results_file
+from .results import INSTANCES_FORMAT, InputError, _Cursor, _found, json_object, load_results_file, read_json
 
 FORMATS = ("duet.trajectory/1", "duet.trajectory/2")
-INSTANCES_FORMAT = "duet.instances/1"
 SUMMARY_FORMAT = "duet.replay/1"
 ACTIONS = ("pick", "standby", "place")
 
@@ -128,29 +126,6 @@ class Trajectory:
     target: Optional[int]
 
 
-def _read_json(path: str) -> Any:
-    data = _read_bytes(path)
-    if path.endswith(".gz"):
-        try:
-            data = gzip.decompress(data)
-        except (OSError, EOFError, ValueError) as e:
-            raise InputError(path, f"not a gzip file ({e})") from None
-    try:
-        return json.loads(data.decode("utf-8"), parse_constant=_reject_constant)
-    except UnicodeDecodeError:
-        raise InputError(path, "not UTF-8 text") from None
-    except ValueError as e:
-        detail = f"{e.msg} at line {e.lineno} column {e.colno}" if isinstance(e, json.JSONDecodeError) else str(e)
-        raise InputError(path, f"not valid JSON ({detail})") from None
-
-
-def _top(doc: Any, path: str) -> _Cursor:
-    c = _Cursor(doc, path, None)  # type: ignore[arg-type]
-    if not isinstance(doc, dict):
-        c.fail(f"expected an object, found {_found(doc)}")
-    return c
-
-
 def _number(c: _Cursor, lo: float = -math.inf, hi: float = math.inf, positive: bool = False) -> float:
     v = c.number(lo, hi)
     if not math.isfinite(v):
@@ -221,7 +196,7 @@ class InstanceSet:
 
 
 def load_instances(path: str) -> InstanceSet:
-    top = _top(_read_json(path), path)
+    top = json_object(read_json(path), path)
     fmt = top.at("format")
     if fmt.value != INSTANCES_FORMAT:
         fmt.fail(f'expected "{INSTANCES_FORMAT}", found {json.dumps(fmt.value)}')
@@ -264,7 +239,7 @@ def _samples(c: _Cursor, width: int) -> np.ndarray:
 
 
 def load_trajectory(path: str, instance_sets: Sequence[InstanceSet]) -> Trajectory:
-    top = _top(_read_json(path), path)
+    top = json_object(read_json(path), path)
     fmt_c = top.at("format")
     if fmt_c.value not in FORMATS:
         fmt_c.fail(f"expected {' or '.join(json.dumps(f) for f in FORMATS)}, found {json.dumps(fmt_c.value)}")

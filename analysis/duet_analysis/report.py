@@ -348,11 +348,11 @@ def _sync_dir(path: str) -> None:
         os.close(fd)
 
 
-def _ordered(files: Dict[str, bytes]) -> List[str]:
-    return [n for n in files if n != LAST] + [n for n in files if n == LAST]
+def _ordered(files: Dict[str, bytes], last: str = LAST) -> List[str]:
+    return [n for n in files if n != last] + [n for n in files if n == last]
 
 
-def write_outputs(out_dir: str, files: Dict[str, bytes]) -> List[str]:
+def write_outputs(out_dir: str, files: Dict[str, bytes], last: str = LAST) -> List[str]:
     """Moves every output into out_dir as nearly at once as the file system allows.
 
     out_dir missing: everything is written into a temporary folder beside it, which is then
@@ -361,11 +361,12 @@ def write_outputs(out_dir: str, files: Dict[str, bytes]) -> List[str]:
     file is written to a temporary file in out_dir, and only when all are written are they
     os.replace'd over the old ones, report.md last. A report.md that is there (and no older than the
     other outputs) therefore marks a complete analysis; an interrupted replace leaves the old
-    report.md. Files in out_dir that the analysis does not write are never touched."""
+    report.md. Files in out_dir that the analysis does not write are never touched. `last` names the
+    file replaced last (report.md; regimes.md for the regime report)."""
     target = os.path.abspath(out_dir)
     parent = os.path.dirname(target)
     os.makedirs(parent, exist_ok=True)
-    names = _ordered(files)
+    names = _ordered(files, last)
     if not os.path.isdir(target):
         tmp = _exclusive(parent, os.mkdir)
         try:
@@ -407,8 +408,10 @@ def _replace_into(target: str, staged: Dict[str, str], names: Sequence[str]) -> 
 
 
 class _Parser(argparse.ArgumentParser):
+    prefix = "duet-analysis"  # what every line on stderr begins with
+
     def error(self, message: str) -> None:  # one line, exit 2, like every other bad input
-        sys.stderr.write(f"duet-analysis: {message} (see --help)\n")
+        sys.stderr.write(f"{self.prefix}: {message} (see --help)\n")
         sys.exit(2)
 
 

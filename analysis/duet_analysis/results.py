@@ -7,6 +7,7 @@ instead of a traceback. Fields that the analysis does not use are allowed and ig
 
 from __future__ import annotations
 
+import gzip
 import json
 import math
 import os
@@ -20,6 +21,7 @@ with open(os.path.join(os.path.dirname(os.path.abspath(__file__)), "schema.json"
 
 RESULTS_FORMAT = SCHEMA["format"]
 PAPER_FORMAT = "duet.paper_table/1"
+INSTANCES_FORMAT = "duet.instances/1"
 # Every key a run record may carry -> when: "always", "motion" (planned with motion), "makespan"
 # (a successful motion run).
 RECORD_KEYS: Dict[str, str] = {key: when for key, when in SCHEMA["record_keys"]}
@@ -411,6 +413,31 @@ def _read_bytes(path: str) -> bytes:
             return f.read()
     except OSError as e:
         raise InputError(path, f"cannot open the file ({e.strerror or e})") from None
+
+
+def read_json(path: str) -> Any:
+    """One JSON document (gzipped when the name ends in .gz); InputError if it cannot be read or parsed."""
+    data = _read_bytes(path)
+    if path.endswith(".gz"):
+        try:
+            data = gzip.decompress(data)
+        except (OSError, EOFError, ValueError) as e:
+            raise InputError(path, f"not a gzip file ({e})") from None
+    try:
+        return json.loads(data.decode("utf-8"), parse_constant=_reject_constant)
+    except UnicodeDecodeError:
+        raise InputError(path, "not UTF-8 text") from None
+    except ValueError as e:
+        detail = f"{e.msg} at line {e.lineno} column {e.colno}" if isinstance(e, json.JSONDecodeError) else str(e)
+        raise InputError(path, f"not valid JSON ({detail})") from None
+
+
+def json_object(doc: Any, path: str) -> _Cursor:
+    """A cursor on a whole document, which must be a JSON object."""
+    c = _Cursor(doc, path, None)  # type: ignore[arg-type]
+    if not isinstance(doc, dict):
+        c.fail(f"expected an object, found {_found(doc)}")
+    return c
 
 
 def load_results_file(path: str) -> ResultsFile:

@@ -32,7 +32,8 @@ PAIRED_MEASURES = ("switching_rate", "makespan")
 # What the paper's text states about SEARCH (Section V-B), beside what its Table II
 # means give.  Its "up to 9%" is GREEDY's own reduction against DISTANCE
 # ((99.6 - 90.6)/99.6), not SEARCH's against GREEDY, so GREEDY has no text claim.
-PAPER_TEXT_CLAIMS = {"distance": "27.3 %", "random": "22.9 %", "greedy": "–"}
+PAPER_TEXT_REDUCTIONS = {"distance": 0.273, "random": 0.229}
+PAPER_TEXT_CLAIMS = {**{k: f"{v * 100:.1f} %" for k, v in PAPER_TEXT_REDUCTIONS.items()}, "greedy": "–"}
 
 
 @dataclass
