@@ -14,7 +14,7 @@ import os
 import secrets
 import shutil
 import sys
-from typing import Any, Dict, List, Optional, Sequence
+from typing import Any, Callable, Dict, List, Optional, Sequence
 
 import numpy as np
 
@@ -428,16 +428,25 @@ def main(argv: Optional[Sequence[str]] = None, default_paper_dir: Optional[str] 
     args = parser.parse_args(argv)
     if args.paper_dir is None:
         parser.error("--paper-dir is needed")
+    return build_and_write(args.out, lambda: build(args.results, args.paper_dir, args.reference))
+
+
+def build_and_write(out_dir: str, make: Callable[[], Dict[str, bytes]], prefix: str = _Parser.prefix,
+                    last: str = LAST) -> int:
+    """The command lines' end: every output computed in memory by make(), then written into out_dir together
+    (write_outputs, `last` replaced last) and their paths printed; exit status 0. Bad input, or an out_dir
+    that is a file or cannot be written: one line on stderr starting with prefix, exit status 2, nothing
+    written."""
     try:
-        if os.path.exists(args.out) and not os.path.isdir(args.out):
-            raise InputError(args.out, "exists and is not a folder (--out)")
-        files = build(args.results, args.paper_dir, args.reference)
+        if os.path.exists(out_dir) and not os.path.isdir(out_dir):
+            raise InputError(out_dir, "exists and is not a folder (--out)")
+        files = make()
         try:
-            written = write_outputs(args.out, files)
+            written = write_outputs(out_dir, files, last)
         except OSError as e:
-            raise InputError(args.out, f"cannot be written ({e.strerror or e})") from None
+            raise InputError(out_dir, f"cannot be written ({e.strerror or e})") from None
     except InputError as e:
-        sys.stderr.write(f"duet-analysis: {e}\n")
+        sys.stderr.write(f"{prefix}: {e}\n")
         return 2
     for path in written:
         print(path)
