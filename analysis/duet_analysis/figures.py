@@ -22,6 +22,7 @@ from matplotlib.lines import Line2D  # noqa: E402
 import numpy as np  # noqa: E402
 
 from .results import BREAKDOWN_FIELDS, Dataset, PaperTable  # noqa: E402
+from .stats import PAPER_TEXT_REDUCTIONS, REFERENCE  # noqa: E402
 from .tables import MEASURES, TABLE2_OBJECTS, Cell, cell  # noqa: E402
 
 DPI = 100
@@ -284,4 +285,136 @@ def fig8(data: Dataset, paper: PaperTable) -> Tuple[bytes, bytes]:
                      "makespan and the paper's\nsimulated execution time have separate axes; "
                      "diamonds: the paper's means", fontsize=10)
         fig.tight_layout(rect=(0, 0.05, 1, 0.94))
+        return _save(fig)
+
+
+# --- the regime report's figures (regimes.py): one per axis and velocity scaling ----------------
+
+
+def _n_style(i: int, k: int) -> Tuple[str, str]:
+    """N's lines: shades of grey, each with its own marker, apart from the methods' colours."""
+    g = round((0.1 + 0.5 * i / max(k - 1, 1)) * 255)
+    return f"#{g:02x}{g:02x}{g:02x}", "osD^vPX"[i % 7]
+
+
+def _method_style(k: int) -> Dict[str, object]:
+    """A method's line: its colour, and a marker and dash of its own, larger for the earlier methods, so
+    that methods with the same values (all succeed, none switches) stay visible on top of each other."""
+    return {"color": _color(k), "marker": "os^Dvp"[k % 6], "ms": max(7.0 - 1.2 * k, 2.5),
+            "ls": ["-", "--", "-.", ":"][k % 4], "lw": 1.3, "mfc": "none" if k % 2 else _color(k)}
+
+
+def _nan(values: Sequence[Optional[float]]) -> List[float]:
+    return [float("nan") if v is None else v for v in values]
+
+
+def _axis_positions(axis) -> Tuple[List[int], List[float]]:
+    """The axis' values in plotting order and their x: a numeric axis by x, a categorical one by label."""
+    if axis.numeric:
+        order = sorted(range(len(axis.values)), key=lambda i: axis.values[i].x)
+        return order, [float(axis.values[i].x) for i in order]
+    return list(range(len(axis.values))), [float(i) for i in range(len(axis.values))]
+
+
+def _axis_ticks(ax: Axes, axis, order: Sequence[int], xs: Sequence[float], ylabel: str, spacing: float) -> None:
+    labels = [axis.values[i].label for i in order]
+    ax.set_xticks(xs)
+    ax.set_xticklabels(labels, rotation=30 if max(len(t) for t in labels) > 6 else 0,
+                       ha="right" if max(len(t) for t in labels) > 6 else "center")
+    ax.set_xlabel(axis.name)
+    ax.set_ylabel(ylabel)
+    pad = 0.25 * spacing  # room for the CIs drawn beside a value
+    ax.set_xlim(min(xs) - pad, max(xs) + pad)
+    ax.grid(linewidth=0.4, alpha=0.5)
+    ax.set_axisbelow(True)
+
+
+def axis_figure(study, axis, scaling: float, results, labels: Dict[str, str],
+                paper: Optional[PaperTable]) -> Tuple[bytes, bytes]:
+    """The regime report's figure of one axis at one velocity scaling (regimes.py): (a) SEARCH's objects
+    relocated per N, the paper's means dotted; (b) each method's switching rate, one panel per N; (c) the
+    infeasible fraction of draws per N; (d) each method's success rate, one panel per N; (e) with motion,
+    SEARCH's makespan reduction against DISTANCE and RANDOM with 95 % CIs, one panel per N."""
+    sizes, methods = study.objects, study.methods
+    order, xs = _axis_positions(axis)
+    spacing = min((b - a for a, b in zip(xs, xs[1:]) if b > a), default=max(abs(xs[0]), 1.0))
+
+    def series(n: int, get) -> List[Optional[float]]:
+        return [get(results[(axis.values[i].cell, n, scaling)]) for i in order]
+
+    def mean_of(method: str, key: str):
+        return lambda r: r.methods[method][key].mean if method in r.methods else None
+
+    with matplotlib.rc_context():
+        matplotlib.rcdefaults()
+        matplotlib.rcParams.update(RC)
+        ncols = max(len(sizes), 2)
+        nrows = 4 if study.has_motion else 3
+        fig = Figure(figsize=(4.3 * ncols, 3.2 * nrows))
+        grid = fig.subplots(nrows, ncols, squeeze=False)
+        a, c = grid[0][0], grid[0][1]
+        n_handles: List[object] = []
+        for j, n in enumerate(sizes):
+            color, marker = _n_style(j, len(sizes))
+            a.plot(xs, _nan(series(n, mean_of(REFERENCE, "relocated"))), color=color, marker=marker, ms=4)
+            ref = paper.cell(n, "relocated", "SEARCH") if paper is not None else None
+            if ref is not None:
+                a.axhline(ref[0], color=color, ls=":", lw=1.1)
+            c.plot(xs, _nan(series(n, lambda r: None if r.infeasible is None else 100 * r.infeasible)),
+                   color=color, marker=marker, ms=4)
+            n_handles.append(Line2D([], [], color=color, marker=marker, ms=4, label=f"N = {n}"))
+        _axis_ticks(a, axis, order, xs, "objects relocated (mean)", spacing)
+        a.set_title("(a) SEARCH: objects relocated, successful runs")
+        a.set_ylim(bottom=0)
+        a.legend(handles=n_handles + ([Line2D([], [], color="black", ls=":", label="paper, Table I")]
+                                      if paper is not None else []), frameon=False, fontsize=7.5)
+        if all(r.draws is None for r in results.values() if r.scaling == scaling):
+            _empty(c, "the instances files do not record\ntheir draws (generator.draws)")
+        else:
+            _axis_ticks(c, axis, order, xs, "infeasible draws (%)", spacing)
+            c.set_ylim(bottom=0)
+            c.legend(handles=n_handles, frameon=False, fontsize=7.5)
+        c.set_title("(c) Infeasible fraction of the sampler's draws")
+        for ax in grid[0][2:]:
+            ax.set_axis_off()
+        rows = [("(b) Switching rate (%), successful runs", "switching_rate", "switching rate (%)"),
+                ("(d) Success rate (%)", "success_rate", "success rate (%)")]
+        for row, (title, key, ylabel) in enumerate(rows, start=1):
+            for j, n in enumerate(sizes):
+                ax = grid[row][j]
+                for k, m in enumerate(methods):
+                    ax.plot(xs, _nan(series(n, mean_of(m, key))), **_method_style(k))
+                _axis_ticks(ax, axis, order, xs, ylabel, spacing)
+                ax.set_ylim(-3, 103)
+                ax.set_title(f"{title}, N = {n}")
+            for ax in grid[row][len(sizes):]:
+                ax.set_axis_off()
+        handles: List[object] = [Line2D([], [], label=labels[m], **_method_style(k)) for k, m in enumerate(methods)]
+        if study.has_motion:
+            against = [m for m in ("distance", "random") if m in methods]
+            for j, n in enumerate(sizes):
+                ax = grid[3][j]
+                ax.axhline(0.0, color="#333333", lw=0.7)
+                for h, m in enumerate(against):
+                    k = methods.index(m)
+                    offset = (h - (len(against) - 1) / 2) * 0.12 * spacing
+                    pts = [(x + offset, r) for x, r in zip(xs, series(n, lambda r, m=m: r.reduction.get(m)))
+                           if r is not None and r.estimate is not None and r.ci95 is not None]
+                    if pts:
+                        y = np.array([100 * r.estimate for _, r in pts])
+                        lo = np.array([100 * r.ci95[0] for _, r in pts])
+                        hi = np.array([100 * r.ci95[1] for _, r in pts])
+                        ax.errorbar([x for x, _ in pts], y, yerr=[y - lo, hi - y], fmt="o", ms=4, color=_color(k),
+                                    ecolor=_color(k), elinewidth=1.0, capsize=3)
+                    ax.axhline(100 * PAPER_TEXT_REDUCTIONS[m], color=_color(k), ls=":", lw=1.1)
+                _axis_ticks(ax, axis, order, xs, "makespan reduction (%)", spacing)
+                ax.set_title(f"(e) SEARCH's makespan reduction, 95 % CI, N = {n}")
+            for ax in grid[3][len(sizes):]:
+                ax.set_axis_off()
+            handles.append(Line2D([], [], color="#555555", ls=":", label="paper: 27.3 % vs DISTANCE, 22.9 % vs RANDOM"))
+        fig.legend(handles=handles, loc="lower center", ncol=len(handles), frameon=False)
+        scal = f", velocity scaling {scaling:g}" if study.has_motion or len(study.scalings) > 1 else ""
+        fig.suptitle(f"Regimes along {axis.name} ({axis.key}){scal}: means per cell; motion {study.motion}",
+                     fontsize=10)
+        fig.tight_layout(rect=(0, 0.035, 1, 0.97))
         return _save(fig)
