@@ -14,6 +14,7 @@ REPO = os.path.dirname(ANALYSIS)
 FIXTURES = os.path.join(TESTS, "fixtures")
 PAPER_DIR = os.path.join(REPO, "paper_results")
 SCRIPT = os.path.join(ANALYSIS, "report.py")
+REGIMES_SCRIPT = os.path.join(ANALYSIS, "regimes.py")
 
 sys.path.insert(0, ANALYSIS)
 
@@ -63,9 +64,26 @@ def read_records(path):
         return [json.loads(line) for line in f if line.strip()]
 
 
-def cli(args, cwd=None):
-    return subprocess.run(["/usr/bin/python3", SCRIPT] + list(args), cwd=cwd, capture_output=True, text=True,
+def cli(args, cwd=None, script=SCRIPT):
+    return subprocess.run(["/usr/bin/python3", script] + list(args), cwd=cwd, capture_output=True, text=True,
                           timeout=120)
+
+
+def duet_binary():
+    """The duet tool, for tests that make real files with it: $DUET_BINARY, else build/experiments/duet in
+    this checkout, else in the main worktree of this one (git's common folder); None if there is none."""
+    candidates = [os.environ.get("DUET_BINARY"), os.path.join(REPO, "build", "experiments", "duet")]
+    try:
+        common = subprocess.run(["git", "rev-parse", "--path-format=absolute", "--git-common-dir"], cwd=REPO,
+                                capture_output=True, text=True, timeout=10).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        common = ""
+    if common:
+        candidates.append(os.path.join(os.path.dirname(common), "build", "experiments", "duet"))
+    for path in candidates:
+        if path and os.path.isfile(path) and os.access(path, os.X_OK):
+            return path
+    return None
 
 
 @pytest.fixture
