@@ -14,7 +14,7 @@ import os
 import secrets
 import shutil
 import sys
-from typing import Any, Dict, List, Optional, Sequence
+from typing import Any, Callable, Dict, List, Optional, Sequence
 
 import numpy as np
 
@@ -348,11 +348,11 @@ def _sync_dir(path: str) -> None:
         os.close(fd)
 
 
-def _ordered(files: Dict[str, bytes]) -> List[str]:
-    return [n for n in files if n != LAST] + [n for n in files if n == LAST]
+def _ordered(files: Dict[str, bytes], last: str = LAST) -> List[str]:
+    return [n for n in files if n != last] + [n for n in files if n == last]
 
 
-def write_outputs(out_dir: str, files: Dict[str, bytes]) -> List[str]:
+def write_outputs(out_dir: str, files: Dict[str, bytes], last: str = LAST) -> List[str]:
     """Moves every output into out_dir as nearly at once as the file system allows.
 
     out_dir missing: everything is written into a temporary folder beside it, which is then
@@ -361,11 +361,12 @@ def write_outputs(out_dir: str, files: Dict[str, bytes]) -> List[str]:
     file is written to a temporary file in out_dir, and only when all are written are they
     os.replace'd over the old ones, report.md last. A report.md that is there (and no older than the
     other outputs) therefore marks a complete analysis; an interrupted replace leaves the old
-    report.md. Files in out_dir that the analysis does not write are never touched."""
+    report.md. Files in out_dir that the analysis does not write are never touched. `last` names the
+    file replaced last (report.md; regimes.md for the regime report)."""
     target = os.path.abspath(out_dir)
     parent = os.path.dirname(target)
     os.makedirs(parent, exist_ok=True)
-    names = _ordered(files)
+    names = _ordered(files, last)
     if not os.path.isdir(target):
         tmp = _exclusive(parent, os.mkdir)
         try:
@@ -407,8 +408,10 @@ def _replace_into(target: str, staged: Dict[str, str], names: Sequence[str]) -> 
 
 
 class _Parser(argparse.ArgumentParser):
+    prefix = "duet-analysis"  # what every line on stderr begins with
+
     def error(self, message: str) -> None:  # one line, exit 2, like every other bad input
-        sys.stderr.write(f"duet-analysis: {message} (see --help)\n")
+        sys.stderr.write(f"{self.prefix}: {message} (see --help)\n")
         sys.exit(2)
 
 
@@ -425,16 +428,25 @@ def main(argv: Optional[Sequence[str]] = None, default_paper_dir: Optional[str] 
     args = parser.parse_args(argv)
     if args.paper_dir is None:
         parser.error("--paper-dir is needed")
+    return build_and_write(args.out, lambda: build(args.results, args.paper_dir, args.reference))
+
+
+def build_and_write(out_dir: str, make: Callable[[], Dict[str, bytes]], prefix: str = _Parser.prefix,
+                    last: str = LAST) -> int:
+    """The command lines' end: every output computed in memory by make(), then written into out_dir together
+    (write_outputs, `last` replaced last) and their paths printed; exit status 0. Bad input, or an out_dir
+    that is a file or cannot be written: one line on stderr starting with prefix, exit status 2, nothing
+    written."""
     try:
-        if os.path.exists(args.out) and not os.path.isdir(args.out):
-            raise InputError(args.out, "exists and is not a folder (--out)")
-        files = build(args.results, args.paper_dir, args.reference)
+        if os.path.exists(out_dir) and not os.path.isdir(out_dir):
+            raise InputError(out_dir, "exists and is not a folder (--out)")
+        files = make()
         try:
-            written = write_outputs(args.out, files)
+            written = write_outputs(out_dir, files, last)
         except OSError as e:
-            raise InputError(args.out, f"cannot be written ({e.strerror or e})") from None
+            raise InputError(out_dir, f"cannot be written ({e.strerror or e})") from None
     except InputError as e:
-        sys.stderr.write(f"duet-analysis: {e}\n")
+        sys.stderr.write(f"{prefix}: {e}\n")
         return 2
     for path in written:
         print(path)
