@@ -10,6 +10,8 @@ struct ReproduceOptions {
   std::string out = "reproduction";
   int workers = 2;
   std::string motion = "rrtconnect";
+  int count = 30;               // instances per N (DESIGN §10): the first 30 are the paper-sized set
+  std::string scene = "paper";  // paper-v1 remakes the first reproduction's sets
 };
 
 /// Seed of the protocol's instance sets.

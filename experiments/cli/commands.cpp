@@ -15,6 +15,7 @@ const std::vector<Command>& commands() {
       {"merge", "join the results files of a sharded sweep into one", declare_merge},
       {"show", "draw an instance, its T-graphs, plans and an allocation as SVG", declare_show},
       {"reproduce", "the paper protocol end to end (DESIGN §10)", declare_reproduce},
+      {"study", "a regime study: scene keys x N x methods, then the regime report (DESIGN §14)", declare_study},
       {"calibrate", "compute a scene's standby configurations and reach grid (IK)", declare_calibrate},
       {"params", "list the declared parameters of every method and motion planner (for run --param)", declare_params},
       {"schema", "print the results files' schema (record keys, name tables) as JSON", declare_schema},

@@ -689,3 +689,84 @@ TEST_F(Cli, AFolderIsNotAFile) {
 
 }  // namespace
 }  // namespace duet
+
+// duet study (DESIGN §12, §14): one cell per distinct scene, an instance set
+// and a results file per (cell, N, scaling), the keys really set; resumable;
+// shards merged into the bytes of the unsharded study.
+namespace duet {
+namespace {
+
+const char* const kStudyPlan = R"({"format": "duet.study-plan/1", "scene": "paper", "objects": [12], "count": 6,
+  "seed": 3, "motion": "none", "methods": ["search", "random"],
+  "axes": [{"name": "gripper radius", "key": "tgraph.gripper_radius", "values": [0.03, 0.06]},
+           {"name": "target region", "values": [{"label": "whole", "x": 0.0, "set": {"target_region.y_min": 0.0}},
+                                                {"label": "back", "x": 0.3, "set": {"target_region.y_min": 0.3}}]}]})";
+
+TEST_F(Cli, StudyRunsEveryCellAndIsResumableAndShardable) {
+  write("plan.json", kStudyPlan);
+  const Result r = duet("study --plan plan.json --out st --no-progress");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const json index = json::parse(slurp(path("st/study.json")));
+  // The base scene (0.06, whole shelf) is one cell for both axes.
+  ASSERT_EQ(index["cells"].size(), 3u);
+  EXPECT_EQ(index["axes"][0]["values"][1]["cell"], index["axes"][1]["values"][0]["cell"]);
+  EXPECT_EQ(index["axes"][0]["values"][0]["x"], 0.03);
+  for (const json& cell : index["cells"]) {
+    ASSERT_EQ(cell["files"].size(), 1u);
+    const json set = json::parse(slurp(path("st/" + cell["files"][0]["instances"].get<std::string>())));
+    EXPECT_EQ(set["generator"]["draws"]["accepted"], 6);
+    const std::vector<std::string> lines = comparable("st/" + cell["files"][0]["results"].get<std::string>());
+    EXPECT_EQ(lines.size(), 1u + 6 * 2);
+    if (cell["id"] == "gripper-radius-0") {
+      EXPECT_EQ(set["scene"]["tgraph"]["gripper_radius"], 0.03);
+    }
+    if (cell["id"] == "target-region-1") {
+      for (const json& inst : set["instances"]) EXPECT_GE(inst["objects"][inst["target"].get<int>()]["y"].get<double>(), 0.3);
+    }
+  }
+  EXPECT_TRUE(fs::exists(path("st/report/regimes.md")));
+  EXPECT_TRUE(fs::exists(path("st/report/gripper-radius.svg")));
+  // The records (the header names the folder's instance file).
+  const auto records = [&](const std::string& name) {
+    std::vector<std::string> lines = comparable(name);
+    lines.erase(lines.begin());
+    return lines;
+  };
+  const std::vector<std::string> whole = records("st/target-region-1/results-n12-v1.jsonl");
+
+  // Again: refused without --resume, nothing to do with it.
+  EXPECT_EQ(duet("study --plan plan.json --out st --no-progress").status, 2);
+  ASSERT_EQ(duet("study --plan plan.json --out st --no-progress --resume").status, 0);
+  EXPECT_EQ(records("st/target-region-1/results-n12-v1.jsonl"), whole);
+
+  // Two shards, then the resume that merges them: the unsharded records.
+  ASSERT_EQ(duet("study --plan plan.json --out sh --no-progress --shard 0/2").status, 0);
+  EXPECT_FALSE(fs::exists(path("sh/report")));
+  ASSERT_EQ(duet("study --plan plan.json --out sh --no-progress --shard 1/2").status, 0);
+  ASSERT_EQ(duet("study --plan plan.json --out sh --no-progress --resume").status, 0);
+  EXPECT_TRUE(records("sh/target-region-1/results-n12-v1.jsonl") == whole);
+  EXPECT_TRUE(fs::exists(path("sh/report/claims.md")));
+}
+
+TEST_F(Cli, StudyRefusesBadPlansWithOneLine) {
+  const auto plan_with = [&](const std::function<void(json&)>& edit) {
+    json plan = json::parse(kStudyPlan);
+    edit(plan);
+    write("plan.json", plan.dump());
+    return std::string("study --plan plan.json --out st --no-progress");
+  };
+  expect_bad(plan_with([](json& p) { p["axes"][0]["key"] = "tgraph.gripper_radiu"; }),
+             "plan.json: /axes/0/values/0/set/tgraph.gripper_radiu: the scene has no key", "st");
+  expect_bad(plan_with([](json& p) { p["axes"][0] = json::parse(R"({"name": "sep", "key": "layout.node_separation", "values": [0.1]})"); }),
+             "plan.json: /axes/0/values/0/layout: nodes 0.100 m", "st");
+  expect_bad(plan_with([](json& p) { p["axes"][0] = json::parse(R"({"name": "r", "key": "objects.radius_max", "values": [0.035, 0.05]})"); }),
+             "plan.json: /axes/0/values/1/scene/objects/radius_max", "st");
+  expect_bad(plan_with([](json& p) { p["methods"] = {"search", "nope"}; }), "/methods/1: unknown method \"nope\"", "st");
+  expect_bad(plan_with([](json& p) { p["axes"][1]["values"][0] = 0.5; }), "/axes/1/values/0: a number needs the axis' \"key\"", "st");
+  expect_bad(plan_with([](json& p) { p["colour"] = 1; }), "unknown key \"colour\"", "st");
+  expect_bad(plan_with([](json& p) { p["format"] = "duet.study/1"; }), "/format: expected \"duet.study-plan/1\"", "st");
+  expect_bad(plan_with([](json& p) { p["velocity_scalings"] = {1.0, 1.5}; }), "/velocity_scalings/1: must be at most 1", "st");
+}
+
+}  // namespace
+}  // namespace duet

@@ -1,0 +1,404 @@
+#include "experiments/study.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <set>
+
+#include "core/json_io.hpp"
+#include "core/object_set.hpp"
+#include "core/sampler.hpp"
+#include "experiments/analysis_call.hpp"
+#include "experiments/build_info.hpp"
+#include "experiments/merge.hpp"
+#include "experiments/sweep.hpp"
+#include "planners/allocation/registry.hpp"
+#include "planners/motion/layout.hpp"
+#include "planners/motion/planner_registry.hpp"
+#include "planners/motion/reachability.hpp"
+
+namespace duet {
+namespace {
+
+using nlohmann::json;
+
+constexpr const char* kLayoutPrefix = "layout.";
+
+// "node separation" -> "node-separation": the axis part of a cell's folder name.
+std::string slug(const std::string& name) {
+  std::string s;
+  for (char ch : name) {
+    const bool alnum = (ch >= 'a' && ch <= 'z') || (ch >= '0' && ch <= '9');
+    if (alnum) s.push_back(ch);
+    else if (ch >= 'A' && ch <= 'Z') s.push_back(static_cast<char>(ch - 'A' + 'a'));
+    else if (!s.empty() && s.back() != '-') s.push_back('-');
+  }
+  while (!s.empty() && s.back() == '-') s.pop_back();
+  return s;
+}
+
+// "v1", "v0.1": the scaling part of a file name.
+std::string scaling_tag(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "v%g", v);
+  return text;
+}
+
+void only_keys(const JsonCursor& c, std::initializer_list<const char*> keys) {
+  for (auto it = c.value().begin(); it != c.value().end(); ++it)
+    if (std::find_if(keys.begin(), keys.end(), [&](const char* k) { return it.key() == k; }) == keys.end())
+      c.fail("unknown key \"" + it.key() + "\"");
+}
+
+StudyValue read_value(const JsonCursor& v, const std::string& key) {
+  StudyValue out;
+  if (v.value().is_number()) {
+    if (key.empty()) v.fail("a number needs the axis' \"key\"; give {\"label\": ..., \"set\": {...}} otherwise");
+    out.x = v.number();
+    out.label = json(*out.x).dump();
+    out.set = json::object({{key, *out.x}});
+    return out;
+  }
+  if (!v.value().is_object()) v.fail("expected a number or {\"label\": ..., \"set\": {...}}");
+  only_keys(v, {"label", "set", "x"});
+  out.label = v.at("label").string();
+  if (out.label.empty()) v.at("label").fail("must not be empty");
+  if (v.has("x")) out.x = v.at("x").number();
+  const JsonCursor set = v.at("set");
+  if (!set.value().is_object() || set.value().empty()) set.fail("expected an object of scene keys and values");
+  out.set = set.value();
+  return out;
+}
+
+// A dotted key's place in the scene's JSON; InputError if it is not there.
+json& scene_key(json& scene, const std::string& key, const std::string& file, const std::string& pointer) {
+  json* at = &scene;
+  std::size_t begin = 0;
+  for (;;) {
+    const std::size_t dot = key.find('.', begin);
+    const std::string part = key.substr(begin, dot == std::string::npos ? std::string::npos : dot - begin);
+    if (at->is_object() && at->contains(part)) {
+      at = &(*at)[part];
+    } else if (at->is_array() && !part.empty() && part.find_first_not_of("0123456789") == std::string::npos &&
+               part.size() < 4 && std::stoul(part) < at->size()) {
+      at = &(*at)[std::stoul(part)];
+    } else {
+      throw InputError(file, pointer, "the scene has no key \"" + key + "\" (keys are dotted paths into the scene's JSON, "
+                                      "as an instances file shows it, or layout.node_separation / layout.base_separation)");
+    }
+    if (dot == std::string::npos) return *at;
+    begin = dot + 1;
+  }
+}
+
+std::string scene_text(const Scene& scene) {
+  json j = scene_to_json(scene);
+  j.erase("name");
+  return j.dump();
+}
+
+// The scene at one velocity scaling: MoveIt's scaling factors, both set.
+Scene scaled(Scene scene, double v) {
+  scene.limits.velocity_scaling = v;
+  scene.limits.acceleration_scaling = v;
+  return scene;
+}
+
+struct SweepFiles {
+  const StudyCell* cell;
+  int objects;
+  double scaling;
+  std::string instances, results;  // relative to the study folder
+};
+
+std::string read_file_or_empty(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return in ? std::string(std::istreambuf_iterator<char>(in), {}) : std::string();
+}
+
+std::string shard_name(const std::string& results, Shard shard) {
+  return results.substr(0, results.size() - 6) + ".shard-" + std::to_string(shard.index) + "-of-" +
+         std::to_string(shard.count) + ".jsonl";
+}
+
+// Shard files of `results`, all n of some split, if the folder holds them.
+std::vector<std::string> complete_shards(const std::string& results) {
+  for (int n = 2; n <= 64; ++n) {
+    std::vector<std::string> files;
+    for (int i = 0; i < n; ++i) {
+      const std::string f = shard_name(results, Shard{i, n});
+      if (!std::filesystem::exists(f)) break;
+      files.push_back(f);
+    }
+    if (static_cast<int>(files.size()) == n) return files;
+  }
+  return {};
+}
+
+}  // namespace
+
+StudyPlan read_study_plan(const std::string& path) {
+  StudyPlan plan;
+  plan.file = path;
+  plan.source = read_json_file(path);
+  const JsonCursor c(plan.source, path);
+  if (!c.value().is_object()) c.fail("expected a study plan object");
+  only_keys(c, {"format", "scene", "objects", "velocity_scalings", "methods", "count", "seed", "motion", "time_limit_s",
+                "axes", "note"});
+  const std::string format = c.at("format").string();
+  if (format != kStudyPlanFormat) c.at("format").fail("expected \"" + std::string(kStudyPlanFormat) + "\", found \"" + format + "\"");
+  if (c.has("scene")) {
+    plan.scene = c.at("scene").string();
+    // A file is relative to the plan's folder; a preset is a preset.
+    if (!scene_preset(plan.scene) && std::filesystem::path(plan.scene).is_relative())
+      plan.scene = (std::filesystem::path(path).parent_path() / plan.scene).string();
+  }
+  const JsonCursor objects = c.at("objects");
+  plan.objects.clear();
+  for (std::size_t i = 0; i < objects.array_size(); ++i) {
+    const int n = static_cast<int>(objects.at(i).integer(2, kMaxObjects));
+    if (std::find(plan.objects.begin(), plan.objects.end(), n) != plan.objects.end()) objects.at(i).fail("given twice");
+    plan.objects.push_back(n);
+  }
+  if (plan.objects.empty()) objects.fail("expected at least one N");
+  if (c.has("velocity_scalings")) {
+    const JsonCursor vs = c.at("velocity_scalings");
+    plan.velocity_scalings.clear();
+    for (std::size_t i = 0; i < vs.array_size(); ++i) {
+      const double v = vs.at(i).positive();
+      if (v > 1.0) vs.at(i).fail("must be at most 1");
+      if (std::find(plan.velocity_scalings.begin(), plan.velocity_scalings.end(), v) != plan.velocity_scalings.end())
+        vs.at(i).fail("given twice");
+      plan.velocity_scalings.push_back(v);
+    }
+    if (plan.velocity_scalings.empty()) vs.fail("expected at least one scaling");
+  }
+  if (c.has("methods")) {
+    const JsonCursor ms = c.at("methods");
+    plan.methods.clear();
+    for (std::size_t i = 0; i < ms.array_size(); ++i) {
+      const std::string m = ms.at(i).string();
+      if (!find_allocator(m)) ms.at(i).fail("unknown method \"" + m + "\" (known: " + allocator_names() + ")");
+      if (std::find(plan.methods.begin(), plan.methods.end(), m) != plan.methods.end()) ms.at(i).fail("given twice");
+      plan.methods.push_back(m);
+    }
+    if (plan.methods.empty()) ms.fail("expected at least one method");
+  }
+  plan.count = static_cast<int>(c.at("count").integer(1, 1000000));
+  plan.seed = c.at("seed").unsigned_integer();
+  if (c.has("motion")) {
+    plan.motion = c.at("motion").string();
+    if (plan.motion != "none" && !find_planner(plan.motion))
+      c.at("motion").fail("expected none or a motion planner (" + planner_names() + "), found \"" + plan.motion + "\"");
+  }
+  if (c.has("time_limit_s")) plan.time_limit_s = c.at("time_limit_s").positive();
+  const JsonCursor axes = c.at("axes");
+  if (axes.array_size() == 0) axes.fail("expected at least one axis");
+  std::set<std::string> slugs;
+  for (std::size_t i = 0; i < axes.array_size(); ++i) {
+    const JsonCursor a = axes.at(i);
+    only_keys(a, {"name", "key", "values"});
+    StudyAxis axis;
+    axis.name = a.at("name").string();
+    if (slug(axis.name).empty()) a.at("name").fail("needs a letter or a digit");
+    if (!slugs.insert(slug(axis.name)).second) a.at("name").fail("names the same folder as an earlier axis");
+    if (a.has("key")) axis.key = a.at("key").string();
+    const JsonCursor values = a.at("values");
+    if (values.array_size() == 0) values.fail("expected at least one value");
+    for (std::size_t k = 0; k < values.array_size(); ++k) axis.values.push_back(read_value(values.at(k), axis.key));
+    plan.axes.push_back(std::move(axis));
+  }
+  return plan;
+}
+
+Scene scene_with(const Scene& base, const json& set, const std::string& file, const std::string& pointer) {
+  json j = scene_to_json(base);
+  std::optional<Layout> layout;
+  for (auto it = set.begin(); it != set.end(); ++it) {
+    const std::string& key = it.key();
+    const std::string at = pointer + "/set/" + key;
+    if (key.rfind(kLayoutPrefix, 0) == 0) {
+      if (!layout) layout = layout_of(base);
+      if (!it.value().is_number()) throw InputError(file, at, "expected a number of metres");
+      const std::string which = key.substr(std::string(kLayoutPrefix).size());
+      if (which == "node_separation") layout->node_separation = it.value().get<double>();
+      else if (which == "base_separation") layout->base_separation = it.value().get<double>();
+      else throw InputError(file, at, "unknown layout key (known: layout.node_separation, layout.base_separation)");
+      continue;
+    }
+    scene_key(j, key, file, at) = it.value();
+  }
+  Scene scene = scene_from_json(JsonCursor(j, file, pointer + "/scene"));
+  if (layout) {
+    try {
+      scene = apply_layout(scene, *layout, file, scene.workspace.spacing);
+    } catch (const InputError& e) {
+      throw InputError(file, pointer + e.pointer(), e.message());
+    }
+  }
+  return scene;
+}
+
+StudyCells resolve_study_cells(const StudyPlan& plan) {
+  const Scene base = load_scene(plan.scene);
+  StudyCells out;
+  std::vector<std::string> texts;
+  for (std::size_t i = 0; i < plan.axes.size(); ++i) {
+    const StudyAxis& axis = plan.axes[i];
+    out.cell_of.emplace_back();
+    for (std::size_t k = 0; k < axis.values.size(); ++k) {
+      const std::string pointer = "/axes/" + std::to_string(i) + "/values/" + std::to_string(k);
+      Scene scene = scene_with(base, axis.values[k].set, plan.file, pointer);
+      const std::string text = scene_text(scene);
+      const auto same = std::find(texts.begin(), texts.end(), text);
+      if (same != texts.end()) {
+        out.cell_of.back().push_back(static_cast<std::size_t>(same - texts.begin()));
+        continue;
+      }
+      check_standby_clear(scene, plan.file, pointer + "/scene");
+      StudyCell cell;
+      cell.id = slug(axis.name) + "-" + std::to_string(k);
+      scene.name = base.name + ":" + cell.id;
+      cell.scene = std::move(scene);
+      cell.set = axis.values[k].set;
+      out.cell_of.back().push_back(out.cells.size());
+      out.cells.push_back(std::move(cell));
+      texts.push_back(text);
+    }
+  }
+  return out;
+}
+
+int run_study(const StudyOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  const StudyPlan plan = read_study_plan(options.plan);
+  const StudyCells cells = resolve_study_cells(plan);
+  std::error_code ec;
+  if (std::filesystem::exists(options.out, ec) && !std::filesystem::is_directory(options.out, ec))
+    throw InputError(options.out, "", "is not a folder; --out names the folder to write the study into");
+  const std::string plan_copy = options.out + "/plan.json";
+  const std::string plan_text = dump_pretty(plan.source);
+  if (std::filesystem::exists(plan_copy, ec) && read_file_or_empty(plan_copy) != plan_text)
+    throw InputError(plan_copy, "", "holds another study's plan; give another --out, or remove the folder");
+  std::filesystem::create_directories(options.out, ec);
+  if (!std::filesystem::is_directory(options.out, ec)) throw InputError(options.out, "", "cannot be created as a folder");
+  write_file_atomic(plan_copy, plan_text);
+
+  // Every instance set first (deterministic: a set already there must be
+  // the same bytes), so that the progress line counts the whole study.
+  std::vector<SweepFiles> sweeps;
+  ProgressBase base;
+  base.start = start;
+  for (const StudyCell& cell : cells.cells) {
+    std::filesystem::create_directories(options.out + "/" + cell.id, ec);
+    for (int n : plan.objects)
+      for (double v : plan.velocity_scalings) {
+        const std::string stem = cell.id + "/" + std::string("n") + std::to_string(n) + "-" + scaling_tag(v);
+        SweepFiles f{&cell, n, v, cell.id + "/instances-" + stem.substr(cell.id.size() + 1) + ".json",
+                     cell.id + "/results-" + stem.substr(cell.id.size() + 1) + ".jsonl"};
+        const std::string path = options.out + "/" + f.instances;
+        const InstanceSet set = generate_instances(scaled(cell.scene, v), n, plan.count, plan.seed);
+        const std::string text = dump_pretty(instances_to_json(set));
+        const std::string there = read_file_or_empty(path);
+        if (there.empty()) write_file_atomic(path, text);
+        else if (there != text)
+          throw InputError(path, "", "exists with other contents (another plan or another version drew it); remove it");
+        if (v == plan.velocity_scalings.front())
+          std::fprintf(stderr, "duet study: %s N = %d: %s\n", cell.id.c_str(), n, describe_draws(*set.generator.draws).c_str());
+        SweepPlan runs{{}, plan.methods, options.shard};
+        for (const Instance& inst : set.instances) runs.instances.push_back(inst.id);
+        base.total += static_cast<int>(runs.slice().size());
+        sweeps.push_back(f);
+      }
+  }
+
+  // The index the report reads (analysis/duet_analysis/regimes.py).
+  json axes = json::array();
+  for (std::size_t i = 0; i < plan.axes.size(); ++i) {
+    json values = json::array();
+    for (std::size_t k = 0; k < plan.axes[i].values.size(); ++k) {
+      const StudyValue& v = plan.axes[i].values[k];
+      values.push_back({{"label", v.label}, {"x", v.x ? json(*v.x) : json(nullptr)}, {"set", v.set},
+                        {"cell", cells.cells[cells.cell_of[i][k]].id}});
+    }
+    axes.push_back({{"name", plan.axes[i].name}, {"key", plan.axes[i].key}, {"values", values}});
+  }
+  json cell_list = json::array();
+  for (const StudyCell& cell : cells.cells) {
+    json files = json::array();
+    for (const SweepFiles& f : sweeps)
+      if (f.cell == &cell)
+        files.push_back({{"objects", f.objects}, {"velocity_scaling", f.scaling}, {"instances", f.instances}, {"results", f.results}});
+    cell_list.push_back({{"id", cell.id}, {"scene", cell.scene.name}, {"set", cell.set}, {"files", files}});
+  }
+  const json index = {{"format", kStudyFormat},           {"plan", plan.source},   {"objects", plan.objects},
+                      {"velocity_scalings", plan.velocity_scalings}, {"methods", plan.methods}, {"motion", plan.motion},
+                      {"axes", axes},                     {"cells", cell_list}};
+  write_file_atomic(options.out + "/study.json", dump_pretty(index));
+
+  int status = 0;
+  const bool sharded = options.shard.count > 1;
+  json runs = json::array();
+  for (const SweepFiles& f : sweeps) {
+    SweepOptions sweep;
+    sweep.instances_path = options.out + "/" + f.instances;
+    sweep.methods = plan.methods;
+    sweep.motion = plan.motion;
+    sweep.workers = options.workers;
+    sweep.run.time_limit_s = plan.time_limit_s;
+    sweep.shard = options.shard;
+    sweep.out = options.out + "/" + (sharded ? shard_name(f.results, options.shard) : f.results);
+    sweep.resume = options.resume;
+    sweep.progress = options.progress;
+    sweep.progress_base = &base;
+    if (!sharded && !std::filesystem::exists(sweep.out, ec)) {
+      const std::vector<std::string> shards = complete_shards(sweep.out);
+      if (!shards.empty()) {
+        merge_results(shards, sweep.out);
+        sweep.resume = true;  // the merged file is this sweep's
+      }
+    }
+    const SweepSummary s = run_sweep(sweep);
+    base.done += s.total;
+    base.failed += s.failures;
+    base.ran += s.ran;
+    if (s.errors > 0) status = 1;
+    runs.push_back({{"results", sweep.out.substr(options.out.size() + 1)}, {"runs", s.total}, {"resumed", s.resumed},
+                    {"unsuccessful", s.failures}, {"wall_s", s.wall_s}});
+  }
+  const double runs_wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  json info = build_info();
+  info.update(host_info());
+  info["format"] = "duet.study-run/1";
+  info["workers"] = options.workers;
+  info["shard"] = {{"index", options.shard.index}, {"count", options.shard.count}};
+  info["sweeps"] = runs;
+  info["runs"] = base.total;
+  info["runs_wall_s"] = runs_wall_s;
+  const std::string info_path = options.out + "/run-info" +
+                                (sharded ? ".shard-" + std::to_string(options.shard.index) + "-of-" + std::to_string(options.shard.count) : std::string()) +
+                                ".json";
+  if (sharded) {
+    write_file_atomic(info_path, info.dump(1) + "\n");
+    std::fprintf(stderr,
+                 "duet study: shard %d/%d: %d runs in %.0f s; once every shard has run (their files in one folder), "
+                 "duet study --plan %s --out %s --resume merges them and writes the report\n",
+                 options.shard.index, options.shard.count, base.total, runs_wall_s, options.plan.c_str(), options.out.c_str());
+    return status;
+  }
+  const std::string how = run_analysis("regimes.py", {"--study", options.out}, "duet study: the regime report");
+  if (!how.empty()) {
+    std::fprintf(stderr, "duet study: the report %s; the runs are complete in %s, rerun the command above once it is fixed\n",
+                 how.c_str(), options.out.c_str());
+    status = 1;
+  }
+  info["wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  write_file_atomic(info_path, info.dump(1) + "\n");
+  std::fprintf(stderr, "duet study: %d runs in %zu cells and the report in %.0f s; see %s/report/regimes.md\n", base.total,
+               cells.cells.size(), info["wall_s"].get<double>(), options.out.c_str());
+  return status;
+}
+
+}  // namespace duet
