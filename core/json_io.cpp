@@ -5,12 +5,14 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <system_error>
 
@@ -179,6 +181,57 @@ JointVector read_joints(const JsonCursor& c, bool positive) {
   return q;
 }
 
+// The T-graph parameters by key: each belongs to one rule, or to both (nullopt).
+struct TGraphKey {
+  const char* name;
+  std::optional<TGraphRule> rule;
+  double TGraphParams::*field;
+};
+constexpr std::array<TGraphKey, 6> kTGraphKeys{{
+    {"gripper_radius", TGraphRule::disc, &TGraphParams::gripper_radius},
+    {"hand_half_width", TGraphRule::hand, &TGraphParams::hand_half_width},
+    {"standoff", TGraphRule::hand, &TGraphParams::standoff},
+    {"finger_thickness", TGraphRule::hand, &TGraphParams::finger_thickness},
+    {"finger_clearance", TGraphRule::hand, &TGraphParams::finger_clearance},
+    {"margin", std::nullopt, &TGraphParams::margin},
+}};
+
+// Only the chosen rule's keys.  The disc rule writes no "rule": it is the
+// default, and the frozen instance sets (paper_results/instances, pinned byte
+// for byte by the Protocol test) were written before there were rules.
+json tgraph_to_json(const TGraphParams& p) {
+  json j = json::object();
+  if (p.rule != TGraphRule::disc) j["rule"] = std::string(tgraph_rule_name(p.rule));
+  for (const TGraphKey& key : kTGraphKeys)
+    if (!key.rule || *key.rule == p.rule) j[key.name] = p.*key.field;
+  return j;
+}
+
+// A missing "rule" is "disc"; a key of another rule is an error (it would be
+// read and never act).  The other rule's parameters keep their defaults.
+TGraphParams tgraph_from_json(const JsonCursor& c) {
+  TGraphParams p;
+  if (c.has("rule")) {
+    const JsonCursor rc = c.at("rule");
+    const std::string name = rc.string();
+    const auto rule = tgraph_rule_from_name(name);
+    if (!rule) {
+      std::string known;
+      for (const auto& entry : kTGraphRuleNames) known += (known.empty() ? "" : ", ") + std::string(entry.second);
+      rc.fail("unknown T-graph rule \"" + name + "\" (known: " + known + ")");
+    }
+    p.rule = *rule;
+  }
+  for (const TGraphKey& key : kTGraphKeys) {
+    if (!key.rule || *key.rule == p.rule)
+      p.*key.field = c.at(key.name).non_negative();
+    else if (c.has(key.name))
+      c.at(key.name).fail("a parameter of the T-graph rule \"" + std::string(tgraph_rule_name(*key.rule)) +
+                          "\", and this scene's rule is \"" + std::string(tgraph_rule_name(p.rule)) + "\"");
+  }
+  return p;
+}
+
 }  // namespace
 
 json workspace_to_json(const WorkspaceModel& w) {
@@ -210,7 +263,7 @@ json scene_to_json(const Scene& s) {
       {"shelf", {{"width", s.shelf.width}, {"depth", s.shelf.depth}, {"height", s.shelf.height},
                  {"wall", s.shelf.wall}}},
       {"robots", robots},
-      {"tgraph", {{"gripper_radius", s.tgraph.gripper_radius}, {"margin", s.tgraph.margin}}},
+      {"tgraph", tgraph_to_json(s.tgraph)},
       {"objects", {{"radius_min", s.objects.radius_min}, {"radius_max", s.objects.radius_max},
                    {"height_min", s.objects.height_min}, {"height_max", s.objects.height_max},
                    {"gap", s.objects.gap}}},
@@ -248,8 +301,7 @@ Scene scene_from_json(const JsonCursor& c) {
     for (std::size_t k = 0; k < slots.array_size(); ++k) r.place_slots.push_back(read_vec3(slots.at(k)));
     s.robots.push_back(r);
   }
-  const JsonCursor tg = c.at("tgraph");
-  s.tgraph = TGraphParams{tg.at("gripper_radius").non_negative(), tg.at("margin").non_negative()};
+  s.tgraph = tgraph_from_json(c.at("tgraph"));
   const JsonCursor ob = c.at("objects");
   s.objects = ObjectRanges{ob.at("radius_min").positive(), ob.at("radius_max").positive(),
                            ob.at("height_min").positive(), ob.at("height_max").positive(),

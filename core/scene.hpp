@@ -8,6 +8,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "core/geometry.hpp"
@@ -37,11 +38,37 @@ struct RobotSetup {
   friend bool operator==(const RobotSetup&, const RobotSetup&) = default;
 };
 
-/// Surrogate of the gripper for the T-graph (DESIGN §5): an edge is blocked by
-/// object k when the segment passes closer than r_k + gripper_radius + margin.
+/// The T-graph's edge rule (DESIGN §5), spelled "disc" and "hand" in scene files.
+enum class TGraphRule { disc, hand };
+inline constexpr std::array<std::pair<TGraphRule, std::string_view>, 2> kTGraphRuleNames{
+    {{TGraphRule::disc, "disc"}, {TGraphRule::hand, "hand"}}};
+inline std::string_view tgraph_rule_name(TGraphRule rule) {
+  for (const auto& [r, name] : kTGraphRuleNames)
+    if (r == rule) return name;
+  return "?";
+}
+inline std::optional<TGraphRule> tgraph_rule_from_name(std::string_view name) {
+  for (const auto& [r, n] : kTGraphRuleNames)
+    if (n == name) return r;
+  return std::nullopt;
+}
+
+/// Surrogate of the gripper for the T-graph (DESIGN §5), by rule:
+/// - disc: an edge is blocked by object k when the segment passes closer than
+///   r_k + gripper_radius + margin;
+/// - hand: directed edges; a pick of b checks the wrist and palm corridor of
+///   half-width hand_half_width + margin up to the stand-off point, standoff
+///   short of c_b, and the fingers (finger_thickness + finger_clearance beyond
+///   r_b) on the approach side of b; a pass checks the corridor up to the node.
+/// margin is both rules'; the other parameters belong to one rule each.
 struct TGraphParams {
-  double gripper_radius = 0.060;  // calibrated: paper_results/calibration
-  double margin = 0.005;
+  double gripper_radius = 0.060;  // disc: r_g, calibrated: paper_results/calibration
+  double margin = 0.005;          // m
+  TGraphRule rule = TGraphRule::disc;
+  double hand_half_width = 0.055;   // hand: h
+  double standoff = 0.05;           // hand: L
+  double finger_thickness = 0.02;   // hand: t_f
+  double finger_clearance = 0.005;  // hand: c
   friend bool operator==(const TGraphParams&, const TGraphParams&) = default;
 };
 
