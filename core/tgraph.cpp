@@ -42,18 +42,40 @@ bool segment_blocked(Vec2 a, Vec2 b, Vec2 c, double threshold2) {
   return exact_blocked(a, b, c, threshold2);
 }
 
-Clutter::Clutter(const Instance& instance, const Scene& scene) : target_(instance.target) {
+Vec2 standoff_point(Vec2 a, Vec2 b, double standoff) {
+  const double dx = b.x - a.x, dy = b.y - a.y;
+  const double length = std::sqrt(dx * dx + dy * dy);
+  if (!(length > standoff)) return a;
+  return Vec2{b.x - standoff * dx / length, b.y - standoff * dy / length};
+}
+
+bool finger_blocked(Vec2 a, Vec2 b, Vec2 c, double threshold2) {
+  // Clear case: c is far outside the disc's bounding box (as in segment_blocked).
+  const double reach = std::sqrt(threshold2) * (1.0 + 1e-9) + 1e-9;
+  if (std::abs(c.x - b.x) > reach || std::abs(c.y - b.y) > reach) return false;
+  const Kernel::Point_2 pa(a.x, a.y), pb(b.x, b.y), pc(c.x, c.y);
+  const Kernel kernel;
+  // (c - b).(b - a) < 0  <=>  (a - b).(c - b) > 0: the angle at b is acute.
+  return kernel.angle_2_object()(pa, pb, pc) == CGAL::ACUTE &&
+         kernel.compare_squared_distance_2_object()(pc, pb, threshold2) == CGAL::SMALLER;
+}
+
+Clutter::Clutter(const Instance& instance, const Scene& scene)
+    : params_(scene.tgraph), target_(instance.target) {
+  // The corridor's half-width beyond r_k: r_g (disc) or h (hand).
+  const double half = params_.rule == TGraphRule::hand ? params_.hand_half_width : params_.gripper_radius;
   for (const Object& o : instance.objects) {
     centres_.push_back(o.centre());
-    // (r_k + r_g + m) in IEEE double as written, left to right (DESIGN §5).
-    const double t = o.r + scene.tgraph.gripper_radius + scene.tgraph.margin;
+    radii_.push_back(o.r);
+    // (r_k + r_g + m) or (r_k + h + m) in IEEE double as written, left to right (DESIGN §5).
+    const double t = o.r + half + params_.margin;
     threshold2_.push_back(t * t);
   }
   for (const RobotSetup& r : scene.robots) robot_nodes_.push_back(r.node);
 }
 
-bool Clutter::edge_free(Vec2 a, int a_object, Vec2 b, int b_object,
-                        const ObjectSet& removed) const {
+bool Clutter::corridor_free(Vec2 a, int a_object, Vec2 b, int b_object,
+                            const ObjectSet& removed) const {
   for (int k = 0; k < object_count(); ++k) {
     if (k == a_object || k == b_object || removed.contains(k)) continue;
     if (segment_blocked(a, b, centres_[static_cast<std::size_t>(k)],
@@ -61,6 +83,26 @@ bool Clutter::edge_free(Vec2 a, int a_object, Vec2 b, int b_object,
       return false;
   }
   return true;
+}
+
+bool Clutter::pick_free(Vec2 a, int a_object, int b_object, const ObjectSet& removed) const {
+  const Vec2 b = centre(b_object);
+  if (params_.rule == TGraphRule::disc) return corridor_free(a, a_object, b, b_object, removed);
+  const Vec2 s = standoff_point(a, b, params_.standoff);
+  const double rb = radii_[static_cast<std::size_t>(b_object)];
+  for (int k = 0; k < object_count(); ++k) {
+    if (k == a_object || k == b_object || removed.contains(k)) continue;
+    const auto ku = static_cast<std::size_t>(k);
+    if (segment_blocked(a, s, centres_[ku], threshold2_[ku])) return false;
+    // (r_b + r_k + t_f + c) in IEEE double as written, left to right.
+    const double f = rb + radii_[ku] + params_.finger_thickness + params_.finger_clearance;
+    if (finger_blocked(a, b, centres_[ku], f * f)) return false;
+  }
+  return true;
+}
+
+bool Clutter::pass_free(Vec2 a, int a_object, Vec2 b, int b_object, const ObjectSet& removed) const {
+  return corridor_free(a, a_object, b, b_object, removed);
 }
 
 bool Clutter::can_access(int robot, int object, const ObjectSet& removed,
@@ -71,16 +113,16 @@ bool Clutter::can_access(int robot, int object, const ObjectSet& removed,
 std::optional<Vec2> Clutter::approach_from(int robot, int object, const ObjectSet& removed,
                                            const ObjectSet& failed) const {
   if (removed.contains(object) || failed.contains(object)) return std::nullopt;
-  // Breadth-first over {R_i} and the free nodes; edges tested on demand.
+  // Breadth-first over {R_i} and the free nodes (passes); edges tested on demand.
   std::vector<int> frontier{-1};  // -1 is the robot node
   ObjectSet reached;
   auto pos = [&](int n) { return n < 0 ? robot_node(robot) : centre(n); };
   for (std::size_t head = 0; head < frontier.size(); ++head) {
     const int u = frontier[head];
-    if (edge_free(pos(u), u, centre(object), object, removed)) return pos(u);
+    if (pick_free(pos(u), u, object, removed)) return pos(u);
     for (int f = 0; f < object_count(); ++f) {
       if (!removed.contains(f) || reached.contains(f)) continue;
-      if (edge_free(pos(u), u, centre(f), f, removed)) {
+      if (pass_free(pos(u), u, centre(f), f, removed)) {
         reached.insert(f);
         frontier.push_back(f);
       }
@@ -97,20 +139,34 @@ TGraph::TGraph(const Clutter& clutter, int robot, const ObjectSet& removed,
     nodes_.push_back(TGraphNode{removed.contains(o) ? NodeKind::free : NodeKind::object, o,
                                 clutter.centre(o)});
   const auto n = nodes_.size();
-  adjacency_.assign(n * n, 0);
+  edges_.assign(n * n, 0);
   auto isolated = [&](const TGraphNode& v) {
     return v.kind == NodeKind::object && failed.contains(v.object);
   };
+  const bool disc = clutter.rule() == TGraphRule::disc;
   for (std::size_t u = 0; u < n; ++u) {
     if (isolated(nodes_[u])) continue;
     for (std::size_t v = u + 1; v < n; ++v) {
       if (isolated(nodes_[v])) continue;
-      if (clutter.edge_free(nodes_[u].position, nodes_[u].object, nodes_[v].position,
+      // Passes are symmetric; so are the disc rule's picks, which are its passes.
+      if (clutter.pass_free(nodes_[u].position, nodes_[u].object, nodes_[v].position,
                             nodes_[v].object, removed)) {
-        adjacency_[u * n + v] = 1;
-        adjacency_[v * n + u] = 1;
+        edges_[u * n + v] |= kPass;
+        edges_[v * n + u] |= kPass;
+        if (disc) {
+          if (nodes_[v].kind == NodeKind::object) edges_[u * n + v] |= kPick;
+          if (nodes_[u].kind == NodeKind::object) edges_[v * n + u] |= kPick;
+        }
       }
     }
+  }
+  if (disc) return;
+  for (std::size_t u = 0; u < n; ++u) {
+    if (isolated(nodes_[u])) continue;
+    for (std::size_t v = 1; v < n; ++v)
+      if (v != u && nodes_[v].kind == NodeKind::object && !isolated(nodes_[v]) &&
+          clutter.pick_free(nodes_[u].position, nodes_[u].object, nodes_[v].object, removed))
+        edges_[u * n + v] |= kPick;
   }
 }
 
@@ -130,10 +186,10 @@ bool TGraph::can_access(int object) const {
   seen[0] = 1;
   for (std::size_t head = 0; head < frontier.size(); ++head) {
     const int u = frontier[head];
-    if (adjacent(u, target_node)) return true;
+    if (pick_free(u, target_node)) return true;
     for (int v = 1; v < n; ++v)
       if (!seen[static_cast<std::size_t>(v)] &&
-          nodes_[static_cast<std::size_t>(v)].kind == NodeKind::free && adjacent(u, v)) {
+          nodes_[static_cast<std::size_t>(v)].kind == NodeKind::free && pass_free(u, v)) {
         seen[static_cast<std::size_t>(v)] = 1;
         frontier.push_back(v);
       }
@@ -160,6 +216,15 @@ std::optional<Plan> TGraph::plan(int target) const {
     }
   };
   const auto n = nodes_.size();
+  // The edge into the target is its pick; into another present object a pick
+  // and a pass (the hand goes on through its freed location); into a free node
+  // a pass.  (The disc rule's picks are its passes.)
+  auto enters = [&](std::size_t u, std::size_t v) {
+    const int iu = static_cast<int>(u), iv = static_cast<int>(v);
+    if (iv == goal) return pick_free(iu, iv);
+    if (nodes_[v].kind == NodeKind::object) return pick_free(iu, iv) && pass_free(iu, iv);
+    return pass_free(iu, iv);
+  };
   std::vector<Label> label(n);
   std::vector<char> done(n, 0);
   label[0].count = 0;
@@ -173,7 +238,7 @@ std::optional<Plan> TGraph::plan(int target) const {
     if (static_cast<int>(u) == goal) break;
     done[u] = 1;
     for (std::size_t v = 1; v < n; ++v) {
-      if (done[v] || !adjacent(static_cast<int>(u), static_cast<int>(v))) continue;
+      if (done[v] || !enters(u, v)) continue;
       Label cand;
       cand.count = label[u].count + (nodes_[v].kind == NodeKind::object ? 1 : 0);
       cand.length = label[u].length + distance(nodes_[u].position, nodes_[v].position);

@@ -3,8 +3,22 @@
 //
 // Per robot i and state (removed set S, failure set F_i): nodes are the robot
 // node R_i, every present object and the freed location of every removed
-// object.  An edge (a, b) is blocked iff a present object k not in {a, b}
-// has squared_distance(segment ab, c_k) < (r_k + r_g + m)^2, decided exactly.
+// object.  Two edge rules (scene tgraph.rule):
+// - disc: an edge (a, b) is blocked iff a present object k not in {a, b} has
+//   squared_distance(segment ab, c_k) < (r_k + r_g + m)^2, decided exactly.
+// - hand: edges are directed, a -> b the hand moving from a into b.  A pick of
+//   a present object b is blocked by the wrist and palm corridor up to the
+//   stand-off s = c_b - L d/|d| (d = c_b - c_a; s = c_a when |d| <= L),
+//   squared_distance(segment(c_a, s), c_k) < (r_k + h + m)^2, or by the
+//   fingers, |c_k - c_b|^2 < (r_b + r_k + t_f + c)^2 and (c_k - c_b).d < 0;
+//   a pass into a free or robot node by the corridor all the way to c_b.
+//
+// Exactness of the hand rule: s is computed in IEEE double in one fixed order
+// (standoff_point; no FMA contraction, -ffp-contract=off, and sqrt is
+// correctly rounded), so every IEEE-754 machine gets the same s; from there
+// on every test is an exact predicate on doubles (segment_blocked on (c_a, s),
+// finger_blocked with CGAL's filtered exact predicates).  Thresholds are sums
+// in IEEE double as written, left to right, then squared.
 #pragma once
 
 #include <optional>
@@ -22,31 +36,56 @@ namespace duet {
 /// A double filter answers clear cases; CGAL's exact predicate the rest.
 bool segment_blocked(Vec2 a, Vec2 b, Vec2 c, double threshold2);
 
-/// The clutter as the T-graph sees it: object centres, their blocking
-/// thresholds (r_k + r_g + m)^2 computed in IEEE double, and the robot nodes.
+/// The hand rule's stand-off point for the hand moving from a into the object
+/// at b: b - standoff * d / |d| with d = b - a when |d| > standoff, else a.
+/// IEEE double in this order: d = (b.x - a.x, b.y - a.y), |d| = sqrt(d.x * d.x
+/// + d.y * d.y), s = (b.x - (standoff * d.x) / |d|, b.y - (standoff * d.y) / |d|).
+Vec2 standoff_point(Vec2 a, Vec2 b, double standoff);
+
+/// The hand rule's finger test, exactly: |c - b|^2 < threshold2 and
+/// (c - b).(b - a) < 0 (c on the approach side of b, strictly).
+bool finger_blocked(Vec2 a, Vec2 b, Vec2 c, double threshold2);
+
+/// The clutter as the T-graph sees it: the rule and its parameters, object
+/// centres and radii, their corridor thresholds (r_k + r_g + m)^2 (disc) or
+/// (r_k + h + m)^2 (hand) computed in IEEE double, and the robot nodes.
 class Clutter {
  public:
   Clutter(const Instance& instance, const Scene& scene);
 
+  TGraphRule rule() const { return params_.rule; }
   int object_count() const { return static_cast<int>(centres_.size()); }
   int target() const { return target_; }
   Vec2 centre(int object) const { return centres_[static_cast<std::size_t>(object)]; }
   Vec2 robot_node(int robot) const { return robot_nodes_[robot]; }
   int robot_count() const { return robot_nodes_.size(); }
 
-  /// Whether the segment between positions a and b is free of every present
-  /// object other than the endpoints' own (endpoint ids -1 for none).
-  bool edge_free(Vec2 a, int a_object, Vec2 b, int b_object, const ObjectSet& removed) const;
+  /// Whether the edge from position a into present object b is free as a pick
+  /// of b: of every present object other than a_object (-1 for a robot node)
+  /// and b.  disc: the segment to c_b; hand: the corridor to the stand-off
+  /// point and the fingers.
+  bool pick_free(Vec2 a, int a_object, int b_object, const ObjectSet& removed) const;
+  /// Whether the edge from position a into position b is free as a pass: the
+  /// segment (disc) or the corridor (hand) all the way to b, of every present
+  /// object other than the endpoints' own (ids -1 for none).  Symmetric in a, b.
+  bool pass_free(Vec2 a, int a_object, Vec2 b, int b_object, const ObjectSet& removed) const;
 
-  /// Access (DESIGN §5): robot can reach present object o through free nodes only.
+  /// Access (DESIGN §5): robot can reach present object o through free nodes
+  /// only (passes), the last edge a pick of o.
   bool can_access(int robot, int object, const ObjectSet& removed, const ObjectSet& failed) const;
   /// The node the end-effector comes from when it accesses o: the robot node
-  /// or the freed location last on a fewest-hops path (breadth-first, object
-  /// ids ascending); nullopt without access.  The grasp approaches along it.
+  /// or the freed location at the tail of the pick of o found by a
+  /// fewest-hops search (breadth-first, object ids ascending); nullopt without
+  /// access.  The grasp approaches along it.
   std::optional<Vec2> approach_from(int robot, int object, const ObjectSet& removed, const ObjectSet& failed) const;
 
  private:
+  // The corridor test shared by the disc rule's edges and the hand rule's passes.
+  bool corridor_free(Vec2 a, int a_object, Vec2 b, int b_object, const ObjectSet& removed) const;
+
+  TGraphParams params_;
   std::vector<Vec2> centres_;
+  std::vector<double> radii_;
   std::vector<double> threshold2_;
   PerRobot<Vec2> robot_nodes_;
   int target_ = 0;
@@ -68,29 +107,44 @@ struct Plan {
   friend bool operator==(const Plan&, const Plan&) = default;
 };
 
-/// One robot's T-graph in one state.  Node 0 is the robot node.
+/// One robot's T-graph in one state.  Node 0 is the robot node.  Edges are
+/// directed (the disc rule's are symmetric): u -> v is the hand moving from
+/// node u into node v, free as a pick (v a present object) and as a pass
+/// (v's position reached by the full corridor; the disc rule does not tell
+/// them apart).
 class TGraph {
  public:
   TGraph(const Clutter& clutter, int robot, const ObjectSet& removed, const ObjectSet& failed);
 
   int robot() const { return robot_; }
   const std::vector<TGraphNode>& nodes() const { return nodes_; }
-  bool adjacent(int u, int v) const { return adjacency_[index(u, v)] != 0; }
+  /// The edge u -> v is free as v needs it: a pick when v is a present
+  /// object, a pass when v is a free node or the robot node.
+  bool adjacent(int u, int v) const {
+    return (edges_[index(u, v)] & (nodes_[static_cast<std::size_t>(v)].kind == NodeKind::object ? kPick : kPass)) != 0;
+  }
+  /// u -> v is free as a pick of v (never when v is not a present object).
+  bool pick_free(int u, int v) const { return (edges_[index(u, v)] & kPick) != 0; }
+  /// u -> v is free as a pass through v's position (any kind of v).
+  bool pass_free(int u, int v) const { return (edges_[index(u, v)] & kPass) != 0; }
   /// Node index of an object (present or freed), or -1.
   int node_of(int object) const;
 
   bool can_access(int object) const;
   /// The plan minimizing (present objects on the path, length), ties to the
-  /// lexicographically smaller sequence of node ids; nullopt if none.
+  /// lexicographically smaller sequence of node ids; nullopt if none.  The
+  /// edge into the target is a pick, into a free node a pass, into any other
+  /// present object both (the hand later passes through its freed location).
   std::optional<Plan> plan(int target) const;
 
  private:
+  static constexpr char kPick = 1, kPass = 2;
   std::size_t index(int u, int v) const {
     return static_cast<std::size_t>(u) * nodes_.size() + static_cast<std::size_t>(v);
   }
   int robot_;
   std::vector<TGraphNode> nodes_;
-  std::vector<char> adjacency_;
+  std::vector<char> edges_;  // kPick | kPass per ordered pair (u, v)
 };
 
 /// O_R^i for robot i in the given state (builds its T-graph).

@@ -139,10 +139,13 @@ std::string render_show_svg(const Scene& scene, const Instance& inst, const RunR
     const auto plan = graph.plan(inst.target);
     draw_shelf(svg, scene, p, "Robot " + std::to_string(r) + ": T-graph, plan O_R^" + std::to_string(r) + " = " +
                                   plan_text(plan, inst.target));
+    // An edge is drawn when it is free in either direction (the hand rule's
+    // edges are directed; the disc rule's are symmetric).
     const auto& nodes = graph.nodes();
     for (std::size_t u = 0; u < nodes.size(); ++u)
       for (std::size_t v = u + 1; v < nodes.size(); ++v)
-        if (graph.adjacent(static_cast<int>(u), static_cast<int>(v)))
+        if (graph.adjacent(static_cast<int>(u), static_cast<int>(v)) ||
+            graph.adjacent(static_cast<int>(v), static_cast<int>(u)))
           svg << fmt("<line x1='%.1f' y1='%.1f' x2='%.1f' y2='%.1f' stroke='%s' stroke-opacity='0.22' stroke-width='1'/>\n",
                      p.px(nodes[u].position.x), p.py(nodes[u].position.y), p.px(nodes[v].position.x),
                      p.py(nodes[v].position.y), robot_colour(r));
