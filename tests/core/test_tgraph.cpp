@@ -220,7 +220,7 @@ Scene binary_hand_scene(double finger_thickness, double finger_clearance) {
   return s;
 }
 
-TEST(HandRule, StandoffPoint) {
+TEST(TGraphHand, StandoffPoint) {
   // |d| > L: L short of b along the approach.
   EXPECT_EQ(standoff_point({0, 0}, {0, 1}, 0.25), (Vec2{0, 0.75}));
   EXPECT_EQ(standoff_point({1, 1}, {4, 5}, 0.5), (Vec2{3.7, 4.6}));
@@ -235,7 +235,7 @@ TEST(HandRule, StandoffPoint) {
   EXPECT_GT(standoff_point({0, 0}, {0, std::nextafter(0.25, 1.0)}, 0.25).y, 0.0);
 }
 
-TEST(HandRule, CorridorThresholdIsStrict) {
+TEST(TGraphHand, CorridorThresholdIsStrict) {
   // b at (0, 1): the pick's corridor is segment((0, 0), (0, 0.75)).  An
   // object 0.25 to its side is exactly at the threshold: not blocking; one ulp
   // closer blocks.  (No fingers: their threshold 0.25^2 is far from it.)
@@ -250,7 +250,7 @@ TEST(HandRule, CorridorThresholdIsStrict) {
   }
 }
 
-TEST(HandRule, FingersBlockOnTheApproachSideOnly) {
+TEST(TGraphHand, FingersBlockOnTheApproachSideOnly) {
   // Finger threshold (0.125 + 0.125 + 0.25 + 0.125)^2 = 0.625^2.
   const Scene scene = binary_hand_scene(0.25, 0.125);
   auto pick_free_with = [&](Vec2 k) {
@@ -282,7 +282,7 @@ TEST(HandRule, FingersBlockOnTheApproachSideOnly) {
   EXPECT_TRUE(clutter.pass_free(clutter.robot_node(1), -1, clutter.centre(0), 0, {}));
 }
 
-TEST(HandRule, ShortApproachUsesTheTail) {
+TEST(TGraphHand, ShortApproachUsesTheTail) {
   // |d| = 0.125 <= L = 0.25: the corridor is the point c_a (a free node at
   // (0, 0.5)), not a segment reaching back behind it.  An object 0.3 behind
   // c_a (0.175 from where c_b - L d/|d| would be) does not block; one 0.25
@@ -300,7 +300,7 @@ TEST(HandRule, ShortApproachUsesTheTail) {
 }
 
 // Robot 1's node is (-0.3, -0.05) in the paper scene.
-TEST(HandRule, NeighbourBesideTheTargetBlocksTheDiscNotTheHand) {
+TEST(TGraphHand, NeighbourBesideTheTargetBlocksTheDiscNotTheHand) {
   // DESIGN §5: the disc rule treats the end of an edge like its middle, so a
   // neighbour touching the target blocks every edge into it when
   // r_t < r_g + m.  The hand rule's corridor stops L short of the target and
@@ -325,7 +325,7 @@ TEST(HandRule, NeighbourBesideTheTargetBlocksTheDiscNotTheHand) {
   EXPECT_TRUE(hand.pick_free(hand.centre(1), 1, 0, {}));
 }
 
-TEST(HandRule, IntermediateObjectsMustBePassable) {
+TEST(TGraphHand, IntermediateObjectsMustBePassable) {
   // x in front of the target t, straight ahead of robot 1; k 8.8 cm beside the
   // last 5 cm of the approach to x: the pick of x is free (k is 9.15 cm from
   // the stand-off and from c_x, the corridor's half-width is r_k + h + m = 9 cm,
@@ -558,10 +558,10 @@ void expect_plans_match_exhaustive_enumeration(const Scene& scene) {
   EXPECT_GT(through_free, 10);
 }
 
-TEST(HandRule, PlansMatchExhaustiveEnumeration) { expect_plans_match_exhaustive_enumeration(hand_scene()); }
+TEST(TGraphHand, PlansMatchExhaustiveEnumeration) { expect_plans_match_exhaustive_enumeration(hand_scene()); }
 TEST(TGraph, DiscPlansMatchExhaustiveEnumeration) { expect_plans_match_exhaustive_enumeration(*scene_preset("paper")); }
 
-TEST(HandRule, GenerateIsDeterministic) {
+TEST(TGraphHand, GenerateIsDeterministic) {
   const Scene scene = hand_scene();
   const std::string first = dump_pretty(instances_to_json(generate_instances(scene, 12, 20, 101)));
   const std::string second = dump_pretty(instances_to_json(generate_instances(scene, 12, 20, 101)));
