@@ -611,7 +611,7 @@ TEST(TGraphJson, RoundTrip) {
 }
 
 TEST(TGraphJson, CommittedFilesLoadAsDisc) {
-  const InstanceSet set = load_instances(std::string(DUET_SOURCE_DIR) + "/paper_results/instances/instances-n12.json");
+  const InstanceSet set = load_instances(std::string(DUET_SOURCE_DIR) + "/paper_results/paper-v1/instances/instances-n12.json");
   EXPECT_EQ(set.scene.tgraph.rule, TGraphRule::disc);
   EXPECT_EQ(set.scene.tgraph, TGraphParams{});
 }
