@@ -102,6 +102,16 @@ RobotSetup front_robot(int id, double x, const JointVector& standby, std::vector
   return r;
 }
 
+// The reach grids of a preset, one per robot (ny rows each, row 0 at the front).
+void set_reach_grids(Scene& s, std::initializer_list<const char* const*> grids) {
+  s.workspace.reachable.clear();
+  for (const char* const* grid : grids) {
+    std::string flags;
+    for (int iy = 0; iy < s.workspace.ny; ++iy) flags += grid[iy];
+    s.workspace.reachable.push_back(flags);
+  }
+}
+
 // Slots on a grid: every (side * x, y) at the table height 0.
 std::vector<Vec3> slot_grid(double side, std::initializer_list<double> xs, std::initializer_list<double> ys) {
   std::vector<Vec3> slots;
@@ -110,9 +120,10 @@ std::vector<Vec3> slot_grid(double side, std::initializer_list<double> xs, std::
   return slots;
 }
 
-Scene paper_scene() {
+// The first preset (paper-v1): the numbers DESIGN §3 started from.
+Scene paper_v1_scene() {
   Scene s;
-  s.name = "paper";
+  s.name = "paper-v1";
   // Shelf interior of the paper (§V): 1.1 m x 0.5 m x 0.85 m, ceiling closed.
   s.shelf = Shelf{1.1, 0.5, 0.85, 0.02};
   // Two Pandas side by side in front of the opening, facing +y; the shelf
@@ -132,11 +143,7 @@ Scene paper_scene() {
   s.workspace.spacing = 0.05;
   s.workspace.nx = 23;
   s.workspace.ny = 11;
-  for (const auto* grid : {kReach1, kReach2}) {
-    std::string flags;
-    for (int iy = 0; iy < s.workspace.ny; ++iy) flags += grid[iy];
-    s.workspace.reachable.push_back(flags);
-  }
+  set_reach_grids(s, {kReach1, kReach2});
   s.limits = JointLimits{kPandaVelocity, kPandaAcceleration, 1.0, 1.0};
   return s;
 }
@@ -148,7 +155,7 @@ Scene paper_scene() {
 // scene; the middle one on two tables behind it, left and right (its first
 // joint turns 148-159 deg to reach them).
 Scene three_scene() {
-  Scene s = paper_scene();
+  Scene s = paper_v1_scene();
   s.name = "three";
   s.shelf = Shelf{1.5, 0.5, 0.85, 0.02};
   s.robots.clear();
@@ -160,22 +167,18 @@ Scene three_scene() {
   s.workspace.origin = Vec2{-0.75, 0.0};
   s.workspace.nx = 31;
   s.workspace.ny = 11;
-  s.workspace.reachable.clear();
-  for (const auto* grid : {kThreeReach1, kThreeReach2, kThreeReach3}) {
-    std::string flags;
-    for (int iy = 0; iy < s.workspace.ny; ++iy) flags += grid[iy];
-    s.workspace.reachable.push_back(flags);
-  }
+  set_reach_grids(s, {kThreeReach1, kThreeReach2, kThreeReach3});
   return s;
 }
 
 }  // namespace
 
-// The first preset, kept under its own name (issue 11): every file made
-// before the calibration of DESIGN §14 was drawn in it as "paper".
-Scene paper_v1_scene() {
-  Scene s = paper_scene();
-  s.name = "paper-v1";
+// The default preset.  Until the calibration of DESIGN §14 is done
+// (paper_results/calibration/README.md, "Status") it is the first preset
+// under the default name; "paper-v1" stays the first preset for good.
+Scene paper_scene() {
+  Scene s = paper_v1_scene();
+  s.name = "paper";
   return s;
 }
 

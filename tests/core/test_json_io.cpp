@@ -22,7 +22,7 @@ namespace {
 
 using nlohmann::json;
 
-json valid_file() { return instances_to_json(generate_instances(*scene_preset("paper"), 12, 2, 1)); }
+json valid_file() { return instances_to_json(generate_instances(*scene_preset("paper-v1"), 12, 2, 1)); }
 
 // Expects instances_from_json to fail at `pointer` with a message containing `words`.
 void expect_error(const json& doc, const std::string& pointer, const std::string& words) {
@@ -104,7 +104,7 @@ TEST(JsonIo, PointerEscapesKeys) {
 }
 
 TEST(JsonIo, SceneRoundTrip) {
-  const Scene scene = *scene_preset("paper");
+  const Scene scene = *scene_preset("paper-v1");
   const json j = scene_to_json(scene);
   EXPECT_EQ(scene_from_json(JsonCursor(j, "s")), scene);
 }
@@ -143,9 +143,9 @@ TEST(JsonIo, PhysicalFileLoads) {
 // The preset itself must satisfy the limits it imposes on files.  Fails until
 // the paper preset's standby is recalibrated (q7 = 2.8973 is on its limit).
 TEST(JsonIo, PaperPresetIsPhysical) {
-  EXPECT_NO_THROW(validate_scene(*scene_preset("paper"), "paper")) << [] {
+  EXPECT_NO_THROW(validate_scene(*scene_preset("paper-v1"), "paper")) << [] {
     try {
-      validate_scene(*scene_preset("paper"), "paper");
+      validate_scene(*scene_preset("paper-v1"), "paper");
     } catch (const InputError& e) {
       return std::string(e.what());
     }

@@ -11,7 +11,7 @@ namespace duet {
 namespace {
 
 const Scene& paper() {
-  static const Scene scene = *scene_preset("paper");
+  static const Scene scene = *scene_preset("paper-v1");
   return scene;
 }
 

@@ -85,13 +85,13 @@ TEST(SegmentBlocked, AgreesWithExactArithmeticOneUlpFromTangent) {
 
 // A hand-made scene: robot nodes at (-0.3, -0.05) and (0.3, -0.05).
 Scene small_scene() {
-  Scene s = *scene_preset("paper");
+  Scene s = *scene_preset("paper-v1");
   s.tgraph = TGraphParams{0.04, 0.0};
   return s;
 }
 
 Scene hand_scene() {
-  Scene s = *scene_preset("paper");
+  Scene s = *scene_preset("paper-v1");
   s.tgraph.rule = TGraphRule::hand;  // h = 0.055, L = 0.05, t_f = 0.02, c = 0.005, m = 0.005
   return s;
 }
@@ -168,7 +168,7 @@ TEST(TGraph, FailedObjectsAreIsolated) {
 TEST(TGraph, PlansAreMinimalOnSampledInstances) {
   // The plan's object count equals the fewest present objects on any path,
   // checked by a brute-force layered search over the T-graph.
-  const Scene scene = *scene_preset("paper");
+  const Scene scene = *scene_preset("paper-v1");
   const InstanceSet set = generate_instances(scene, 16, 40, 99);
   for (const Instance& inst : set.instances) {
     const Clutter clutter(inst, scene);
@@ -307,7 +307,7 @@ TEST(TGraphHand, NeighbourBesideTheTargetBlocksTheDiscNotTheHand) {
   // its fingers look at the approach side only: this neighbour, 2 cm behind
   // the target's centre and 7 cm to its side, leaves the pick free.
   const Instance inst = make_instance({{0, -0.3, 0.30, 0.03, 0.1}, {0, -0.23, 0.32, 0.03, 0.1}}, 0);
-  const Clutter disc(inst, *scene_preset("paper"));
+  const Clutter disc(inst, *scene_preset("paper-v1"));
   const Clutter hand(inst, hand_scene());
   // For the disc rule each of the two blocks every edge into the other: robot 1 has no plan.
   EXPECT_FALSE(disc.can_access(1, 0, {}, {}));
@@ -559,7 +559,7 @@ void expect_plans_match_exhaustive_enumeration(const Scene& scene) {
 }
 
 TEST(TGraphHand, PlansMatchExhaustiveEnumeration) { expect_plans_match_exhaustive_enumeration(hand_scene()); }
-TEST(TGraph, DiscPlansMatchExhaustiveEnumeration) { expect_plans_match_exhaustive_enumeration(*scene_preset("paper")); }
+TEST(TGraph, DiscPlansMatchExhaustiveEnumeration) { expect_plans_match_exhaustive_enumeration(*scene_preset("paper-v1")); }
 
 TEST(TGraphHand, GenerateIsDeterministic) {
   const Scene scene = hand_scene();
@@ -571,7 +571,7 @@ TEST(TGraphHand, GenerateIsDeterministic) {
   EXPECT_EQ(doc["scene"]["tgraph"]["rule"], "hand");
   EXPECT_EQ(dump_pretty(instances_to_json(instances_from_json(JsonCursor(doc, "f.json")))), first);
   // And the rule acts: the disc rule draws other instances from the same streams.
-  EXPECT_NE(generate_instances(*scene_preset("paper"), 12, 20, 101).instances,
+  EXPECT_NE(generate_instances(*scene_preset("paper-v1"), 12, 20, 101).instances,
             instances_from_json(JsonCursor(doc, "f.json")).instances);
 }
 
@@ -592,7 +592,7 @@ void expect_scene_error(const json& scene, const std::string& pointer, const std
 }
 
 TEST(TGraphJson, EachRuleWritesItsOwnKeys) {
-  const json disc = scene_to_json(*scene_preset("paper"))["tgraph"];
+  const json disc = scene_to_json(*scene_preset("paper-v1"))["tgraph"];
   EXPECT_EQ(disc, (json{{"gripper_radius", 0.06}, {"margin", 0.005}}));  // as before there were rules
   const json hand = scene_to_json(hand_scene())["tgraph"];
   EXPECT_EQ(hand, (json{{"rule", "hand"}, {"hand_half_width", 0.055}, {"standoff", 0.05},
@@ -600,14 +600,14 @@ TEST(TGraphJson, EachRuleWritesItsOwnKeys) {
 }
 
 TEST(TGraphJson, RoundTrip) {
-  for (Scene scene : {*scene_preset("paper"), hand_scene(), binary_hand_scene(0.25, 0.125)}) {
+  for (Scene scene : {*scene_preset("paper-v1"), hand_scene(), binary_hand_scene(0.25, 0.125)}) {
     scene.tgraph.margin = 0.0075;
     EXPECT_EQ(scene_from_json(JsonCursor(scene_to_json(scene), "s.json")), scene);
   }
   // An explicit "disc" reads like a missing rule.
-  json j = scene_to_json(*scene_preset("paper"));
+  json j = scene_to_json(*scene_preset("paper-v1"));
   j["tgraph"]["rule"] = "disc";
-  EXPECT_EQ(scene_from_json(JsonCursor(j, "s.json")), *scene_preset("paper"));
+  EXPECT_EQ(scene_from_json(JsonCursor(j, "s.json")), *scene_preset("paper-v1"));
 }
 
 TEST(TGraphJson, CommittedFilesLoadAsDisc) {
@@ -617,7 +617,7 @@ TEST(TGraphJson, CommittedFilesLoadAsDisc) {
 }
 
 TEST(TGraphJson, BadKeysAreInputErrors) {
-  const json disc = scene_to_json(*scene_preset("paper"));
+  const json disc = scene_to_json(*scene_preset("paper-v1"));
   const json hand = scene_to_json(hand_scene());
   json j = disc;
   j["tgraph"]["rule"] = "x";

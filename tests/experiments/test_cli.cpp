@@ -696,7 +696,7 @@ TEST_F(Cli, AFolderIsNotAFile) {
 namespace duet {
 namespace {
 
-const char* const kStudyPlan = R"({"format": "duet.study-plan/1", "scene": "paper", "objects": [12], "count": 6,
+const char* const kStudyPlan = R"({"format": "duet.study-plan/1", "scene": "paper-v1", "objects": [12], "count": 6,
   "seed": 3, "motion": "none", "methods": ["search", "random"],
   "axes": [{"name": "gripper radius", "key": "tgraph.gripper_radius", "values": [0.03, 0.06]},
            {"name": "target region", "values": [{"label": "whole", "x": 0.0, "set": {"target_region.y_min": 0.0}},

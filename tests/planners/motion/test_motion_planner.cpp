@@ -33,7 +33,7 @@ struct PickProblem {
 };
 
 std::vector<PickProblem> pick_problems(int count) {
-  const Scene scene = *scene_preset("paper");
+  const Scene scene = *scene_preset("paper-v1");
   const IkSolver ik(scene);
   std::vector<PickProblem> out;
   const InstanceSet set = generate_instances(scene, 20, count, 404);
@@ -107,7 +107,7 @@ void expect_dense_valid(const MotionPlanner& planner, const MotionQuery& q, cons
 }
 
 TEST(MotionPlanner, OneArmPathsAreCollisionFreeWhenRecheckedDensely) {
-  const Scene scene = *scene_preset("paper");
+  const Scene scene = *scene_preset("paper-v1");
   const auto problems = pick_problems(12);
   ASSERT_GE(problems.size(), 15u);
   int solved = 0;
@@ -126,7 +126,7 @@ TEST(MotionPlanner, OneArmPathsAreCollisionFreeWhenRecheckedDensely) {
 TEST(MotionPlanner, TwoArmPathsKeepTheArmsApart) {
   // Both arms move at once to their grasps (a 14-DOF query), on instances
   // where both robots have a pick.
-  const Scene scene = *scene_preset("paper");
+  const Scene scene = *scene_preset("paper-v1");
   const auto problems = pick_problems(12);
   int solved = 0, tried = 0;
   for (const auto& [a, b] : two_arm_problems(problems)) {
@@ -146,7 +146,7 @@ TEST(MotionPlanner, TwoArmPathsKeepTheArmsApart) {
 }
 
 TEST(MotionPlanner, SameSeedSamePathOnAnyThread) {
-  const Scene scene = *scene_preset("paper");
+  const Scene scene = *scene_preset("paper-v1");
   const auto problems = pick_problems(4);
   ASSERT_FALSE(problems.empty());
   std::vector<MotionResult> here, there(problems.size());
@@ -173,7 +173,7 @@ TEST(MotionPlanner, SameSeedSamePathOnAnyThread) {
 }
 
 TEST(MotionPlanner, StartOrGoalInCollisionIsReported) {
-  const Scene scene = *scene_preset("paper");
+  const Scene scene = *scene_preset("paper-v1");
   const auto problems = pick_problems(2);
   ASSERT_FALSE(problems.empty());
   const PickProblem& p = problems.front();
@@ -224,7 +224,7 @@ std::uint64_t waypoint_hash(const JointPath& path) {  // FNV-1a over the bits of
 TEST(MotionPlanner, RRTConnectGivesThePathsOfTheFirstVersion) {
   // Waypoint hashes of the four two-arm search queries, recorded with the
   // single-class RRTConnect planner before the planners were registered.
-  const Scene scene = *scene_preset("paper");
+  const Scene scene = *scene_preset("paper-v1");
   const std::map<std::uint64_t, std::vector<std::uint64_t>> recorded{
       {11, {0x82622c64e6e263e2, 0xc4363a25540482b0, 0x55d4f9212c8f461b, 0x8dc7ab71a93951c0}},
       {2022, {0x30518202344bbb83, 0xb95cd8210b7f9cea, 0x4a8472127e7010de, 0xae9274b58271c9a8}}};
@@ -249,7 +249,7 @@ TEST(MotionPlanner, RegistryNamesPlannersAndTheirParameters) {
   EXPECT_EQ(p.to_json(), (nlohmann::json{{"max_iterations", 4000}, {"range", 1.0}, {"shortcut_attempts", 8}}));
   EXPECT_EQ(find_planner("prm"), nullptr);
 
-  const Scene scene = *scene_preset("paper");
+  const Scene scene = *scene_preset("paper-v1");
   const CollisionWorld world(scene, generate_instances(scene, 12, 1, 1).instances.front());
   for (const PlannerInfo& info : planner_registry()) {
     const auto planner = make_motion_planner(info.name, world, {}, {});
@@ -271,7 +271,7 @@ TEST(MotionPlanner, RegistryNamesPlannersAndTheirParameters) {
 TEST(MotionPlanner, DeclaredParametersReachThePlanner) {
   // One iteration is not enough for a query that needs a search (our
   // budget), and another range gives another path (OMPL's ParamSet).
-  const Scene scene = *scene_preset("paper");
+  const Scene scene = *scene_preset("paper-v1");
   const auto queries = search_queries(scene, 11);
   ASSERT_FALSE(queries.empty());
   const MotionQuery& q = queries.front().query;
@@ -316,7 +316,7 @@ void expect_inside_limits(const MotionResult& r) {
 }
 
 TEST_P(EveryPlanner, SolvesTwoArmSearchQueriesCollisionFreeInsideTheLimits) {
-  const Scene scene = *scene_preset("paper");
+  const Scene scene = *scene_preset("paper-v1");
   const auto queries = search_queries(scene, 11);
   ASSERT_EQ(queries.size(), 4u);
   for (const SearchQuery& sq : queries) {
@@ -335,7 +335,7 @@ TEST_P(EveryPlanner, SameQueryAndSeedSamePathWhateverRanBeforeAndOnAnyThread) {
   // A two-arm search query and the one-arm picks of six instances.  With
   // either of KPIECE1's generators left at OMPL's process-wide seed, some of
   // these paths change from one run to the next.
-  const Scene scene = *scene_preset("paper");
+  const Scene scene = *scene_preset("paper-v1");
   std::vector<SearchQuery> queries = search_queries(scene, 2022);
   ASSERT_FALSE(queries.empty());
   queries.resize(1);

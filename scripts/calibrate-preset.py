@@ -1,0 +1,167 @@
+#!/usr/bin/python3
+"""The default preset's calibration (paper_results/calibration/README.md, DESIGN §14).
+
+    scripts/calibrate-preset.py shelf-plan  --out paper_results/calibration/shelf-plan.json
+    build/experiments/duet study --plan paper_results/calibration/shelf-plan.json --out STUDY1
+    scripts/calibrate-preset.py shelf-choice --study STUDY1 --out paper_results/calibration
+    scripts/calibrate-preset.py layout-plan --choice paper_results/calibration/shelf-choice.json \
+        --out paper_results/calibration/layout-plan.json
+    build/experiments/duet study --plan paper_results/calibration/layout-plan.json --out STUDY2
+    scripts/calibrate-preset.py layout-choice --study STUDY2 --out paper_results/calibration
+
+The criterion is the README's, fixed before the sweep; this script only applies it.
+"""
+
+import argparse
+import json
+import os
+import sys
+
+PAPER_RELOCATED = {12: 2.40, 16: 3.30, 20: 4.00}          # Table I, SEARCH
+PAPER_RANDOM_SWITCHING = {12: 41.1, 16: 39.5, 20: 33.1}   # Table I, RANDOM (%)
+MAX_INFEASIBLE = 0.10
+TIE = 0.005
+SEED = 101
+COUNT = 1000
+
+RULES = [("disc 0.045", {"rule": "disc", "gripper_radius": 0.045, "margin": 0.005}),
+         ("disc 0.060", {"rule": "disc", "gripper_radius": 0.060, "margin": 0.005}),
+         ("hand 0.045", None), ("hand 0.055", None), ("hand 0.065", None)]
+RADII = [(0.020, 0.030), (0.025, 0.035), (0.030, 0.035)]
+TARGET_Y_MIN = [0.0, 0.25, 0.35, 0.40]
+NODE_SEPARATIONS = [0.25, 0.30, 0.40, 0.50, 0.60]
+
+
+def hand(h):
+    return {"rule": "hand", "hand_half_width": h, "standoff": 0.05, "finger_thickness": 0.02,
+            "finger_clearance": 0.005, "margin": 0.005}
+
+
+def tgraph(label, fixed):
+    return fixed if fixed is not None else hand(float(label.split()[1]))
+
+
+def plan(axis_name, values, note):
+    return {"format": "duet.study-plan/1", "note": note, "scene": "paper-v1", "objects": [12, 16, 20],
+            "methods": ["search", "greedy", "distance", "random"], "count": COUNT, "seed": SEED, "motion": "none",
+            "axes": [{"name": axis_name, "values": values}]}
+
+
+def write_json(path, doc):
+    with open(path, "w") as f:
+        json.dump(doc, f, indent=1, sort_keys=False)
+        f.write("\n")
+
+
+def shelf_plan(args):
+    values = []
+    for label, fixed in RULES:
+        for lo, hi in RADII:
+            for y in TARGET_Y_MIN:
+                values.append({"label": "%s | r %.3f-%.3f | y>=%.2f" % (label, lo, hi, y),
+                               "set": {"tgraph": tgraph(label, fixed), "objects.radius_min": lo,
+                                       "objects.radius_max": hi, "target_region.y_min": y}})
+    write_json(args.out, plan("shelf", values, "stage 1 of paper_results/calibration/README.md"))
+
+
+def cells(study):
+    with open(os.path.join(study, "report", "regimes.json")) as f:
+        report = json.load(f)
+    with open(os.path.join(study, "study.json")) as f:
+        index = json.load(f)
+    by_cell = {}
+    for c in report["cells"]:
+        by_cell.setdefault(c["cell"], {})[c["objects"]] = c
+    values = index["axes"][0]["values"]
+    return [(v, by_cell[v["cell"]]) for v in values]
+
+
+def score(per_n, key, paper):
+    return sum(((per_n[n][key] - p) / p) ** 2 for n, p in paper.items())
+
+
+def summarise(study):
+    rows = []
+    for value, per_n in cells(study):
+        row = {"label": value["label"], "set": value["set"], "cell": value["cell"], "per_n": {}}
+        for n in sorted(per_n):
+            c = per_n[n]
+            row["per_n"][n] = {"search_relocated": c["methods"]["search"]["relocated"]["mean"],
+                               "random_switching": c["methods"]["random"]["switching_rate"]["mean"],
+                               "infeasible": c["infeasible_fraction"],
+                               "search_switching": c["methods"]["search"]["switching_rate"]["mean"]}
+        row["max_infeasible"] = max(r["infeasible"] for r in row["per_n"].values())
+        row["feasible"] = row["max_infeasible"] <= MAX_INFEASIBLE
+        row["score_shelf"] = score(row["per_n"], "search_relocated", PAPER_RELOCATED)
+        row["score_layout"] = score(row["per_n"], "random_switching", PAPER_RANDOM_SWITCHING)
+        rows.append(row)
+    return rows
+
+
+def choose(rows, key, tie_break):
+    feasible = [r for r in rows if r["feasible"]]
+    if not feasible:
+        sys.exit("calibrate-preset: no candidate keeps infeasible draws at or below 10 % at every N")
+    best = min(r[key] for r in feasible)
+    return min((r for r in feasible if r[key] <= best + TIE), key=tie_break)
+
+
+def table(rows, key, chosen):
+    lines = ["| candidate | SEARCH relocated 12/16/20 | RANDOM switching % 12/16/20 | infeasible % 12/16/20 | score |",
+             "|---|---|---|---|---:|"]
+    for r in sorted(rows, key=lambda r: (not r["feasible"], r[key])):
+        p = r["per_n"]
+        mark = "**" if r is chosen else ""
+        lines.append("| %s%s%s%s | %s | %s | %s | %.3f |" % (
+            mark, r["label"], mark, "" if r["feasible"] else " (infeasible > 10 %)",
+            " / ".join("%.2f" % p[n]["search_relocated"] for n in sorted(p)),
+            " / ".join("%.1f" % p[n]["random_switching"] for n in sorted(p)),
+            " / ".join("%.1f" % (100 * p[n]["infeasible"]) for n in sorted(p)), r[key]))
+    return "\n".join(lines) + "\n"
+
+
+def write_choice(out, name, rows, key, chosen):
+    write_json(os.path.join(out, name + "-choice.json"),
+               {"format": "duet.calibration/2", "criterion": "paper_results/calibration/README.md", "score": key,
+                "chosen": chosen, "candidates": rows})
+    with open(os.path.join(out, name + "-table.md"), "w") as f:
+        f.write(table(rows, key, chosen))
+    print("chosen: %s (score %.4f)" % (chosen["label"], chosen[key]))
+
+
+def shelf_choice(args):
+    rows = summarise(args.study)
+    chosen = choose(rows, "score_shelf", lambda r: (r["max_infeasible"], r["label"]))
+    write_choice(args.out, "shelf", rows, "score_shelf", chosen)
+
+
+def layout_plan(args):
+    with open(args.choice) as f:
+        shelf = json.load(f)["chosen"]["set"]
+    values = [{"label": "%.2f" % s, "x": s, "set": dict(shelf, **{"layout.node_separation": s})}
+              for s in NODE_SEPARATIONS]
+    write_json(args.out, plan("node separation", values, "stage 2 of paper_results/calibration/README.md"))
+
+
+def layout_choice(args):
+    rows = summarise(args.study)
+    chosen = choose(rows, "score_layout", lambda r: (-r["set"]["layout.node_separation"],))
+    write_choice(args.out, "layout", rows, "score_layout", chosen)
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = p.add_subparsers(dest="command", required=True)
+    for name, fn, opts in [("shelf-plan", shelf_plan, ["--out"]), ("shelf-choice", shelf_choice, ["--study", "--out"]),
+                           ("layout-plan", layout_plan, ["--choice", "--out"]),
+                           ("layout-choice", layout_choice, ["--study", "--out"])]:
+        s = sub.add_parser(name)
+        for o in opts:
+            s.add_argument(o, required=True)
+        s.set_defaults(fn=fn)
+    args = p.parse_args()
+    args.fn(args)
+
+
+if __name__ == "__main__":
+    main()
