@@ -282,29 +282,28 @@ int run_study(const StudyOptions& options) {
   const std::string plan_text = dump_pretty(plan.source);
   if (std::filesystem::exists(plan_copy, ec) && read_file_or_empty(plan_copy) != plan_text)
     throw InputError(plan_copy, "", "holds another study's plan; give another --out, or remove the folder");
-  std::filesystem::create_directories(options.out, ec);
-  if (!std::filesystem::is_directory(options.out, ec)) throw InputError(options.out, "", "cannot be created as a folder");
-  write_file_atomic(plan_copy, plan_text);
 
-  // Every instance set first (deterministic: a set already there must be
-  // the same bytes), so that the progress line counts the whole study.
+  // Every instance set first, in memory: a plan whose sets cannot be drawn
+  // writes nothing, a set already there must be the same bytes, and the
+  // progress line counts the whole study.
   std::vector<SweepFiles> sweeps;
+  std::vector<std::string> texts;
   ProgressBase base;
   base.start = start;
-  for (const StudyCell& cell : cells.cells) {
-    std::filesystem::create_directories(options.out + "/" + cell.id, ec);
+  for (const StudyCell& cell : cells.cells)
     for (int n : plan.objects)
       for (double v : plan.velocity_scalings) {
-        const std::string stem = cell.id + "/" + std::string("n") + std::to_string(n) + "-" + scaling_tag(v);
-        SweepFiles f{&cell, n, v, cell.id + "/instances-" + stem.substr(cell.id.size() + 1) + ".json",
-                     cell.id + "/results-" + stem.substr(cell.id.size() + 1) + ".jsonl"};
-        const std::string path = options.out + "/" + f.instances;
+        std::string stem = "n";  // (appended piecewise: GCC 12's -Wrestrict misfires on "n" + std::string)
+        stem += std::to_string(n);
+        stem += '-';
+        stem += scaling_tag(v);
+        SweepFiles f{&cell, n, v, cell.id + "/instances-" + stem + ".json", cell.id + "/results-" + stem + ".jsonl"};
         const InstanceSet set = generate_instances(scaled(cell.scene, v), n, plan.count, plan.seed);
-        const std::string text = dump_pretty(instances_to_json(set));
-        const std::string there = read_file_or_empty(path);
-        if (there.empty()) write_file_atomic(path, text);
-        else if (there != text)
-          throw InputError(path, "", "exists with other contents (another plan or another version drew it); remove it");
+        texts.push_back(dump_pretty(instances_to_json(set)));
+        const std::string there = read_file_or_empty(options.out + "/" + f.instances);
+        if (!there.empty() && there != texts.back())
+          throw InputError(options.out + "/" + f.instances, "",
+                           "exists with other contents (another plan or another version drew it); remove it");
         if (v == plan.velocity_scalings.front())
           std::fprintf(stderr, "duet study: %s N = %d: %s\n", cell.id.c_str(), n, describe_draws(*set.generator.draws).c_str());
         SweepPlan runs{{}, plan.methods, options.shard};
@@ -312,6 +311,13 @@ int run_study(const StudyOptions& options) {
         base.total += static_cast<int>(runs.slice().size());
         sweeps.push_back(f);
       }
+  std::filesystem::create_directories(options.out, ec);
+  if (!std::filesystem::is_directory(options.out, ec)) throw InputError(options.out, "", "cannot be created as a folder");
+  write_file_atomic(plan_copy, plan_text);
+  for (std::size_t i = 0; i < sweeps.size(); ++i) {
+    std::filesystem::create_directories(options.out + "/" + sweeps[i].cell->id, ec);
+    const std::string path = options.out + "/" + sweeps[i].instances;
+    if (read_file_or_empty(path).empty()) write_file_atomic(path, texts[i]);
   }
 
   // The index the report reads (analysis/duet_analysis/regimes.py).
