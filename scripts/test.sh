@@ -21,5 +21,6 @@ ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:ha
 
 if compgen -G "analysis/tests/test_*.py" >/dev/null; then
   echo "== analysis (pytest)"
-  /usr/bin/python3 -m pytest -q analysis/tests
+  # The tests that make real files with the tool use the Release build above (analysis/tests/conftest.py).
+  DUET_BINARY="$PWD/build-test/experiments/duet" /usr/bin/python3 -m pytest -q -rs analysis/tests
 fi
