@@ -61,20 +61,9 @@ struct DrawCounts {
   std::int64_t trivial = 0;     // a robot reaches the target directly
   std::int64_t no_target = 0;   // no object inside every workspace and the target region
   std::int64_t unplaced = 0;    // the objects did not fit without overlap
-  DrawCounts& operator+=(const DrawCounts& o);
   double fraction(std::int64_t part) const { return total > 0 ? static_cast<double>(part) / static_cast<double>(total) : 0.0; }
   friend bool operator==(const DrawCounts&, const DrawCounts&) = default;
 };
-
-inline DrawCounts& DrawCounts::operator+=(const DrawCounts& o) {
-  total += o.total;
-  accepted += o.accepted;
-  infeasible += o.infeasible;
-  trivial += o.trivial;
-  no_target += o.no_target;
-  unplaced += o.unplaced;
-  return *this;
-}
 
 /// How an instance set was drawn (absent for hand-made sets).
 struct GeneratorInfo {

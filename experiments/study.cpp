@@ -4,7 +4,6 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <set>
 
 #include "core/json_io.hpp"
@@ -113,9 +112,22 @@ struct SweepFiles {
   std::string instances, results;  // relative to the study folder
 };
 
+// A file's bytes, or "" when there is none yet.
 std::string read_file_or_empty(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return in ? std::string(std::istreambuf_iterator<char>(in), {}) : std::string();
+  return std::filesystem::is_regular_file(path) ? read_text_file(path) : std::string();
+}
+
+// A non-empty array of distinct values, each read (and checked) by `one`.
+template <typename T, typename Read>
+std::vector<T> distinct_list(const JsonCursor& list, Read one, const std::string& what) {
+  std::vector<T> out;
+  for (std::size_t i = 0; i < list.array_size(); ++i) {
+    T v = one(list.at(i));
+    if (std::find(out.begin(), out.end(), v) != out.end()) list.at(i).fail("given twice");
+    out.push_back(std::move(v));
+  }
+  if (out.empty()) list.fail("expected at least one " + what);
+  return out;
 }
 
 std::string shard_name(const std::string& results, Shard shard) {
@@ -155,37 +167,25 @@ StudyPlan read_study_plan(const std::string& path) {
     if (!scene_preset(plan.scene) && std::filesystem::path(plan.scene).is_relative())
       plan.scene = (std::filesystem::path(path).parent_path() / plan.scene).string();
   }
-  const JsonCursor objects = c.at("objects");
-  plan.objects.clear();
-  for (std::size_t i = 0; i < objects.array_size(); ++i) {
-    const int n = static_cast<int>(objects.at(i).integer(2, kMaxObjects));
-    if (std::find(plan.objects.begin(), plan.objects.end(), n) != plan.objects.end()) objects.at(i).fail("given twice");
-    plan.objects.push_back(n);
-  }
-  if (plan.objects.empty()) objects.fail("expected at least one N");
-  if (c.has("velocity_scalings")) {
-    const JsonCursor vs = c.at("velocity_scalings");
-    plan.velocity_scalings.clear();
-    for (std::size_t i = 0; i < vs.array_size(); ++i) {
-      const double v = vs.at(i).positive();
-      if (v > 1.0) vs.at(i).fail("must be at most 1");
-      if (std::find(plan.velocity_scalings.begin(), plan.velocity_scalings.end(), v) != plan.velocity_scalings.end())
-        vs.at(i).fail("given twice");
-      plan.velocity_scalings.push_back(v);
-    }
-    if (plan.velocity_scalings.empty()) vs.fail("expected at least one scaling");
-  }
-  if (c.has("methods")) {
-    const JsonCursor ms = c.at("methods");
-    plan.methods.clear();
-    for (std::size_t i = 0; i < ms.array_size(); ++i) {
-      const std::string m = ms.at(i).string();
-      if (!find_allocator(m)) ms.at(i).fail("unknown method \"" + m + "\" (known: " + allocator_names() + ")");
-      if (std::find(plan.methods.begin(), plan.methods.end(), m) != plan.methods.end()) ms.at(i).fail("given twice");
-      plan.methods.push_back(m);
-    }
-    if (plan.methods.empty()) ms.fail("expected at least one method");
-  }
+  plan.objects = distinct_list<int>(
+      c.at("objects"), [](const JsonCursor& n) { return static_cast<int>(n.integer(2, kMaxObjects)); }, "N");
+  if (c.has("velocity_scalings"))
+    plan.velocity_scalings = distinct_list<double>(
+        c.at("velocity_scalings"),
+        [](const JsonCursor& v) {
+          const double scaling = v.positive();
+          if (scaling > 1.0) v.fail("must be at most 1");
+          return scaling;
+        },
+        "scaling");
+  if (c.has("methods"))
+    plan.methods = distinct_list<std::string>(
+        c.at("methods"),
+        [](const JsonCursor& m) {
+          if (!find_allocator(m.string())) m.fail("unknown method \"" + m.string() + "\" (known: " + allocator_names() + ")");
+          return m.string();
+        },
+        "method");
   plan.count = static_cast<int>(c.at("count").integer(1, 1000000));
   plan.seed = c.at("seed").unsigned_integer();
   if (c.has("motion")) {
@@ -291,26 +291,29 @@ int run_study(const StudyOptions& options) {
   ProgressBase base;
   base.start = start;
   for (const StudyCell& cell : cells.cells)
-    for (int n : plan.objects)
+    for (int n : plan.objects) {
+      // One draw per (cell, N): the sampler does not read the joint limits,
+      // so the sets of every scaling hold the same instances.
+      InstanceSet set = generate_instances(cell.scene, n, plan.count, plan.seed);
+      std::fprintf(stderr, "duet study: %s N = %d: %s\n", cell.id.c_str(), n, describe_draws(*set.generator.draws).c_str());
+      SweepPlan runs{{}, plan.methods, options.shard};
+      for (const Instance& inst : set.instances) runs.instances.push_back(inst.id);
       for (double v : plan.velocity_scalings) {
         std::string stem = "n";  // (appended piecewise: GCC 12's -Wrestrict misfires on "n" + std::string)
         stem += std::to_string(n);
         stem += '-';
         stem += scaling_tag(v);
         SweepFiles f{&cell, n, v, cell.id + "/instances-" + stem + ".json", cell.id + "/results-" + stem + ".jsonl"};
-        const InstanceSet set = generate_instances(scaled(cell.scene, v), n, plan.count, plan.seed);
+        set.scene = scaled(cell.scene, v);
         texts.push_back(dump_pretty(instances_to_json(set)));
         const std::string there = read_file_or_empty(options.out + "/" + f.instances);
         if (!there.empty() && there != texts.back())
           throw InputError(options.out + "/" + f.instances, "",
                            "exists with other contents (another plan or another version drew it); remove it");
-        if (v == plan.velocity_scalings.front())
-          std::fprintf(stderr, "duet study: %s N = %d: %s\n", cell.id.c_str(), n, describe_draws(*set.generator.draws).c_str());
-        SweepPlan runs{{}, plan.methods, options.shard};
-        for (const Instance& inst : set.instances) runs.instances.push_back(inst.id);
         base.total += static_cast<int>(runs.slice().size());
         sweeps.push_back(f);
       }
+    }
   std::filesystem::create_directories(options.out, ec);
   if (!std::filesystem::is_directory(options.out, ec)) throw InputError(options.out, "", "cannot be created as a folder");
   write_file_atomic(plan_copy, plan_text);

@@ -24,9 +24,6 @@ TIE = 0.005
 SEED = 101
 COUNT = 1000
 
-RULES = [("disc 0.045", {"rule": "disc", "gripper_radius": 0.045, "margin": 0.005}),
-         ("disc 0.060", {"rule": "disc", "gripper_radius": 0.060, "margin": 0.005}),
-         ("hand 0.045", None), ("hand 0.055", None), ("hand 0.065", None)]
 RADII = [(0.020, 0.030), (0.025, 0.035), (0.030, 0.035)]
 TARGET_Y_MIN = [0.0, 0.25, 0.35, 0.40]
 NODE_SEPARATIONS = [0.25, 0.30, 0.40, 0.50, 0.60]
@@ -37,8 +34,12 @@ def hand(h):
             "finger_clearance": 0.005, "margin": 0.005}
 
 
-def tgraph(label, fixed):
-    return fixed if fixed is not None else hand(float(label.split()[1]))
+def disc(r):
+    return {"rule": "disc", "gripper_radius": r, "margin": 0.005}
+
+
+RULES = [("disc 0.045", disc(0.045)), ("disc 0.060", disc(0.060)),
+         ("hand 0.045", hand(0.045)), ("hand 0.055", hand(0.055)), ("hand 0.065", hand(0.065))]
 
 
 def plan(axis_name, values, note):
@@ -55,11 +56,11 @@ def write_json(path, doc):
 
 def shelf_plan(args):
     values = []
-    for label, fixed in RULES:
+    for label, rule in RULES:
         for lo, hi in RADII:
             for y in TARGET_Y_MIN:
                 values.append({"label": "%s | r %.3f-%.3f | y>=%.2f" % (label, lo, hi, y),
-                               "set": {"tgraph": tgraph(label, fixed), "objects.radius_min": lo,
+                               "set": {"tgraph": rule, "objects.radius_min": lo,
                                        "objects.radius_max": hi, "target_region.y_min": y}})
     write_json(args.out, plan("shelf", values, "stage 1 of paper_results/calibration/README.md"))
 
