@@ -9,6 +9,16 @@
     build/experiments/duet study --plan paper_results/calibration/layout-plan.json --out STUDY2
     scripts/calibrate-preset.py layout-choice --study STUDY2 --out paper_results/calibration
 
+Amendment 1 (motion success as a constraint):
+
+    scripts/calibrate-preset.py motion-plan --stage shelf --table paper_results/calibration/shelf-choice.json \
+        --out paper_results/calibration/shelf-motion-plan.json
+    build/experiments/duet study --plan paper_results/calibration/shelf-motion-plan.json --out STUDY3
+    scripts/calibrate-preset.py motion-choice --stage shelf --table paper_results/calibration/shelf-choice.json \
+        --study STUDY3 --out paper_results/calibration
+    (then layout-plan --choice shelf-motion-choice.json, the layout study, layout-choice into a new folder,
+    and the same two motion steps with --stage layout)
+
 The criterion is the README's, fixed before the sweep; this script only applies it.
 """
 
@@ -23,6 +33,10 @@ MAX_INFEASIBLE = 0.10
 TIE = 0.005
 SEED = 101
 COUNT = 1000
+MOTION_COUNT = 200          # Amendment 1: the first 200 instances per N of the sweep's sets
+MOTION_TOLERANCE = 3.0      # points below the first preset's success
+REFERENCE = {"label": "paper-v1 (reference)",
+             "set": {"tgraph": {"rule": "disc", "gripper_radius": 0.060, "margin": 0.005}}}
 
 RADII = [(0.020, 0.030), (0.025, 0.035), (0.030, 0.035)]
 TARGET_Y_MIN = [0.0, 0.25, 0.35, 0.40]
@@ -114,7 +128,7 @@ def table(rows, key, chosen):
         p = r["per_n"]
         mark = "**" if r is chosen else ""
         lines.append("| %s%s%s%s | %s | %s | %s | %.3f |" % (
-            mark, r["label"], mark, "" if r["feasible"] else " (infeasible > 10 %)",
+            mark, r["label"].replace("|", "\\|"), mark, "" if r["feasible"] else " (infeasible > 10 %)",
             " / ".join("%.2f" % p[n]["search_relocated"] for n in sorted(p)),
             " / ".join("%.1f" % p[n]["random_switching"] for n in sorted(p)),
             " / ".join("%.1f" % (100 * p[n]["infeasible"]) for n in sorted(p)), r[key]))
@@ -150,12 +164,85 @@ def layout_choice(args):
     write_choice(args.out, "layout", rows, "score_layout", chosen)
 
 
+def ordered_candidates(table, stage):
+    """The feasible candidates of a task-level stage in the order its score ranks them."""
+    with open(table) as f:
+        rows = json.load(f)["candidates"]
+    key = "score_shelf" if stage == "shelf" else "score_layout"
+    if stage == "shelf":
+        tie = lambda r: (r["max_infeasible"], r["label"])
+    else:
+        tie = lambda r: (-r["set"]["layout.node_separation"],)
+    feasible = [r for r in rows if r["feasible"]]
+    # Ties within TIE of a better score rank as the task-level choice breaks them.
+    ranked = []
+    while feasible:
+        best = min(r[key] for r in feasible)
+        nxt = min((r for r in feasible if r[key] <= best + TIE), key=tie)
+        ranked.append(nxt)
+        feasible.remove(nxt)
+    return ranked
+
+
+def motion_plan(args):
+    values = [REFERENCE] + [{"label": r["label"], "set": r["set"]} for r in ordered_candidates(args.table, args.stage)]
+    doc = plan(args.stage, values, "Amendment 1 of paper_results/calibration/README.md: the motion check of stage " +
+               ("1" if args.stage == "shelf" else "2"))
+    doc.update({"methods": ["search"], "count": MOTION_COUNT, "motion": "rrtconnect", "velocity_scalings": [1.0]})
+    write_json(args.out, doc)
+
+
+def motion_choice(args):
+    ranked = ordered_candidates(args.table, args.stage)
+    success = {}
+    for value, per_n in cells(args.study):
+        success[value["label"]] = {n: per_n[n]["methods"]["search"]["success_rate"]["mean"] for n in sorted(per_n)}
+    ref = success[REFERENCE["label"]]
+    key = "score_shelf" if args.stage == "shelf" else "score_layout"
+    rows, first_meeting = [], None
+    for r in ranked:
+        s = success[r["label"]]
+        ok = all(s[n] >= ref[n] - MOTION_TOLERANCE for n in ref)
+        rows.append(dict(r, motion_success=s, least_success=min(s.values()), meets_motion=ok))
+        if ok and first_meeting is None:
+            first_meeting = rows[-1]
+    # Amendment 2: the largest least-over-N success; within MOTION_TOLERANCE of it
+    # are ties, broken by the stage's score (then, for layouts, the larger separation).
+    best = max(r["least_success"] for r in rows)
+    ties = [r for r in rows if r["least_success"] >= best - MOTION_TOLERANCE]
+    if args.stage == "shelf":
+        chosen = min(ties, key=lambda r: (r[key], r["label"]))
+    else:
+        chosen = min(ties, key=lambda r: (r[key], -r["set"]["layout.node_separation"]))
+    esc = lambda label: label.replace("|", "\\|")
+    lines = ["| rank | candidate | score | SEARCH success % 12/16/20 | least | Amendment 1 |", "|---:|---|---:|---|---:|---|",
+             "| – | %s | – | %s | %.1f | – |" % (REFERENCE["label"], " / ".join("%.1f" % ref[n] for n in sorted(ref)),
+                                              min(ref.values()))]
+    for i, r in enumerate(rows, 1):
+        mark = "**" if r is chosen else ""
+        lines.append("| %d | %s%s%s | %.3f | %s | %.1f | %s |" % (
+            i, mark, esc(r["label"]), mark, r[key], " / ".join("%.1f" % r["motion_success"][n] for n in sorted(ref)),
+            r["least_success"], "meets" if r["meets_motion"] else "no"))
+    with open(os.path.join(args.out, args.stage + "-motion-table.md"), "w") as f:
+        f.write("\n".join(lines) + "\n")
+    write_json(os.path.join(args.out, args.stage + "-motion-choice.json"),
+               {"format": "duet.calibration/2", "criterion": "paper_results/calibration/README.md, Amendments 1 and 2",
+                "score": key, "reference": {"label": REFERENCE["label"], "motion_success": ref},
+                "tolerance_points": MOTION_TOLERANCE, "first_meeting_amendment_1": first_meeting,
+                "chosen": chosen, "candidates": rows})
+    if first_meeting is None:
+        print("Amendment 1: no candidate meets the motion constraint")
+    print("chosen (Amendment 2): %s (score %.4f, success %s)" % (chosen["label"], chosen[key], chosen["motion_success"]))
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = p.add_subparsers(dest="command", required=True)
     for name, fn, opts in [("shelf-plan", shelf_plan, ["--out"]), ("shelf-choice", shelf_choice, ["--study", "--out"]),
                            ("layout-plan", layout_plan, ["--choice", "--out"]),
-                           ("layout-choice", layout_choice, ["--study", "--out"])]:
+                           ("layout-choice", layout_choice, ["--study", "--out"]),
+                           ("motion-plan", motion_plan, ["--stage", "--table", "--out"]),
+                           ("motion-choice", motion_choice, ["--stage", "--table", "--study", "--out"])]:
         s = sub.add_parser(name)
         for o in opts:
             s.add_argument(o, required=True)
