@@ -173,12 +173,34 @@ Scene three_scene() {
 
 }  // namespace
 
-// The default preset.  Until the calibration of DESIGN §14 is done
-// (paper_results/calibration/README.md, "Status") it is the first preset
-// under the default name; "paper-v1" stays the first preset for good.
+// The default preset, calibrated by DESIGN §14 (paper_results/calibration/
+// README.md, Amendment 2): the first preset's shelf, robots, slots and limits,
+// with the `hand` T-graph rule (h = 0.055 m), object radii 0.030-0.035 m,
+// targets anywhere in both reach grids, and the robot nodes 0.50 m apart
+// (bases kept 0.60 m apart).  The standby configurations are what
+// `duet calibrate --node-separation 0.50` computes for that layout (each the
+// closed-form IK solution nearest the first preset's standby); the reach grids
+// come out the same as the first preset's (Layout.ThePresetsOwnLayoutIsThePreset
+// recomputes all of it).
+constexpr JointVector kStandby1{0.435415012968726, -1.2796068245194319, -0.016584206187404173, -2.7646765682675074, 1.7396574130182343, 3.5788258473587353, 2.1527000000000003};
+constexpr JointVector kStandby2{0.27428743555607005, -1.1527813991720766, 0.3642928188593444, -2.7596414390522765, 1.7686227223928874, 3.553237826062458, 2.502700000000001};
+
 Scene paper_scene() {
   Scene s = paper_v1_scene();
   s.name = "paper";
+  s.tgraph.rule = TGraphRule::hand;
+  s.tgraph.hand_half_width = 0.055;
+  s.tgraph.standoff = 0.05;
+  s.tgraph.finger_thickness = 0.02;
+  s.tgraph.finger_clearance = 0.005;
+  s.tgraph.margin = 0.005;
+  s.objects.radius_min = 0.030;
+  s.objects.radius_max = 0.035;
+  s.target_region = TargetRegion{0.0, 0.5};
+  s.robots[0].node.x = -0.25;
+  s.robots[1].node.x = 0.25;
+  s.robots[0].standby = kStandby1;
+  s.robots[1].standby = kStandby2;
   return s;
 }
 

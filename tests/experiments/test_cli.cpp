@@ -117,8 +117,10 @@ TEST_F(Cli, GenerateWritesTheDesignKeys) {
   EXPECT_EQ(j["format"], "duet.instances/1");
   EXPECT_EQ(j["scene"]["robots"][0]["id"], 1);
   EXPECT_TRUE(j["scene"]["robots"][1]["node"].is_array());
-  EXPECT_TRUE(j["scene"]["tgraph"]["gripper_radius"].is_number());
-  EXPECT_TRUE(j["scene"]["tgraph"]["margin"].is_number());
+  // The default preset's rule is `hand` (paper_results/calibration), with its parameters.
+  EXPECT_EQ(j["scene"]["tgraph"]["rule"], "hand");
+  for (const char* key : {"hand_half_width", "standoff", "finger_thickness", "finger_clearance", "margin"})
+    EXPECT_TRUE(j["scene"]["tgraph"][key].is_number()) << key;
   EXPECT_EQ(j["generator"]["seed"], 1);
   EXPECT_EQ(j["generator"]["objects"], 12);
   EXPECT_EQ(j["generator"]["count"], 3);

@@ -43,5 +43,25 @@ TEST(Protocol, FirstPresetsFrozenSetsAreWhatTheSamplerDraws) {
   }
 }
 
+// The calibrated preset's protocol sets (paper_results/instances, issue 11):
+// what the sampler draws for "paper" and seed 2022, byte for byte, with at
+// most 10 % of the draws redrawn as infeasible at every N (DESIGN §4, §14).
+TEST(Protocol, CalibratedPresetsFrozenSetsAreWhatTheSamplerDraws) {
+  const Scene scene = *scene_preset("paper");
+  for (int n : {12, 16, 20}) {
+    const std::string path =
+        std::string(DUET_SOURCE_DIR) + "/paper_results/instances/instances-n" + std::to_string(n) + ".json";
+    const InstanceSet drawn = generate_instances(scene, n, 30, kProtocolSeed);
+    std::ifstream in(path, std::ios::binary);
+    std::stringstream bytes;
+    bytes << in.rdbuf();
+    EXPECT_EQ(dump_pretty(instances_to_json(drawn)), bytes.str()) << path;
+    ASSERT_TRUE(drawn.generator.draws.has_value());
+    const DrawCounts& d = *drawn.generator.draws;
+    EXPECT_LE(10 * d.infeasible, d.total) << path << ": more than 10 % of the draws infeasible";
+    EXPECT_EQ(load_instances(path).scene, scene) << path;
+  }
+}
+
 }  // namespace
 }  // namespace duet
