@@ -600,7 +600,7 @@ def _table_row(label: str, r: CellResult, study: Study, claims: Sequence[ClaimRe
 
 def render_axis(study: Study, axis: Axis, results: Dict[Tuple[str, int, float], CellResult],
                 labels: Dict[str, str], claims: Sequence[ClaimResult], figures: Sequence[str]) -> str:
-    lines = [f"## Axis: {axis.name} (`{axis.key}`)", ""]
+    lines = [f"## Axis: {axis.name} (`{axis.key}`)" if axis.key else f"## Axis: {axis.name}", ""]
     for name in figures:
         stem = name[:-len(".png")]
         lines += [f"![{axis.name}]({name}) ([SVG]({stem}.svg))", ""]

@@ -390,7 +390,8 @@ def _real_study(folder, motion, objects, scalings, count, radii):
     """Scenes that differ in tgraph.gripper_radius; draws set by hand in the first cell's instances files
     and removed from the others' (whether or not this build of the tool writes them)."""
     os.makedirs(folder)
-    _duet("generate", "--scene", "paper", "--objects", 12, "--count", 1, "--seed", 1, "--out", folder / "paper.json")
+    # The first preset: its rule is `disc`, whose parameter the axis varies.
+    _duet("generate", "--scene", "paper-v1", "--objects", 12, "--count", 1, "--seed", 1, "--out", folder / "paper.json")
     with open(folder / "paper.json") as f:
         paper_scene = json.load(f)["scene"]
     cells = []
