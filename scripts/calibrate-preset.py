@@ -113,12 +113,29 @@ def summarise(study):
     return rows
 
 
-def choose(rows, key, tie_break):
+# Each stage's score and how ties within TIE of the best are broken.
+STAGES = {"shelf": ("score_shelf", lambda r: (r["max_infeasible"], r["label"])),
+          "layout": ("score_layout", lambda r: (-r["set"]["layout.node_separation"],))}
+
+
+def ranked(rows, stage):
+    """The feasible candidates in the order the stage's score ranks them (ties as the stage breaks them)."""
+    key, tie = STAGES[stage]
     feasible = [r for r in rows if r["feasible"]]
-    if not feasible:
+    out = []
+    while feasible:
+        best = min(r[key] for r in feasible)
+        nxt = min((r for r in feasible if r[key] <= best + TIE), key=tie)
+        out.append(nxt)
+        feasible.remove(nxt)
+    return out
+
+
+def choose(rows, stage):
+    order = ranked(rows, stage)
+    if not order:
         sys.exit("calibrate-preset: no candidate keeps infeasible draws at or below 10 % at every N")
-    best = min(r[key] for r in feasible)
-    return min((r for r in feasible if r[key] <= best + TIE), key=tie_break)
+    return order[0]
 
 
 def table(rows, key, chosen):
@@ -146,7 +163,7 @@ def write_choice(out, name, rows, key, chosen):
 
 def shelf_choice(args):
     rows = summarise(args.study)
-    chosen = choose(rows, "score_shelf", lambda r: (r["max_infeasible"], r["label"]))
+    chosen = choose(rows, "shelf")
     write_choice(args.out, "shelf", rows, "score_shelf", chosen)
 
 
@@ -160,28 +177,14 @@ def layout_plan(args):
 
 def layout_choice(args):
     rows = summarise(args.study)
-    chosen = choose(rows, "score_layout", lambda r: (-r["set"]["layout.node_separation"],))
+    chosen = choose(rows, "layout")
     write_choice(args.out, "layout", rows, "score_layout", chosen)
 
 
 def ordered_candidates(table, stage):
-    """The feasible candidates of a task-level stage in the order its score ranks them."""
+    """The feasible candidates of a task-level stage's choice file, ranked."""
     with open(table) as f:
-        rows = json.load(f)["candidates"]
-    key = "score_shelf" if stage == "shelf" else "score_layout"
-    if stage == "shelf":
-        tie = lambda r: (r["max_infeasible"], r["label"])
-    else:
-        tie = lambda r: (-r["set"]["layout.node_separation"],)
-    feasible = [r for r in rows if r["feasible"]]
-    # Ties within TIE of a better score rank as the task-level choice breaks them.
-    ranked = []
-    while feasible:
-        best = min(r[key] for r in feasible)
-        nxt = min((r for r in feasible if r[key] <= best + TIE), key=tie)
-        ranked.append(nxt)
-        feasible.remove(nxt)
-    return ranked
+        return ranked(json.load(f)["candidates"], stage)
 
 
 def motion_plan(args):
@@ -198,7 +201,7 @@ def motion_choice(args):
     for value, per_n in cells(args.study):
         success[value["label"]] = {n: per_n[n]["methods"]["search"]["success_rate"]["mean"] for n in sorted(per_n)}
     ref = success[REFERENCE["label"]]
-    key = "score_shelf" if args.stage == "shelf" else "score_layout"
+    key = STAGES[args.stage][0]
     rows, first_meeting = [], None
     for r in ranked:
         s = success[r["label"]]

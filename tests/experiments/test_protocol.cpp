@@ -7,9 +7,6 @@
 // preset changed, and every published number of the first reproduction with it.
 #include <gtest/gtest.h>
 
-#include <fstream>
-#include <sstream>
-
 #include "core/json_io.hpp"
 #include "core/sampler.hpp"
 #include "experiments/reproduce.hpp"
@@ -32,14 +29,11 @@ TEST(Protocol, FirstPresetsFrozenSetsAreWhatTheSamplerDraws) {
     renamed.name = "paper-v1";
     EXPECT_EQ(renamed, scene) << path;
     // Its bytes are the first version's writer: every key but the new ones.
-    std::ifstream in(path, std::ios::binary);
-    std::stringstream bytes;
-    bytes << in.rdbuf();
     nlohmann::json now = instances_to_json(drawn);
     now["scene"]["name"] = "paper";
     now["scene"].erase("target_region");
     now["generator"].erase("draws");
-    EXPECT_EQ(dump_pretty(now), bytes.str()) << path;
+    EXPECT_EQ(dump_pretty(now), read_text_file(path)) << path;
   }
 }
 
@@ -52,10 +46,7 @@ TEST(Protocol, CalibratedPresetsFrozenSetsAreWhatTheSamplerDraws) {
     const std::string path =
         std::string(DUET_SOURCE_DIR) + "/paper_results/instances/instances-n" + std::to_string(n) + ".json";
     const InstanceSet drawn = generate_instances(scene, n, 30, kProtocolSeed);
-    std::ifstream in(path, std::ios::binary);
-    std::stringstream bytes;
-    bytes << in.rdbuf();
-    EXPECT_EQ(dump_pretty(instances_to_json(drawn)), bytes.str()) << path;
+    EXPECT_EQ(dump_pretty(instances_to_json(drawn)), read_text_file(path)) << path;
     ASSERT_TRUE(drawn.generator.draws.has_value());
     const DrawCounts& d = *drawn.generator.draws;
     EXPECT_LE(10 * d.infeasible, d.total) << path << ": more than 10 % of the draws infeasible";
