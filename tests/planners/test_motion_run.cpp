@@ -26,6 +26,16 @@ RunOptions with_motion() {
   return o;
 }
 
+// Runs compared for equality: without the planner's wall-clock safety net,
+// which a loaded machine (or a sanitizer build) can reach before the
+// iteration budget, and then the run is no longer a function of its inputs.
+RunOptions with_repeatable_motion() {
+  RunOptions o = with_motion();
+  o.planner.time_limit_s = 1e9;
+  o.time_limit_s = 1e9;
+  return o;
+}
+
 TEST(MotionRun, EveryPathPassesTheDenseRecheck) {
   const InstanceSet set = generate_instances(paper(), 12, 3, 61);
   RunOptions options = with_motion();
@@ -86,7 +96,7 @@ TEST(MotionRun, EveryMotionPlannerRunsThePipeline) {
   // whose paths pass the dense re-check, the same on a second run.
   const Instance inst = generate_instances(paper(), 12, 1, 61).instances.front();
   for (const PlannerInfo& info : planner_registry()) {
-    RunOptions options = with_motion();
+    RunOptions options = with_repeatable_motion();
     options.verify_motions = true;
     options.planner.planner = info.name;
     const RunRecord r = run_pipeline(paper(), inst, "search", options);
@@ -127,7 +137,7 @@ TEST(MotionRun, InjectedPlannerFailuresAreReplanned) {
 
 TEST(MotionRun, SameInputsSameRunOnAnyThread) {
   const Instance inst = draw_instance(paper(), 16, 63, 0);
-  RunOptions options = with_motion();
+  RunOptions options = with_repeatable_motion();
   options.keep_motions = true;
   RunRecord a = run_pipeline(paper(), inst, "search", options), b;
   std::thread t([&] { b = run_pipeline(paper(), inst, "search", options); });

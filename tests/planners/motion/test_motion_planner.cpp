@@ -341,11 +341,15 @@ TEST_P(EveryPlanner, SameQueryAndSeedSamePathWhateverRanBeforeAndOnAnyThread) {
   queries.resize(1);
   const std::vector<PickProblem> picks = pick_problems(6);
   for (const PickProblem& p : picks) queries.push_back({p.instance, pick_query(scene, p, 3)});
+  // Without the wall-clock safety net: a loaded machine or a sanitizer build
+  // can reach it before the iteration budget, and then nothing repeats.
+  MotionPlannerOptions untimed;
+  untimed.time_limit_s = 1e9;
   const auto plan_all = [&](const std::string& name) {
     std::vector<MotionResult> results;
     for (const SearchQuery& sq : queries) {
       const CollisionWorld world(scene, sq.instance);  // each thread its own world
-      results.push_back(make_motion_planner(name, world, {}, {})->plan(sq.query));
+      results.push_back(make_motion_planner(name, world, untimed, {})->plan(sq.query));
     }
     return results;
   };
