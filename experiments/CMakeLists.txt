@@ -1,8 +1,8 @@
 # duet::experiments — the drivers (DESIGN §1): the duet tool and the benchmarks.
 add_library(duet_experiments build_info.cpp results_file.cpp sweep_plan.cpp runner.cpp progress.cpp trajectory.cpp
-                             sweep.cpp merge.cpp reproduce.cpp study.cpp analysis_call.cpp show.cpp
+                             sweep.cpp merge.cpp reproduce.cpp study.cpp analysis_call.cpp show.cpp durations.cpp
                              cli/commands.cpp cli/generate.cpp cli/run.cpp cli/merge.cpp cli/show.cpp cli/calibrate.cpp
-                             cli/reproduce.cpp cli/study.cpp cli/schema.cpp cli/params.cpp)
+                             cli/reproduce.cpp cli/study.cpp cli/schema.cpp cli/params.cpp cli/durations.cpp)
 add_library(duet::experiments ALIAS duet_experiments)
 set_target_properties(duet_experiments PROPERTIES EXPORT_NAME experiments)
 target_link_libraries(duet_experiments PUBLIC duet_planners CLI11::CLI11 Threads::Threads)

@@ -8,7 +8,7 @@ set(DUET_PLANNERS_SOURCES
     parameters.cpp versions.cpp
     ${DUET_MOTION_PLANNER_SOURCES}
     motion/query_check.cpp motion/planner_registry.cpp
-    sequencing/mmas.cpp
+    sequencing/mmas.cpp sequencing/duration_model.cpp
     outcome.cpp
     pipeline/run_record.cpp pipeline/pipeline.cpp pipeline/task_executor.cpp pipeline/motion_executor.cpp
     motion/collision_world.cpp motion/ik.cpp motion/numeric_ik.cpp motion/grasps.cpp motion/motion_planner.cpp motion/reachability.cpp motion/layout.cpp

@@ -33,6 +33,7 @@ CommandAction declare_show(CLI::App& c);
 CommandAction declare_calibrate(CLI::App& c);
 CommandAction declare_reproduce(CLI::App& c);
 CommandAction declare_study(CLI::App& c);
+CommandAction declare_durations(CLI::App& c);
 CommandAction declare_schema(CLI::App& c);
 CommandAction declare_params(CLI::App& c);
 

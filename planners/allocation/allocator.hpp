@@ -13,7 +13,9 @@
 #include <vector>
 
 #include "core/object_set.hpp"
+#include "core/instance.hpp"
 #include "core/robots.hpp"
+#include "core/scene.hpp"
 #include "core/tgraph.hpp"
 #include "planners/outcome.hpp"
 
@@ -29,6 +31,9 @@ struct Task {
 /// What an allocator decides from.
 struct AllocationState {
   const Clutter* clutter = nullptr;  // the instance as the T-graph sees it
+  const Scene* scene = nullptr;      // the geometry and timing behind it (methods that estimate durations)
+  const Instance* instance = nullptr;
+  std::vector<Task> executed;        // the tasks executed so far, in order
   ObjectSet removed;                 // S: objects already relocated
   PerRobot<ObjectSet> failed;        // F_i at failed[i]: motion failures of robot i
   int last_robot = 0;                // ℓ, the robot of the last executed task; 0 before any

@@ -4,24 +4,26 @@
 
 namespace duet {
 
-// Every method, in the paper's column order: name, label, offline, description.
-// A new method is one file in this folder defining <name>_parameters() and
-// make_<name>(std::uint64_t, const ParameterValues&), plus one X(...) line
-// here, which also declares both.
-#define DUET_ALLOCATORS(X)                                                                         \
-  X(search, "SEARCH", true, "uniform-cost search maximizing switches (paper §IV-B1)")              \
-  X(greedy, "GREEDY", false, "online: switch robots whenever the other can access (paper §IV-B2)") \
-  X(distance, "DISTANCE", false, "online: the closer robot that can access (paper §V)")            \
-  X(random, "RANDOM", false, "online: a random robot that can access (paper §V)")
+// Every method, in the paper's column order, then the methods beyond the
+// paper: identifier, name, label, offline, description.  A new method is one
+// file in this folder defining <identifier>_parameters() and
+// make_<identifier>(std::uint64_t, const ParameterValues&), plus one X(...)
+// line here, which also declares both.
+#define DUET_ALLOCATORS(X)                                                                                      \
+  X(search, "search", "SEARCH", true, "uniform-cost search maximizing switches (paper §IV-B1)")                 \
+  X(greedy, "greedy", "GREEDY", false, "online: switch robots whenever the other can access (paper §IV-B2)")    \
+  X(distance, "distance", "DISTANCE", false, "online: the closer robot that can access (paper §V)")             \
+  X(random, "random", "RANDOM", false, "online: a random robot that can access (paper §V)")                     \
+  X(search_l, "search-l", "SEARCH-L", true, "SEARCH with plan length first: fewest objects, then most switches") \
+  X(makespan, "makespan", "MAKESPAN", true, "A* on the MMAS makespan of a fitted duration model")
 
-#define DUET_DECLARE_FACTORY(name, label, offline, description) \
-  std::vector<ParameterSpec> name##_parameters();               \
-  std::unique_ptr<Allocator> make_##name(std::uint64_t run_seed, const ParameterValues& parameters);
+#define DUET_DECLARE_FACTORY(id, name, label, offline, description) \
+  std::vector<ParameterSpec> id##_parameters();                      \
+  std::unique_ptr<Allocator> make_##id(std::uint64_t run_seed, const ParameterValues& parameters);
 DUET_ALLOCATORS(DUET_DECLARE_FACTORY)
 
 const std::vector<AllocatorInfo>& allocator_registry() {
-#define DUET_ENTRY(name, label, offline, description) \
-  {{#name, label, description, name##_parameters()}, offline, make_##name},
+#define DUET_ENTRY(id, name, label, offline, description) {{name, label, description, id##_parameters()}, offline, make_##id},
   static const std::vector<AllocatorInfo> registry{DUET_ALLOCATORS(DUET_ENTRY)};
   return registry;
 }

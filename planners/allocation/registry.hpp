@@ -1,8 +1,9 @@
 // The allocation methods by name (DESIGN §6, §13): the command-line tool and
 // the results header both read this table.  A new method is one new file in
 // this folder defining
-//   std::vector<ParameterSpec> <name>_parameters();   // its declared parameters ({} if none)
-//   std::unique_ptr<Allocator> make_<name>(std::uint64_t run_seed, const ParameterValues& parameters);
+//   std::vector<ParameterSpec> <id>_parameters();   // its declared parameters ({} if none)
+//   std::unique_ptr<Allocator> make_<id>(std::uint64_t run_seed, const ParameterValues& parameters);
+// (<id> is the name as a C++ identifier: search_l for "search-l")
 // plus one line in registry.cpp, which declares both (the build picks up
 // every .cpp file here).  The factory reads its parameters from `parameters`
 // (the defaults unless the user set them: see allocator_parameters()).
@@ -46,5 +47,14 @@ std::unique_ptr<Allocator> make_search(std::uint64_t run_seed, const ParameterVa
 std::unique_ptr<Allocator> make_greedy(std::uint64_t run_seed, const ParameterValues& parameters);
 std::unique_ptr<Allocator> make_distance(std::uint64_t run_seed, const ParameterValues& parameters);
 std::unique_ptr<Allocator> make_random(std::uint64_t run_seed, const ParameterValues& parameters);
+
+// Beyond the paper.
+std::vector<ParameterSpec> search_l_parameters();   // node_limit
+std::vector<ParameterSpec> makespan_parameters();   // node_limit, the duration model's coefficients
+std::unique_ptr<Allocator> make_search_l(std::uint64_t run_seed, const ParameterValues& parameters);
+std::unique_ptr<Allocator> make_makespan(std::uint64_t run_seed, const ParameterValues& parameters);
+/// The duration model that MAKESPAN's parameters hold.
+struct DurationModel;
+DurationModel makespan_duration_model(const ParameterValues& parameters);
 
 }  // namespace duet

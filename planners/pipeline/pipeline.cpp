@@ -52,6 +52,8 @@ RunRecord run_pipeline(const Scene& scene, const Instance& instance, const std::
   const std::unique_ptr<Executor> executor = make_executor(scene, instance, options, seed);
   AllocationState state;
   state.clutter = &clutter;
+  state.scene = &scene;
+  state.instance = &instance;
   state.failed.assign(scene.robot_count(), ObjectSet{});
   std::vector<Task> decided;  // the allocator's tasks not given up by a replan
   bool retrieved = false;
@@ -117,6 +119,7 @@ RunRecord run_pipeline(const Scene& scene, const Instance& instance, const std::
             state.removed.insert(task.object);
             state.last_robot = task.robot;
             ++state.tasks_done;
+            state.executed.push_back(task);
             record.sequence.push_back(task);
             if (task.object == clutter.target()) retrieved = true;
           }

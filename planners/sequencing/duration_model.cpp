@@ -1,0 +1,186 @@
+#include "planners/sequencing/duration_model.hpp"
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+namespace duet {
+namespace {
+
+std::size_t kind_index(ActionKind kind) { return static_cast<std::size_t>(kind); }
+
+double bearing(const RobotSetup& r, double x, double y) { return std::atan2(y - r.base.y, x - r.base.x); }
+
+}  // namespace
+
+const char* duration_kind_key(ActionKind kind) {
+  switch (kind) {
+    case ActionKind::pick: return "pick";
+    case ActionKind::standby_carrying: return "standby_carrying";
+    case ActionKind::place: return "place";
+    case ActionKind::standby_empty: return "standby_empty";
+  }
+  return "?";
+}
+
+ActionGeometry action_geometry(const Scene& scene, const Instance& instance, int robot, ActionKind kind, int object,
+                               int slot) {
+  const RobotSetup& r = scene.robot(robot);
+  Vec3 far;
+  if (kind == ActionKind::pick || kind == ActionKind::standby_carrying) {
+    const Object& o = instance.objects.at(static_cast<std::size_t>(object));
+    far = Vec3{o.x, o.y, scene.grasp_height};
+  } else {
+    if (r.place_slots.empty()) throw std::logic_error("robot " + std::to_string(robot) + " has no place slot");
+    const Vec3& s = r.place_slots[std::min(static_cast<std::size_t>(std::max(slot, 0)), r.place_slots.size() - 1)];
+    far = Vec3{s.x, s.y, s.z + scene.grasp_height};
+  }
+  // The standby tool point (grasps.cpp, standby_pose): above the robot node.
+  const Vec3 standby{r.node.x, r.node.y, scene.standby_height};
+  const double dx = far.x - standby.x, dy = far.y - standby.y, dz = far.z - standby.z;
+  double turn = std::abs(bearing(r, far.x, far.y) - bearing(r, standby.x, standby.y));
+  if (turn > std::numbers::pi) turn = 2 * std::numbers::pi - turn;
+  return ActionGeometry{std::sqrt(dx * dx + dy * dy + dz * dz), turn};
+}
+
+double DurationModel::motion_s(ActionKind kind, const ActionGeometry& g, double velocity_scaling) const {
+  const Line& l = lines[kind_index(kind)];
+  return std::max(0.0, l.constant_s + l.per_metre_s * g.distance_m + l.per_radian_s * g.turn_rad) / velocity_scaling;
+}
+
+ActionDurations::ActionDurations(const DurationModel& model, const Scene& scene, const Instance& instance)
+    : close_s_(scene.gripper.close_s), open_s_(scene.gripper.open_s) {
+  const double s = scene.limits.velocity_scaling;
+  for (const RobotSetup& r : scene.robots) {
+    std::vector<double> pick, carry, place, empty;
+    for (const Object& o : instance.objects) {
+      pick.push_back(model.motion_s(ActionKind::pick, action_geometry(scene, instance, r.id, ActionKind::pick, o.id, 0), s));
+      carry.push_back(model.motion_s(ActionKind::standby_carrying,
+                                     action_geometry(scene, instance, r.id, ActionKind::standby_carrying, o.id, 0), s));
+    }
+    for (std::size_t k = 0; k < r.place_slots.size(); ++k) {
+      const int slot = static_cast<int>(k);
+      place.push_back(model.motion_s(ActionKind::place, action_geometry(scene, instance, r.id, ActionKind::place, 0, slot), s));
+      empty.push_back(model.motion_s(ActionKind::standby_empty,
+                                     action_geometry(scene, instance, r.id, ActionKind::standby_empty, 0, slot), s));
+    }
+    if (place.empty()) throw std::logic_error("robot " + std::to_string(r.id) + " has no place slot");
+    pick_.push_back(std::move(pick));
+    carry_.push_back(std::move(carry));
+    place_.push_back(std::move(place));
+    empty_.push_back(std::move(empty));
+  }
+}
+
+std::size_t ActionDurations::slot_index(int robot, int slot) const {
+  return std::min(static_cast<std::size_t>(std::max(slot, 0)), place_[robot].size() - 1);
+}
+
+void MakespanEstimate::put(int step, double motion, double gripper) {
+  if (static_cast<int>(motion_.size()) <= step) {
+    motion_.resize(static_cast<std::size_t>(step) + 1, 0.0);
+    gripper_.resize(static_cast<std::size_t>(step) + 1, 0.0);
+  }
+  double& m = motion_[static_cast<std::size_t>(step)];
+  double& g = gripper_[static_cast<std::size_t>(step)];
+  makespan_ += std::max(m, motion) - m + std::max(g, gripper) - g;
+  m = std::max(m, motion);
+  g = std::max(g, gripper);
+}
+
+void MakespanEstimate::add(const Task& task, const ActionDurations& d) {
+  // The rule of Sequencer::place (mmas.cpp): the robot's next free step, a
+  // pick also after the previous task's carrying standby; then one step each.
+  const int j = task.robot;
+  const int pick = std::max(last_step_[j], last_carry_step_) + 1;
+  const int slot = placed_[j];
+  put(pick, d.pick_s(j, task.object), d.close_s());
+  put(pick + 1, d.carry_s(j, task.object), 0.0);
+  put(pick + 2, d.place_s(j, slot), d.open_s());
+  put(pick + 3, d.empty_s(j, slot), 0.0);
+  last_step_[j] = pick + 3;
+  last_carry_step_ = pick + 1;
+  ++placed_[j];
+}
+
+namespace {
+
+// Each action of `schedule` with the slot it places at (its robot's places
+// so far), in step order.
+template <class Visit>
+void visit_actions(const Scene& scene, const Schedule& schedule, Visit&& visit) {
+  PerRobot<int> places(scene.robot_count(), 0);
+  for (std::size_t s = 0; s < schedule.steps.size(); ++s)
+    for (const Action& a : schedule.steps[s]) {
+      int slot = places[a.robot];
+      if (a.kind == ActionKind::standby_empty) slot = std::max(0, slot - 1);  // back from the last place
+      visit(s, a, slot);
+      if (a.kind == ActionKind::place) ++places[a.robot];
+    }
+}
+
+double gripper_of(const Scene& scene, ActionKind kind) {
+  if (kind == ActionKind::pick) return scene.gripper.close_s;
+  if (kind == ActionKind::place) return scene.gripper.open_s;
+  return 0.0;
+}
+
+}  // namespace
+
+std::vector<TimedAction> timed_actions(const Scene& scene, const Instance& instance, const Schedule& schedule,
+                                       const std::vector<double>& step_durations_s) {
+  std::vector<TimedAction> out;
+  visit_actions(scene, schedule, [&](std::size_t s, const Action& a, int slot) {
+    if (s >= step_durations_s.size() || schedule.steps[s].size() != 1) return;
+    const double motion = step_durations_s[s] - gripper_of(scene, a.kind);
+    out.push_back(TimedAction{a.kind, action_geometry(scene, instance, a.robot, a.kind, a.object, slot),
+                              scene.limits.velocity_scaling, motion});
+  });
+  return out;
+}
+
+std::vector<double> estimated_step_durations(const DurationModel& model, const Scene& scene, const Instance& instance,
+                                             const Schedule& schedule) {
+  std::vector<double> motion(schedule.steps.size(), 0.0), gripper(schedule.steps.size(), 0.0);
+  visit_actions(scene, schedule, [&](std::size_t s, const Action& a, int slot) {
+    const ActionGeometry g = action_geometry(scene, instance, a.robot, a.kind, a.object, slot);
+    motion[s] = std::max(motion[s], model.motion_s(a.kind, g, scene.limits.velocity_scaling));
+    gripper[s] = std::max(gripper[s], gripper_of(scene, a.kind));
+  });
+  for (std::size_t s = 0; s < motion.size(); ++s) motion[s] += gripper[s];
+  return motion;
+}
+
+DurationModel fit_duration_model(const std::vector<TimedAction>& samples) {
+  DurationModel model;
+  for (ActionKind kind : {ActionKind::pick, ActionKind::standby_carrying, ActionKind::place, ActionKind::standby_empty}) {
+    std::vector<const TimedAction*> mine;
+    for (const TimedAction& t : samples)
+      if (t.kind == kind) mine.push_back(&t);
+    if (mine.size() < 3)
+      throw std::invalid_argument(std::string("too few timed ") + duration_kind_key(kind) + " steps to fit (" +
+                                  std::to_string(mine.size()) + ", at least 3)");
+    Eigen::MatrixXd a(static_cast<Eigen::Index>(mine.size()), 3);
+    Eigen::VectorXd b(static_cast<Eigen::Index>(mine.size()));
+    for (std::size_t i = 0; i < mine.size(); ++i) {
+      const auto r = static_cast<Eigen::Index>(i);
+      a(r, 0) = 1.0;
+      a(r, 1) = mine[i]->geometry.distance_m;
+      a(r, 2) = mine[i]->geometry.turn_rad;
+      b(r) = mine[i]->motion_s * mine[i]->velocity_scaling;
+    }
+    // Column-pivoted QR: exact on a full-rank design, and it says when it is not.
+    const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(a);
+    if (qr.rank() < 3)
+      throw std::invalid_argument(std::string("the timed ") + duration_kind_key(kind) +
+                                  " steps do not determine the model (their geometry does not vary)");
+    const Eigen::Vector3d c = qr.solve(b);
+    model.lines[kind_index(kind)] = DurationModel::Line{c(0), c(1), c(2)};
+  }
+  return model;
+}
+
+}  // namespace duet
