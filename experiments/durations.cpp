@@ -92,16 +92,18 @@ json duration_model_to_json(const DurationModel& model) {
     const DurationModel::Line& l = model.lines[static_cast<std::size_t>(kind)];
     lines[duration_kind_key(kind)] = {{kFields[0], l.constant_s}, {kFields[1], l.per_metre_s}, {kFields[2], l.per_radian_s}};
   }
-  return lines;
+  return {{"lines", lines}, {"overlap_s", model.overlap_s}, {"velocity_exponent", model.velocity_exponent}};
 }
 
 DurationModel duration_model_from_json(const JsonCursor& c) {
   DurationModel model;
   for (ActionKind kind : kKinds) {
-    const JsonCursor l = c.at(duration_kind_key(kind));
+    const JsonCursor l = c.at("lines").at(duration_kind_key(kind));
     model.lines[static_cast<std::size_t>(kind)] =
         DurationModel::Line{l.at(kFields[0]).number(), l.at(kFields[1]).number(), l.at(kFields[2]).number()};
   }
+  model.overlap_s = c.at("overlap_s").number();
+  model.velocity_exponent = c.at("velocity_exponent").number();
   return model;
 }
 
@@ -119,6 +121,14 @@ std::vector<std::string> duration_model_parameters(const DurationModel& model) {
       out.push_back(s.str());
     }
   }
+  std::ostringstream s;
+  s.precision(17);
+  s << "makespan.overlap_s=" << model.overlap_s;
+  out.push_back(s.str());
+  std::ostringstream e;
+  e.precision(17);
+  e << "makespan.velocity_exponent=" << model.velocity_exponent;
+  out.push_back(e.str());
   return out;
 }
 
@@ -138,13 +148,16 @@ json durations_report(const DurationsOptions& options) {
   std::vector<LoadedRuns> loaded;
   for (const TimedRuns& f : files) loaded.push_back(load(f));
 
-  // Every single-action step, and the model.
-  std::vector<TimedAction> samples;
+  // Every timed step, and the model.
+  std::vector<TimedStep> samples;
+  std::size_t single = 0;
   for (const LoadedRuns& runs : loaded)
     for (const RunRecord& r : runs.records) {
       if (r.schedule.steps.size() != r.step_durations_s.size()) continue;  // a failed step: no duration
-      const auto timed = timed_actions(runs.header.scene, instance_of(runs, r.instance), r.schedule, r.step_durations_s);
-      samples.insert(samples.end(), timed.begin(), timed.end());
+      for (TimedStep& t : timed_steps(runs.header.scene, instance_of(runs, r.instance), r.schedule, r.step_durations_s)) {
+        single += t.actions.size() == 1;
+        samples.push_back(std::move(t));
+      }
     }
   DurationModel model;
   json source;
@@ -153,7 +166,7 @@ json durations_report(const DurationsOptions& options) {
     const JsonCursor c(given, *options.model);
     if (!c.has("format") || c.at("format").string() != "duet.duration-model/1")
       c.fail("is not a duration model (expected \"format\": \"duet.duration-model/1\")");
-    model = duration_model_from_json(c.at("lines"));
+    model = duration_model_from_json(c);
     source = {{"checked", *options.model}};
   } else {
     try {
@@ -166,10 +179,13 @@ json durations_report(const DurationsOptions& options) {
 
   // Accuracy: single-action steps by kind and scaling, every step, whole runs.
   std::map<std::string, std::map<std::string, Accuracy>> by_kind;  // scaling -> kind -> accuracy
-  for (const TimedAction& t : samples)
-    by_kind[scaling_key(t.velocity_scaling)][duration_kind_key(t.kind)].add(model.motion_s(t.kind, t.geometry, t.velocity_scaling),
-                                                                             t.motion_s);
-  std::map<std::string, Accuracy> steps, makespans;
+  for (const TimedStep& t : samples)
+    if (t.actions.size() == 1) {
+      const auto& [kind, g] = t.actions.front();
+      by_kind[scaling_key(t.velocity_scaling)][duration_kind_key(kind)].add(model.motion_s(kind, g, t.velocity_scaling),
+                                                                            t.motion_s);
+    }
+  std::map<std::string, Accuracy> steps, makespans, multi;
   std::size_t runs_with_steps = 0;
   for (const LoadedRuns& runs : loaded) {
     const std::string v = scaling_key(runs.header.scene.limits.velocity_scaling);
@@ -180,6 +196,7 @@ json durations_report(const DurationsOptions& options) {
       double total = 0.0;
       for (std::size_t s = 0; s < estimated.size(); ++s) {
         steps[v].add(estimated[s], r.step_durations_s[s]);
+        if (r.schedule.steps[s].size() > 1) multi[v].add(estimated[s], r.step_durations_s[s]);
         total += estimated[s];
       }
       if (r.makespan_s) makespans[v].add(total, *r.makespan_s);
@@ -192,18 +209,24 @@ json durations_report(const DurationsOptions& options) {
     accuracy[v]["single_action_steps"] = k;
   }
   for (const auto& [v, a] : steps) accuracy[v]["steps"] = a.to_json();
+  for (const auto& [v, a] : multi) accuracy[v]["steps_of_several_arms"] = a.to_json();
   for (const auto& [v, a] : makespans) accuracy[v]["makespan"] = a.to_json();
 
   json inputs = json::array();
   for (const TimedRuns& f : files) inputs.push_back({{"results", f.results}, {"instances", f.instances}});
   return json{{"format", "duet.duration-model/1"},
               {"model", source},
-              {"form", "motion_s = max(0, constant_s + per_metre_s * d + per_radian_s * phi) / velocity_scaling"},
-              {"lines", duration_model_to_json(model)},
+              {"form", "motion_s = max(0, constant_s + per_metre_s * d + per_radian_s * phi) / velocity_scaling^"
+                       "velocity_exponent; a step lasts its longest motion + overlap_s / velocity_scaling^velocity_exponent "
+                       "per arm beyond the first + its gripper actuation"},
+              {"lines", duration_model_to_json(model)["lines"]},
+              {"overlap_s", model.overlap_s},
+              {"velocity_exponent", model.velocity_exponent},
               {"parameters", duration_model_parameters(model)},
               {"accuracy", accuracy},
               {"runs", runs_with_steps},
-              {"single_action_steps", samples.size()},
+              {"single_action_steps", single},
+              {"steps", samples.size()},
               {"inputs", inputs}};
 }
 

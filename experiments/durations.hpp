@@ -31,11 +31,13 @@ struct DurationsOptions {
 /// on whole successful runs' makespans.  InputError for bad input.
 nlohmann::json durations_report(const DurationsOptions& options);
 
+/// {"lines": {kind: {constant_s, per_metre_s, per_radian_s}}, "overlap_s": …}
 nlohmann::json duration_model_to_json(const DurationModel& model);
+/// From a duet.duration-model/1 document (its "lines" and "overlap_s");
 /// InputError at c's pointer for a missing or mistyped field.
 DurationModel duration_model_from_json(const JsonCursor& c);
 
-/// The model as `duet run` parameters: "makespan.pick_s=…,…" for --param.
+/// The model as `duet run` parameters: "makespan.pick_s=…", … for --param.
 std::vector<std::string> duration_model_parameters(const DurationModel& model);
 
 }  // namespace duet

@@ -10,7 +10,8 @@
 // The remaining m tasks' picks and carrying standbys, then the last one's
 // place and empty standby, lie in 2m + 2 strictly increasing steps after s,
 // so all but the first two are new steps, each at least as long as its
-// action's shortest motion over the robots plus its gripper actuation.
+// action's shortest motion over the robots plus its gripper actuation (the
+// overlap of arms that move together only adds to a step).
 #include <algorithm>
 #include <limits>
 #include <stdexcept>
@@ -22,14 +23,17 @@
 namespace duet {
 namespace {
 
-// The fit of paper_results/beyond/duration-model.json (`duet durations`),
-// per action kind: (constant s, s per metre, s per radian) at velocity scaling 1.
+// The fit of paper_results/beyond/duration-model.json (`duet durations`):
+// per action kind (constant s, s per metre, s per radian) at velocity
+// scaling 1, the overlap per arm beyond the first, the velocity exponent.
 constexpr double kDefaults[4][3] = {
-    {0.22460178869115882, 2.349913548283412, -0.2183329723496976},  // pick
-    {0.24656796836149758, 2.823111671306627, -0.3701988266102977},  // carrying standby
-    {-2.0596617075964314, 9.443667816719147, -2.221697227321763},  // place
-    {-2.1634247704279277, 9.242482743572452, -2.1344442454619736},  // empty standby
+    {0.26499444985995396, 2.8000114615492704, -0.2563304340132567},  // pick
+    {0.28208579062673644, 3.378245314840618, -0.44109767561027585},  // carrying standby
+    {-2.499907231746094, 11.34930986700485, -2.664837270617509},  // place
+    {-2.589254391993906, 11.026552239026257, -2.5403052260061845},  // empty standby
 };
+constexpr double kDefaultExponent = 0.84;  // velocity_scaling^-α
+constexpr double kDefaultOverlap = 0.47016630128653164;  // s per arm beyond the first in a step
 constexpr const char* kKindParameter[4] = {"pick", "carry", "place", "empty"};
 
 struct MakespanLabel {
@@ -105,6 +109,10 @@ std::vector<ParameterSpec> makespan_parameters() {
       specs.push_back({std::string(kKindParameter[k]) + units[c], ParameterType::real, kDefaults[k][c], -1000.0, 1000.0,
                        std::string("duration model, ") + kKindParameter[k] + " motion at velocity scaling 1: " +
                            meaning[c]});
+  specs.push_back({"overlap_s", ParameterType::real, kDefaultOverlap, -1000.0, 1000.0,
+                   "duration model: seconds a step's motion gains per arm beyond the first, at velocity scaling 1"});
+  specs.push_back({"velocity_exponent", ParameterType::real, kDefaultExponent, 0.0, 2.0,
+                   "duration model: motions last velocity_scaling^-exponent times as long as at scaling 1"});
   return specs;
 }
 
@@ -115,6 +123,8 @@ DurationModel makespan_duration_model(const ParameterValues& parameters) {
     model.lines[static_cast<std::size_t>(k)] = DurationModel::Line{
         parameters.real(key + "_s"), parameters.real(key + "_per_m"), parameters.real(key + "_per_rad")};
   }
+  model.overlap_s = parameters.real("overlap_s");
+  model.velocity_exponent = parameters.real("velocity_exponent");
   return model;
 }
 

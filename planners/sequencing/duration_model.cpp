@@ -48,11 +48,14 @@ ActionGeometry action_geometry(const Scene& scene, const Instance& instance, int
 
 double DurationModel::motion_s(ActionKind kind, const ActionGeometry& g, double velocity_scaling) const {
   const Line& l = lines[kind_index(kind)];
-  return std::max(0.0, l.constant_s + l.per_metre_s * g.distance_m + l.per_radian_s * g.turn_rad) / velocity_scaling;
+  return std::max(0.0, l.constant_s + l.per_metre_s * g.distance_m + l.per_radian_s * g.turn_rad) /
+         std::pow(velocity_scaling, velocity_exponent);
 }
 
 ActionDurations::ActionDurations(const DurationModel& model, const Scene& scene, const Instance& instance)
-    : close_s_(scene.gripper.close_s), open_s_(scene.gripper.open_s) {
+    : overlap_s_(model.overlap_at(scene.limits.velocity_scaling)),
+      close_s_(scene.gripper.close_s),
+      open_s_(scene.gripper.open_s) {
   const double s = scene.limits.velocity_scaling;
   for (const RobotSetup& r : scene.robots) {
     std::vector<double> pick, carry, place, empty;
@@ -79,16 +82,19 @@ std::size_t ActionDurations::slot_index(int robot, int slot) const {
   return std::min(static_cast<std::size_t>(std::max(slot, 0)), place_[robot].size() - 1);
 }
 
-void MakespanEstimate::put(int step, double motion, double gripper) {
+void MakespanEstimate::put(int step, double motion, double gripper, double overlap) {
   if (static_cast<int>(motion_.size()) <= step) {
     motion_.resize(static_cast<std::size_t>(step) + 1, 0.0);
     gripper_.resize(static_cast<std::size_t>(step) + 1, 0.0);
+    actions_.resize(static_cast<std::size_t>(step) + 1, 0);
   }
   double& m = motion_[static_cast<std::size_t>(step)];
   double& g = gripper_[static_cast<std::size_t>(step)];
-  makespan_ += std::max(m, motion) - m + std::max(g, gripper) - g;
+  int& k = actions_[static_cast<std::size_t>(step)];
+  makespan_ += std::max(m, motion) - m + std::max(g, gripper) - g + (k > 0 ? overlap : 0.0);
   m = std::max(m, motion);
   g = std::max(g, gripper);
+  ++k;
 }
 
 void MakespanEstimate::add(const Task& task, const ActionDurations& d) {
@@ -97,10 +103,10 @@ void MakespanEstimate::add(const Task& task, const ActionDurations& d) {
   const int j = task.robot;
   const int pick = std::max(last_step_[j], last_carry_step_) + 1;
   const int slot = placed_[j];
-  put(pick, d.pick_s(j, task.object), d.close_s());
-  put(pick + 1, d.carry_s(j, task.object), 0.0);
-  put(pick + 2, d.place_s(j, slot), d.open_s());
-  put(pick + 3, d.empty_s(j, slot), 0.0);
+  put(pick, d.pick_s(j, task.object), d.close_s(), d.overlap_s());
+  put(pick + 1, d.carry_s(j, task.object), 0.0, d.overlap_s());
+  put(pick + 2, d.place_s(j, slot), d.open_s(), d.overlap_s());
+  put(pick + 3, d.empty_s(j, slot), 0.0, d.overlap_s());
   last_step_[j] = pick + 3;
   last_carry_step_ = pick + 1;
   ++placed_[j];
@@ -130,15 +136,19 @@ double gripper_of(const Scene& scene, ActionKind kind) {
 
 }  // namespace
 
-std::vector<TimedAction> timed_actions(const Scene& scene, const Instance& instance, const Schedule& schedule,
-                                       const std::vector<double>& step_durations_s) {
-  std::vector<TimedAction> out;
+std::vector<TimedStep> timed_steps(const Scene& scene, const Instance& instance, const Schedule& schedule,
+                                   const std::vector<double>& step_durations_s) {
+  std::vector<TimedStep> out(std::min(schedule.steps.size(), step_durations_s.size()));
+  std::vector<double> gripper(out.size(), 0.0);
   visit_actions(scene, schedule, [&](std::size_t s, const Action& a, int slot) {
-    if (s >= step_durations_s.size() || schedule.steps[s].size() != 1) return;
-    const double motion = step_durations_s[s] - gripper_of(scene, a.kind);
-    out.push_back(TimedAction{a.kind, action_geometry(scene, instance, a.robot, a.kind, a.object, slot),
-                              scene.limits.velocity_scaling, motion});
+    if (s >= out.size()) return;
+    out[s].actions.push_back({a.kind, action_geometry(scene, instance, a.robot, a.kind, a.object, slot)});
+    gripper[s] = std::max(gripper[s], gripper_of(scene, a.kind));
   });
+  for (std::size_t s = 0; s < out.size(); ++s) {
+    out[s].velocity_scaling = scene.limits.velocity_scaling;
+    out[s].motion_s = step_durations_s[s] - gripper[s];
+  }
   return out;
 }
 
@@ -150,27 +160,35 @@ std::vector<double> estimated_step_durations(const DurationModel& model, const S
     motion[s] = std::max(motion[s], model.motion_s(a.kind, g, scene.limits.velocity_scaling));
     gripper[s] = std::max(gripper[s], gripper_of(scene, a.kind));
   });
-  for (std::size_t s = 0; s < motion.size(); ++s) motion[s] += gripper[s];
+  const double overlap = model.overlap_at(scene.limits.velocity_scaling);
+  for (std::size_t s = 0; s < motion.size(); ++s) {
+    const auto arms = static_cast<double>(schedule.steps[s].size());
+    motion[s] += gripper[s] + (arms > 1 ? (arms - 1) * overlap : 0.0);
+  }
   return motion;
 }
 
-DurationModel fit_duration_model(const std::vector<TimedAction>& samples) {
+namespace {
+
+DurationModel fit_at(const std::vector<TimedStep>& steps, double alpha) {
   DurationModel model;
+  model.velocity_exponent = alpha;
   for (ActionKind kind : {ActionKind::pick, ActionKind::standby_carrying, ActionKind::place, ActionKind::standby_empty}) {
-    std::vector<const TimedAction*> mine;
-    for (const TimedAction& t : samples)
-      if (t.kind == kind) mine.push_back(&t);
+    std::vector<const TimedStep*> mine;
+    for (const TimedStep& t : steps)
+      if (t.actions.size() == 1 && t.actions.front().first == kind) mine.push_back(&t);
     if (mine.size() < 3)
-      throw std::invalid_argument(std::string("too few timed ") + duration_kind_key(kind) + " steps to fit (" +
-                                  std::to_string(mine.size()) + ", at least 3)");
+      throw std::invalid_argument(std::string("too few timed single-action ") + duration_kind_key(kind) +
+                                  " steps to fit (" + std::to_string(mine.size()) + ", at least 3)");
     Eigen::MatrixXd a(static_cast<Eigen::Index>(mine.size()), 3);
     Eigen::VectorXd b(static_cast<Eigen::Index>(mine.size()));
     for (std::size_t i = 0; i < mine.size(); ++i) {
       const auto r = static_cast<Eigen::Index>(i);
+      const ActionGeometry& g = mine[i]->actions.front().second;
       a(r, 0) = 1.0;
-      a(r, 1) = mine[i]->geometry.distance_m;
-      a(r, 2) = mine[i]->geometry.turn_rad;
-      b(r) = mine[i]->motion_s * mine[i]->velocity_scaling;
+      a(r, 1) = g.distance_m;
+      a(r, 2) = g.turn_rad;
+      b(r) = mine[i]->motion_s * std::pow(mine[i]->velocity_scaling, alpha);
     }
     // Column-pivoted QR: exact on a full-rank design, and it says when it is not.
     const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(a);
@@ -180,7 +198,42 @@ DurationModel fit_duration_model(const std::vector<TimedAction>& samples) {
     const Eigen::Vector3d c = qr.solve(b);
     model.lines[kind_index(kind)] = DurationModel::Line{c(0), c(1), c(2)};
   }
+  // The overlap: least squares of the steps' excess over their longest action on (arms - 1).
+  double xy = 0.0, xx = 0.0;
+  for (const TimedStep& t : steps) {
+    if (t.actions.size() < 2) continue;
+    double longest = 0.0;
+    for (const auto& [kind, g] : t.actions) longest = std::max(longest, model.motion_s(kind, g, 1.0));
+    const double x = static_cast<double>(t.actions.size() - 1);
+    xy += x * (t.motion_s * std::pow(t.velocity_scaling, alpha) - longest);
+    xx += x * x;
+  }
+  model.overlap_s = xx > 0.0 ? xy / xx : 0.0;
   return model;
+}
+
+}  // namespace
+
+DurationModel fit_duration_model(const std::vector<TimedStep>& steps) {
+  DurationModel best = fit_at(steps, 1.0);
+  const auto error = [&](const DurationModel& m) {
+    double e = 0.0;
+    for (const TimedStep& t : steps) {
+      if (t.actions.size() != 1 || !(t.motion_s > 0.0)) continue;
+      const double r = (m.motion_s(t.actions.front().first, t.actions.front().second, t.velocity_scaling) - t.motion_s) / t.motion_s;
+      e += r * r;
+    }
+    return e;
+  };
+  double least = error(best);
+  for (int k = 99; k >= 50; --k) {  // from 1 down, so that a tie (one scaling only) keeps 1
+    const DurationModel m = fit_at(steps, k / 100.0);
+    if (const double e = error(m); e < least) {
+      least = e;
+      best = m;
+    }
+  }
+  return best;
 }
 
 }  // namespace duet

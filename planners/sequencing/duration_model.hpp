@@ -6,16 +6,23 @@
 // point: the grasp point of the object (pick: standby → grasp; carrying
 // standby: grasp → standby) or the robot's next place slot (place: standby →
 // slot; empty standby: slot → standby).  Its motion lasts
-//     t = max(0, c0 + c1·d + c2·φ) / s
+//     t = max(0, c0 + c1·d + c2·φ) / s^α
 // with d the distance (m) from the standby tool point to the far point, φ
 // the turn (rad) of that point about the robot's base, s the scene's
-// velocity scaling, and (c0, c1, c2) per action kind, fitted by least
+// velocity scaling (which scales the acceleration limits too, so that α
+// lies between 1/2 and 1), and (c0, c1, c2) per action kind, fitted by least
 // squares on timed single-action steps (fit_duration_model).  A step lasts
-// its longest motion plus its gripper actuation, as the executor times it
-// (DESIGN §8); the makespan is the sum of the steps (DESIGN §9).
+// its longest motion, plus o/s^α for every arm beyond the first that moves in
+// it (the arms move as one 14- or 21-DOF motion, planned and timed
+// together, which takes longer than the longer of the two alone), plus its
+// gripper actuation, as the executor times it (DESIGN §8); the makespan is
+// the sum of the steps (DESIGN §9).
 #pragma once
 
+#include <algorithm>
 #include <array>
+#include <cmath>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -44,9 +51,15 @@ struct DurationModel {
     friend bool operator==(const Line&, const Line&) = default;
   };
   std::array<Line, 4> lines{};  // by ActionKind: pick, standby carrying, place, standby empty
+  double overlap_s = 0.0;       // per arm beyond the first in a step, at velocity scaling 1
+  double velocity_exponent = 1.0;  // α: times scale as velocity_scaling^-α
 
   /// The motion of an action, seconds (never negative).
   double motion_s(ActionKind kind, const ActionGeometry& g, double velocity_scaling) const;
+  /// What a step's motion gains per arm beyond the first, seconds (never negative).
+  double overlap_at(double velocity_scaling) const {
+    return std::max(0.0, overlap_s) / std::pow(velocity_scaling, velocity_exponent);
+  }
   friend bool operator==(const DurationModel&, const DurationModel&) = default;
 };
 
@@ -63,6 +76,7 @@ class ActionDurations {
   double carry_s(int robot, int object) const { return carry_[robot][static_cast<std::size_t>(object)]; }
   double place_s(int robot, int slot) const { return place_[robot][slot_index(robot, slot)]; }
   double empty_s(int robot, int slot) const { return empty_[robot][slot_index(robot, slot)]; }
+  double overlap_s() const { return overlap_s_; }
   double close_s() const { return close_s_; }
   double open_s() const { return open_s_; }
   int robot_count() const { return pick_.size(); }
@@ -70,7 +84,7 @@ class ActionDurations {
  private:
   std::size_t slot_index(int robot, int slot) const;
   PerRobot<std::vector<double>> pick_, carry_, place_, empty_;
-  double close_s_ = 0.0, open_s_ = 0.0;
+  double overlap_s_ = 0.0, close_s_ = 0.0, open_s_ = 0.0;
 };
 
 /// MMAS (DESIGN §7) built task by task with estimated step durations: the
@@ -84,34 +98,38 @@ class MakespanEstimate {
   int steps() const { return static_cast<int>(motion_.size()); }
 
  private:
-  void put(int step, double motion, double gripper);
+  void put(int step, double motion, double gripper, double overlap);
   std::vector<double> motion_, gripper_;  // per step: longest motion, longest gripper actuation
+  std::vector<int> actions_;              // per step: actions (arms moving) in it
   PerRobot<int> last_step_;               // the step of each robot's last action (-1: none)
   PerRobot<int> placed_;                  // each robot's places so far: its next slot
   int last_carry_step_ = -1;              // the carrying standby of the last task
   double makespan_ = 0.0;
 };
 
-/// One timed action: a step that held one action only.
-struct TimedAction {
-  ActionKind kind = ActionKind::pick;
-  ActionGeometry geometry;
+/// One timed step: its actions with their geometry.
+struct TimedStep {
+  std::vector<std::pair<ActionKind, ActionGeometry>> actions;
   double velocity_scaling = 1.0;
   double motion_s = 0.0;  // the step's duration less its gripper actuation
 };
 
-/// The single-action steps of a run with motion, with their geometry: the
-/// k-th place of a robot is taken to be at its slot k (the executor's order
-/// when no place fails).
-std::vector<TimedAction> timed_actions(const Scene& scene, const Instance& instance, const Schedule& schedule,
-                                       const std::vector<double>& step_durations_s);
+/// The steps of a run with motion, with their actions' geometry: the k-th
+/// place of a robot is taken to be at its slot k (the executor's order when
+/// no place fails).
+std::vector<TimedStep> timed_steps(const Scene& scene, const Instance& instance, const Schedule& schedule,
+                                   const std::vector<double>& step_durations_s);
 
 /// The estimated duration of every step of `schedule`.
 std::vector<double> estimated_step_durations(const DurationModel& model, const Scene& scene, const Instance& instance,
                                              const Schedule& schedule);
 
-/// Least squares per action kind of t·s on (1, d, φ); std::invalid_argument
-/// if a kind has fewer than 3 samples or a singular design.
-DurationModel fit_duration_model(const std::vector<TimedAction>& samples);
+/// Least squares per action kind of t·s^α on (1, d, φ) over the single-action
+/// steps, then of the overlap over the others (their t·s^α less the model's
+/// longest action, on the arms beyond the first); α from 1/2 to 1 in steps of
+/// 0.01, the one of least relative squared error of the single-action steps
+/// (1 when all steps share one scaling); std::invalid_argument if a kind has
+/// fewer than 3 single-action steps or a singular design.
+DurationModel fit_duration_model(const std::vector<TimedStep>& steps);
 
 }  // namespace duet

@@ -772,3 +772,47 @@ TEST_F(Cli, StudyRefusesBadPlansWithOneLine) {
 
 }  // namespace
 }  // namespace duet
+
+namespace duet {
+namespace {
+
+// The methods beyond the paper by name (issue 12), and `duet durations`:
+// a fit on timed runs that, checked on the same runs, reports what the fit
+// reported; bad input is one line.
+TEST_F(Cli, MethodsBeyondThePaperRunByNameAndDurationsFitsTheirModel) {
+  generate("i.json", 12, 3, 5);
+  const Result r = duet("run --instances i.json --methods search-l,makespan --param makespan.pick_s=0.5 "
+                        "--no-progress --out m.jsonl");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::vector<std::string> lines = comparable("m.jsonl");
+  ASSERT_EQ(lines.size(), 1u + 3 * 2);
+  const json header = json::parse(lines[0])["header"];
+  EXPECT_EQ(header["methods"][0]["label"], "SEARCH-L");
+  EXPECT_EQ(header["methods"][1]["name"], "makespan");
+  EXPECT_EQ(header["methods"][1]["parameters"]["pick_s"], 0.5);
+  EXPECT_EQ(header["methods"][1]["parameters"].size(), 15u);  // node_limit, 12 coefficients, overlap, exponent
+
+  const Result fit = duet("durations --results m.jsonl --instances i.json --out model.json");
+  ASSERT_EQ(fit.status, 0) << fit.err;
+  const json model = json::parse(slurp(path("model.json")));
+  EXPECT_EQ(model["format"], "duet.duration-model/1");
+  EXPECT_GT(model["single_action_steps"].get<int>(), 12);
+  const Result check = duet("durations --model model.json --results m.jsonl --instances i.json --out check.json");
+  ASSERT_EQ(check.status, 0) << check.err;
+  const json checked = json::parse(slurp(path("check.json")));
+  EXPECT_EQ(checked["lines"], model["lines"]);
+  EXPECT_EQ(checked["overlap_s"], model["overlap_s"]);
+  EXPECT_EQ(checked["accuracy"], model["accuracy"]);
+
+  generate("other.json", 12, 3, 6);
+  expect_bad("durations --results m.jsonl --instances other.json --out x.json", "digests differ", "x.json");
+  expect_bad("durations --results m.jsonl --out x.json", "one per --results", "x.json");
+  expect_bad("durations --out x.json", "no runs given", "x.json");
+  ASSERT_EQ(duet("run --instances i.json --methods search-l --motion none --no-progress --out t.jsonl").status, 0);
+  expect_bad("durations --results t.jsonl --instances i.json --out x.json", "task-level runs", "x.json");
+  expect_bad("durations --model i.json --results m.jsonl --instances i.json --out x.json", "not a duration model",
+             "x.json");
+}
+
+}  // namespace
+}  // namespace duet

@@ -220,30 +220,50 @@ TEST(DurationModel, FitRecoversAKnownModel) {
   DurationModel truth;
   truth.lines = {DurationModel::Line{0.3, 1.5, 0.2}, DurationModel::Line{0.4, 1.2, 0.1},
                  DurationModel::Line{0.2, 2.0, 0.3}, DurationModel::Line{0.1, 1.8, 0.25}};
-  std::vector<TimedAction> samples;
+  truth.overlap_s = 0.35;
+  truth.velocity_exponent = 0.8;
+  const ActionKind kinds[] = {ActionKind::pick, ActionKind::standby_carrying, ActionKind::place, ActionKind::standby_empty};
+  std::vector<TimedStep> steps;
   const InstanceSet set = generate_instances(paper(), 12, 5, 41);
   for (const Instance& inst : set.instances)
-    for (int robot = 1; robot <= 2; ++robot)
-      for (const Object& o : inst.objects)
-        for (ActionKind kind : {ActionKind::pick, ActionKind::standby_carrying, ActionKind::place, ActionKind::standby_empty})
-          for (double v : {1.0, 0.1}) {
+    for (const Object& o : inst.objects)
+      for (double v : {1.0, 0.1}) {
+        std::vector<std::pair<ActionKind, ActionGeometry>> pair;  // robot 1's action with robot 2's
+        for (int robot = 1; robot <= 2; ++robot)
+          for (ActionKind kind : kinds) {
             const ActionGeometry g = action_geometry(paper(), inst, robot, kind, o.id, o.id % 4);
-            samples.push_back({kind, g, v, truth.motion_s(kind, g, v)});
+            steps.push_back({{{kind, g}}, v, truth.motion_s(kind, g, v)});
+            if (kind == kinds[(o.id + robot) % 4]) pair.push_back({kind, g});
           }
-  const DurationModel fitted = fit_duration_model(samples);
+        double longest = 0.0;
+        for (const auto& [kind, g] : pair) longest = std::max(longest, truth.motion_s(kind, g, v));
+        steps.push_back({pair, v, longest + truth.overlap_at(v)});
+      }
+  const DurationModel fitted = fit_duration_model(steps);
   for (std::size_t k = 0; k < 4; ++k) {
     EXPECT_NEAR(fitted.lines[k].constant_s, truth.lines[k].constant_s, 1e-9) << k;
     EXPECT_NEAR(fitted.lines[k].per_metre_s, truth.lines[k].per_metre_s, 1e-9) << k;
     EXPECT_NEAR(fitted.lines[k].per_radian_s, truth.lines[k].per_radian_s, 1e-9) << k;
   }
-  samples.resize(2);
-  EXPECT_THROW(fit_duration_model(samples), std::invalid_argument);
+  EXPECT_NEAR(fitted.overlap_s, truth.overlap_s, 1e-9);
+  EXPECT_EQ(fitted.velocity_exponent, truth.velocity_exponent);
+  // The step estimate adds the overlap per arm beyond the first.
+  const Instance& inst = set.instances.front();
+  const Schedule two = sequence_actions({{0, 1}, {1, 2}});  // robot 2's pick overlaps robot 1's place
+  const auto with = estimated_step_durations(truth, paper(), inst, two);
+  DurationModel without = truth;
+  without.overlap_s = 0.0;
+  const auto plain = estimated_step_durations(without, paper(), inst, two);
+  for (std::size_t s = 0; s < two.steps.size(); ++s)
+    EXPECT_NEAR(with[s] - plain[s], two.steps[s].size() > 1 ? truth.overlap_s : 0.0, 1e-12) << s;
+  steps.resize(2);
+  EXPECT_THROW(fit_duration_model(steps), std::invalid_argument);
 }
 
 TEST(DurationModel, MakespanDefaultsAreTheCommittedFit) {
   const std::string path = std::string(DUET_SOURCE_DIR) + "/paper_results/beyond/duration-model.json";
   const nlohmann::json committed = nlohmann::json::parse(read_text_file(path));
-  EXPECT_EQ(default_model(), duration_model_from_json(JsonCursor(committed, path).at("lines")));
+  EXPECT_EQ(default_model(), duration_model_from_json(JsonCursor(committed, path)));
   EXPECT_EQ(committed.at("parameters").get<std::vector<std::string>>(), duration_model_parameters(default_model()));
 }
 
