@@ -41,6 +41,7 @@ stage_k300() {  # the K = 300 protocol sets (seed 2022), six methods with motion
     timed k300-n$n "$duet" run --instances instances-n$n.json --methods $methods --workers "$workers" \
       --resume --no-progress --out results-n$n.jsonl
   done
+  mkdir -p "$out/k300" && cp results-n12.jsonl results-n16.jsonl results-n20.jsonl "$out/k300/"
   # The model against the protocol's timed steps (not fitted on them).
   "$duet" durations --model "$out/duration-model.json" --results results-n12.jsonl --instances instances-n12.json \
     --results results-n16.jsonl --instances instances-n16.json --results results-n20.jsonl --instances instances-n20.json \
@@ -67,6 +68,7 @@ stage_three() {  # the three-arm scene and its two-arm twin, on the same instanc
         --resume --no-progress --out motion-$arms-n$n.jsonl
     done
   done
+  mkdir -p "$out/three" && cp motion-*.jsonl "$out/three/"  # the task-level files (20 MB) take seconds to remake
 }
 
 stage_report() {  # beyond.md, beyond.json and the figures; the regime study's own report and index

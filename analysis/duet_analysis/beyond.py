@@ -152,6 +152,14 @@ def reduction_table(rows: List[Dict[str, Any]], labels: Dict[str, str]) -> List[
 # --- figures ------------------------------------------------------------------------------------
 
 
+def _percent_bars(rows: List[Dict[str, Any]]):
+    """The reductions in % and their CI as errorbar's (y, yerr)."""
+    ys = [r["reduction"] * 100 for r in rows]
+    lo = [(r["reduction"] - r["ci95"][0]) * 100 if r["ci95"] else 0 for r in rows]
+    hi = [(r["ci95"][1] - r["reduction"]) * 100 if r["ci95"] else 0 for r in rows]
+    return ys, [lo, hi]
+
+
 def k300_figure(rows: List[Dict[str, Any]], labels: Dict[str, str]) -> Tuple[bytes, bytes]:
     with matplotlib.rc_context(RC):
         fig = Figure(figsize=(8.0, 3.2))
@@ -162,10 +170,8 @@ def k300_figure(rows: List[Dict[str, Any]], labels: Dict[str, str]) -> Tuple[byt
             for k, other in enumerate(others):
                 pts = [r for r in mine if r["other"] == other and r["reduction"] is not None]
                 xs = [SIZES.index(r["objects"]) + (k - (len(others) - 1) / 2) * 0.12 for r in pts]
-                ys = [r["reduction"] * 100 for r in pts]
-                lo = [(r["reduction"] - r["ci95"][0]) * 100 if r["ci95"] else 0 for r in pts]
-                hi = [(r["ci95"][1] - r["reduction"]) * 100 if r["ci95"] else 0 for r in pts]
-                ax.errorbar(xs, ys, yerr=[lo, hi], fmt="o", ms=4, capsize=2, color=_color(k),
+                ys, yerr = _percent_bars(pts)
+                ax.errorbar(xs, ys, yerr=yerr, fmt="o", ms=4, capsize=2, color=_color(k),
                             label=labels.get(other, other))
             ax.axhline(0, color="#444444", lw=0.8)
             ax.set_xticks(range(len(SIZES)), [f"N = {n}" for n in SIZES])
@@ -188,10 +194,8 @@ def regimes_figure(points: List[Dict[str, Any]], scaling: float, labels: Dict[st
                               and p["method"] == ref and p["other"] == other and p["reduction"] is not None),
                              key=lambda p: p["x"])
                 xs = [p["x"] + (k - (len(pairs) - 1) / 2) * 0.008 for p in pts]
-                ys = [p["reduction"] * 100 for p in pts]
-                lo = [(p["reduction"] - p["ci95"][0]) * 100 if p["ci95"] else 0 for p in pts]
-                hi = [(p["ci95"][1] - p["reduction"]) * 100 if p["ci95"] else 0 for p in pts]
-                ax.errorbar(xs, ys, yerr=[lo, hi], fmt="o-", ms=3, lw=0.8, capsize=2, color=_color(k),
+                ys, yerr = _percent_bars(pts)
+                ax.errorbar(xs, ys, yerr=yerr, fmt="o-", ms=3, lw=0.8, capsize=2, color=_color(k),
                             label=f"{labels.get(ref, ref)} vs {labels.get(other, other)}")
             ax.axhline(0, color="#444444", lw=0.8)
             ax.set_title(f"N = {n}, velocity scaling {scaling_text(scaling)}")
