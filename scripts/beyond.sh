@@ -55,6 +55,20 @@ stage_regimes() {  # node separation x velocity scaling 1.0 / 0.1, 100 per cell
 
 stage_three() {  # the three-arm scene and its two-arm twin, on the same instances
   mkdir -p "$work/three" && cd "$work/three"
+  # MAKESPAN's model for this scene: the paper scene's fit does not carry over (the middle arm
+  # places behind itself, turning 150-160 degrees, far outside the paper scene's geometry), so it is
+  # fitted here too, on seed 34 (the sets below are seed 33), and given to both scenes.
+  local fit=() n
+  for n in 12 16 20; do
+    [ -f fit-n$n.json ] || "$duet" generate --scene three --objects $n --count 30 --seed 34 --out fit-n$n.json
+    timed three-fit-n$n "$duet" run --instances fit-n$n.json --methods search,greedy,distance,random \
+      --workers "$workers" --resume --no-progress --out fit-n$n.jsonl
+    fit+=(--results fit-n$n.jsonl --instances fit-n$n.json)
+  done
+  "$duet" durations "${fit[@]}" --out "$out/duration-model-three.json"
+  local params=()
+  mapfile -t params < <("$py" -c 'import json, sys
+for p in json.load(open(sys.argv[1]))["parameters"]: print("--param"); print(p)' "$out/duration-model-three.json")
   for n in 12 16 20; do
     # Task level on 1000 instances per N, with motion on the first 100 (the sampler's sets are prefixes of each other).
     for k in 1000 100; do
@@ -63,18 +77,19 @@ stage_three() {  # the three-arm scene and its two-arm twin, on the same instanc
     done
     for arms in three two; do
       timed task-$arms-n$n "$duet" run --instances $arms-n$n-k1000.json --methods $methods --motion none \
-        --workers "$workers" --resume --no-progress --out task-$arms-n$n.jsonl
-      timed motion-$arms-n$n "$duet" run --instances $arms-n$n-k100.json --methods $methods --workers "$workers" \
-        --resume --no-progress --out motion-$arms-n$n.jsonl
+        "${params[@]}" --workers "$workers" --resume --no-progress --out task-$arms-n$n.jsonl
+      timed motion-$arms-n$n "$duet" run --instances $arms-n$n-k100.json --methods $methods "${params[@]}" \
+        --workers "$workers" --resume --no-progress --out motion-$arms-n$n.jsonl
     done
   done
-  mkdir -p "$out/three" && cp motion-*.jsonl "$out/three/"  # the task-level files (20 MB) take seconds to remake
+  mkdir -p "$out/three" && cp motion-*.jsonl "$out/three/"  # the task-level files (27 MB) take seconds to remake
 }
 
 stage_report() {  # beyond.md, beyond.json and the figures; the regime study's own report and index
   cd "$work"
   "$py" "$root/analysis/beyond.py" --out "$out" --model "$out/duration-model.json" \
-    --check "$out/duration-check-k300.json" --k300 k300 --regimes regimes --three three
+    --check "$out/duration-check-k300.json" --model-three "$out/duration-model-three.json" \
+    --k300 k300 --regimes regimes --three three
   mkdir -p "$out/regimes"
   cp regimes/study.json regimes/run-info.json "$out/regimes/"
   rm -rf "$out/regimes/report" && cp -r regimes/report "$out/regimes/report"

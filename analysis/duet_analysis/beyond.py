@@ -3,7 +3,7 @@
 
 Inputs, each optional (scripts/beyond.sh makes them):
 - `--model FILE` and `--check FILE`: `duet durations` outputs (the fit, and the model checked on the
-  protocol's timed steps);
+  protocol's timed steps); `--model-three FILE`: the fit on the three-arm scene;
 - `--k300 DIR`: results-n12/16/20.jsonl of the K = 300 protocol with the six methods;
 - `--regimes DIR`: a `duet study` folder with the six methods (node separation x velocity scaling);
 - `--three DIR`: task-{three,two}-nN.jsonl and motion-{three,two}-nN.jsonl (scripts/beyond.sh, stage three).
@@ -238,16 +238,18 @@ def labels_of(data: Dataset) -> Dict[str, str]:
     return {m.name: m.label for m in data.methods}
 
 
-def model_section(model: Dict[str, Any], check: Optional[Dict[str, Any]]) -> List[str]:
-    lines = ["## The duration model", "",
+def model_section(model: Dict[str, Any], check: Optional[Dict[str, Any]], title: str, source: str) -> List[str]:
+    lines = [f"## {title}", "",
              f"Form: `{model['form']}`; `d` is the distance (m) from the standby tool point to the grasp point or "
              "place slot, `phi` the turn (rad) of that point about the base. Fitted by least squares per action "
-             f"kind on {model['single_action_steps']} single-action steps of {model['runs']} runs "
-             "(`fit-plan.json`: seed 303, disjoint from the protocol's 2022, the calibration's 101 and the regime "
-             "study's 7; node separations 0.25, 0.5, 0.75 m; velocity scaling 1.0 and 0.1).", "",
+             f"kind on {model['single_action_steps']} single-action steps of {model['runs']} runs ({source}); "
+             "the overlap on the steps where several arms move; the exponent by least relative error.", "",
              "| action | constant (s) | s per m | s per rad |", "|---|---:|---:|---:|"]
     for kind, line in model["lines"].items():
         lines.append(f"| {kind} | {line['constant_s']:.3f} | {line['per_metre_s']:.3f} | {line['per_radian_s']:.3f} |")
+    lines += ["", f"Overlap: {model['overlap_s']:.3f} s per arm beyond the first in a step; velocity exponent "
+              f"{model['velocity_exponent']:g}. The coefficients are a fit, not physics: d and phi are correlated over "
+              "the fit's geometry, so a slope may come out negative, and the model holds only for that geometry."]
     for title, doc in (("on the fit's own runs", model), ("on the K = 300 protocol's runs (not fitted on)", check)):
         if doc is None:
             continue
@@ -258,6 +260,7 @@ def model_section(model: Dict[str, Any], check: Optional[Dict[str, Any]]) -> Lis
         for v, acc in doc["accuracy"].items():
             rows = [(k, a) for k, a in acc.get("single_action_steps", {}).items()]
             rows += [("every step (longest action + gripper)", acc["steps"])] if "steps" in acc else []
+            rows += [("steps where several arms move", acc["steps_of_several_arms"])] if "steps_of_several_arms" in acc else []
             rows += [("makespan of a successful run", acc["makespan"])] if "makespan" in acc else []
             for what, a in rows:
                 if not a.get("n"):
@@ -281,8 +284,15 @@ def make(args) -> Dict[str, bytes]:
     if args.model:
         model = read_json(args.model)
         check = read_json(args.check) if args.check else None
-        md += model_section(model, check) + [""]
+        md += model_section(model, check, "The duration model", "`fit-plan.json`: the calibrated preset, seed 303, "
+                            "disjoint from the protocol's 2022, the calibration's 101 and the regime study's 7; node "
+                            "separations 0.25, 0.5, 0.75 m; velocity scaling 1.0 and 0.1") + [""]
         doc["model"] = {"fit": model.get("accuracy"), "check": check.get("accuracy") if check else None}
+    if args.model_three:
+        three_model = read_json(args.model_three)
+        md += model_section(three_model, None, "The duration model of the three-arm scene",
+                            "the three-arm scene, seed 34, 30 instances per N, the paper's four methods") + [""]
+        doc["model_three"] = three_model.get("accuracy")
     if args.k300:
         paths = [os.path.join(args.k300, f"results-n{n}.jsonl") for n in SIZES]
         data = load_results(paths)
@@ -365,12 +375,14 @@ def make(args) -> Dict[str, bytes]:
                                "ci95": list(ci) if ci is not None else None,
                                "p": wilcoxon(x - y).p if ids else None})
         paired = with_holm(paired)
-        doc["three"] = {"summary": rows, "three_vs_two": paired}
+        within = {arms: comparisons(load_results([os.path.join(args.three, f"motion-{arms}-n{n}.jsonl") for n in SIZES]),
+                                    SIZES) for arms in ("three", "two")}
+        doc["three"] = {"summary": rows, "three_vs_two": paired, "within": within}
         md += ["## Three arms against two on the same shelf", "",
                "The three-arm scene (`--scene three`: a 1.5 m shelf, Pandas 0.45 m apart, the middle one placing "
                "behind it) and its two-arm twin (`scripts/beyond-two-arms.py`: the same shelf, objects and "
                "targets, the middle arm removed), seed 33: task level on 1000 instances per N, with motion on "
-               "the first 100.", ""]
+               "the first 100. MAKESPAN uses the three-arm scene's duration model in both.", ""]
         for level, title in (("task", "Task level"), ("motion", "With motion")):
             md += [f"{title}:", "", "| arms " + summary_table([], labels)[0], "|---:" + summary_table([], labels)[1]]
             md += [f"| {3 if r['arms'] == 'three' else 2} " + summary_table([r], labels)[2]
@@ -379,6 +391,9 @@ def make(args) -> Dict[str, bytes]:
         md += ["Makespan with three arms against two, per method, on the instances where both succeeded "
                "(reduction: the third arm's):", ""]
         md += reduction_table(paired, labels) + [""]
+        for arms, count in (("three", 3), ("two", 2)):
+            md += [f"MAKESPAN's and SEARCH-L's makespan reduction against the other methods with {count} arms:", ""]
+            md += reduction_table(within[arms], labels) + [""]
         md += ["![three arms](three-arms.png)", ""]
         files["three-arms.png"], files["three-arms.svg"] = three_figure(rows, labels)
     files[REPORT_JSON] = (json.dumps(doc, indent=1, sort_keys=True) + "\n").encode()
@@ -392,10 +407,11 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     parser.add_argument("--out", required=True, help="output folder")
     parser.add_argument("--model", help="duet durations output: the fit")
     parser.add_argument("--check", help="duet durations --model output: the model on other runs")
+    parser.add_argument("--model-three", help="duet durations output: the fit on the three-arm scene")
     parser.add_argument("--k300", metavar="DIR", help="folder with results-n12/16/20.jsonl")
     parser.add_argument("--regimes", metavar="DIR", help="a duet study folder")
     parser.add_argument("--three", metavar="DIR", help="folder with task-/motion-{three,two}-nN.jsonl")
     args = parser.parse_args(argv)
-    if not (args.model or args.k300 or args.regimes or args.three):
-        parser.error("nothing to report: give --model, --k300, --regimes or --three")
+    if not (args.model or args.model_three or args.k300 or args.regimes or args.three):
+        parser.error("nothing to report: give --model, --model-three, --k300, --regimes or --three")
     return build_and_write(args.out, lambda: make(args), last=REPORT_MD)
