@@ -331,13 +331,24 @@ def make(args) -> Dict[str, bytes]:
         counts: Dict[str, Dict[str, int]] = {}
         for p in points:
             key = f"{labels.get(p['method'], p['method'])} vs {labels.get(p['other'], p['other'])}"
-            counts.setdefault(key, {"shorter": 0, "longer": 0, "no clear difference": 0, "too few pairs": 0})
-            counts[key][verdict(p)] += 1
-        md += [f"Cells (node separation × N × velocity scaling, {len(cells)} in all) where the makespan is "
-               "shorter, longer, or neither (p Holm-adjusted over every cell and comparison):", "",
-               "| comparison | shorter | longer | no clear difference | too few pairs |", "|---|---:|---:|---:|---:|"]
+            c = counts.setdefault(key, {"above": 0, "shorter": 0, "below": 0, "longer": 0, "neither": 0})
+            ci = p["ci95"] if p["pairs"] >= 2 else None
+            if ci is not None and ci[0] > 0:
+                c["above"] += 1
+            elif ci is not None and ci[1] < 0:
+                c["below"] += 1
+            else:
+                c["neither"] += 1
+            v = verdict(p)
+            if v in ("shorter", "longer"):
+                c[v] += 1
+        md += [f"Cells (node separation × N × velocity scaling, {len(cells)} in all) by the makespan reduction's 95 % CI, "
+               "and of those the ones where the Wilcoxon test agrees after Holm's adjustment over every cell and "
+               f"comparison (a strict bar: {len(points)} tests at 100 instances per cell):", "",
+               "| comparison | CI above 0 (shorter) | of which Holm p < 0.05 | CI below 0 (longer) | of which Holm p < 0.05 "
+               "| CI spans 0 |", "|---|---:|---:|---:|---:|---:|"]
         for key, c in counts.items():
-            md.append(f"| {key} | {c['shorter']} | {c['longer']} | {c['no clear difference']} | {c['too few pairs']} |")
+            md.append(f"| {key} | {c['above']} | {c['shorter']} | {c['below']} | {c['longer']} | {c['neither']} |")
         md += ["", "Every cell:", "",
                "| method | vs | node separation (m) | scaling | N | pairs | reduction [95 % CI] | p (Holm) | makespan |",
                "|---|---|---:|---:|---:|---:|---|---:|---|"]
