@@ -7,6 +7,7 @@
 #include "core/json_io.hpp"
 #include "experiments/results_file.hpp"
 #include "core/random.hpp"
+#include "planners/allocation/registry.hpp"
 
 namespace duet {
 namespace {
@@ -108,27 +109,13 @@ DurationModel duration_model_from_json(const JsonCursor& c) {
 }
 
 std::vector<std::string> duration_model_parameters(const DurationModel& model) {
-  const char* keys[] = {"pick", "carry", "place", "empty"};
-  const char* units[] = {"_s", "_per_m", "_per_rad"};
   std::vector<std::string> out;
-  for (std::size_t k = 0; k < 4; ++k) {
-    const DurationModel::Line& l = model.lines[k];
-    const double values[] = {l.constant_s, l.per_metre_s, l.per_radian_s};
-    for (std::size_t c = 0; c < 3; ++c) {
-      std::ostringstream s;
-      s.precision(17);
-      s << "makespan." << keys[k] << units[c] << "=" << values[c];
-      out.push_back(s.str());
-    }
+  for (const auto& [name, value] : makespan_model_values(model)) {
+    std::ostringstream s;
+    s.precision(17);
+    s << "makespan." << name << "=" << value;
+    out.push_back(s.str());
   }
-  std::ostringstream s;
-  s.precision(17);
-  s << "makespan.overlap_s=" << model.overlap_s;
-  out.push_back(s.str());
-  std::ostringstream e;
-  e.precision(17);
-  e << "makespan.velocity_exponent=" << model.velocity_exponent;
-  out.push_back(e.str());
   return out;
 }
 

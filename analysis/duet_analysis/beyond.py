@@ -18,7 +18,6 @@ every comparison of the same table. A method's makespan is called shorter (longe
 
 from __future__ import annotations
 
-import io
 import json
 import os
 from typing import Any, Dict, List, Optional, Sequence, Tuple
@@ -33,7 +32,7 @@ import numpy as np  # noqa: E402
 from .figures import RC, _color, _save  # noqa: E402
 from .regimes import load_cells, load_study, scaling_text  # noqa: E402
 from .report import _Parser, build_and_write  # noqa: E402
-from .results import Dataset, InputError, load_results, read_json  # noqa: E402
+from .results import Dataset, load_results, read_json  # noqa: E402
 from .stats import bootstrap_reduction_ci, holm, paired_values, relative_reduction, wilcoxon  # noqa: E402
 from .tables import DASH, MEASURES, cell  # noqa: E402
 
@@ -82,10 +81,6 @@ def comparisons(data: Dataset, sizes: Sequence[int]) -> List[Dict[str, Any]]:
     rows = [reduction(data, n, ref, other) for ref in NEW if ref in names for n in sizes
             for other in names if other != ref]
     return with_holm(rows)
-
-
-def sizes_of(data: Dataset) -> List[int]:
-    return [n for n in data.sizes()]
 
 
 # --- text ---------------------------------------------------------------------------------------

@@ -116,6 +116,17 @@ std::vector<ParameterSpec> makespan_parameters() {
   return specs;
 }
 
+std::vector<std::pair<std::string, double>> makespan_model_values(const DurationModel& model) {
+  std::vector<std::pair<std::string, double>> out;
+  for (std::size_t k = 0; k < 4; ++k) {
+    const DurationModel::Line& l = model.lines[k];
+    const std::string key = kKindParameter[k];
+    out.insert(out.end(), {{key + "_s", l.constant_s}, {key + "_per_m", l.per_metre_s}, {key + "_per_rad", l.per_radian_s}});
+  }
+  out.insert(out.end(), {{"overlap_s", model.overlap_s}, {"velocity_exponent", model.velocity_exponent}});
+  return out;
+}
+
 DurationModel makespan_duration_model(const ParameterValues& parameters) {
   DurationModel model;
   for (int k = 0; k < 4; ++k) {

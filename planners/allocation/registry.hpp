@@ -13,6 +13,7 @@
 #include <memory>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "planners/allocation/allocator.hpp"
@@ -56,5 +57,7 @@ std::unique_ptr<Allocator> make_makespan(std::uint64_t run_seed, const Parameter
 /// The duration model that MAKESPAN's parameters hold.
 struct DurationModel;
 DurationModel makespan_duration_model(const ParameterValues& parameters);
+/// The inverse: a model as MAKESPAN's parameter names and values, in declaration order.
+std::vector<std::pair<std::string, double>> makespan_model_values(const DurationModel& model);
 
 }  // namespace duet
