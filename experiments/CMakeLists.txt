@@ -1,9 +1,21 @@
 # duet::experiments — the drivers (DESIGN §1): the duet tool and the benchmarks.
 add_library(duet_experiments build_info.cpp results_file.cpp sweep_plan.cpp runner.cpp progress.cpp trajectory.cpp
-                             sweep.cpp merge.cpp reproduce.cpp study.cpp analysis_call.cpp show.cpp durations.cpp
+                             sweep.cpp merge.cpp reproduce.cpp study.cpp analysis_call.cpp show.cpp durations.cpp view.cpp view_assets.cpp
                              cli/commands.cpp cli/generate.cpp cli/run.cpp cli/merge.cpp cli/show.cpp cli/calibrate.cpp
-                             cli/reproduce.cpp cli/study.cpp cli/schema.cpp cli/params.cpp cli/durations.cpp)
+                             cli/reproduce.cpp cli/study.cpp cli/schema.cpp cli/params.cpp cli/durations.cpp cli/view.cpp)
 add_library(duet::experiments ALIAS duet_experiments)
+# duet view embeds three.js r111 and its OrbitControls from Debian's libjs-three
+# (scripts/install-deps.sh), and the viewer's own files (experiments/view/).
+find_file(DUET_THREE_JS three.min.js PATHS /usr/share/javascript/three NO_DEFAULT_PATH)
+find_file(DUET_ORBIT_JS OrbitControls.js PATHS /usr/share/javascript/three/examples/js/controls NO_DEFAULT_PATH)
+if(NOT DUET_THREE_JS OR NOT DUET_ORBIT_JS)
+  message(FATAL_ERROR "duet view needs three.js from Debian's libjs-three: run scripts/install-deps.sh")
+endif()
+set(DUET_VIEW_FILES view/page.html view/viewer.css view/viewer.js)
+list(TRANSFORM DUET_VIEW_FILES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
+set_source_files_properties(view_assets.cpp PROPERTIES
+  OBJECT_DEPENDS "${DUET_THREE_JS};${DUET_ORBIT_JS};${DUET_VIEW_FILES}"
+  COMPILE_DEFINITIONS "DUET_THREE_JS=\"${DUET_THREE_JS}\";DUET_ORBIT_JS=\"${DUET_ORBIT_JS}\";DUET_VIEW_ASSETS=\"${CMAKE_CURRENT_SOURCE_DIR}/view\"")
 set_target_properties(duet_experiments PROPERTIES EXPORT_NAME experiments)
 target_link_libraries(duet_experiments PUBLIC duet_planners CLI11::CLI11 Threads::Threads)
 target_compile_definitions(duet_experiments PRIVATE DUET_VERSION="${PROJECT_VERSION}" DUET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -42,8 +42,10 @@ stage_k300() {  # the K = 300 protocol sets (seed 2022), six methods with motion
       --resume --no-progress --out results-n$n.jsonl
   done
   mkdir -p "$out/k300" && cp results-n12.jsonl results-n16.jsonl results-n20.jsonl "$out/k300/"
-  # The model against the protocol's timed steps (not fitted on them).
-  "$duet" durations --model "$out/duration-model.json" --results results-n12.jsonl --instances instances-n12.json \
+  # The model against the protocol's timed steps (not fitted on them); a copy
+  # beside the runs, so that the check names it without this machine's path.
+  cp "$out/duration-model.json" duration-model.json
+  "$duet" durations --model duration-model.json --results results-n12.jsonl --instances instances-n12.json \
     --results results-n16.jsonl --instances instances-n16.json --results results-n20.jsonl --instances instances-n20.json \
     --out "$out/duration-check-k300.json"
 }

@@ -30,6 +30,7 @@ CommandAction declare_generate(CLI::App& c);
 CommandAction declare_run(CLI::App& c);
 CommandAction declare_merge(CLI::App& c);
 CommandAction declare_show(CLI::App& c);
+CommandAction declare_view(CLI::App& c);
 CommandAction declare_calibrate(CLI::App& c);
 CommandAction declare_reproduce(CLI::App& c);
 CommandAction declare_study(CLI::App& c);
