@@ -115,16 +115,14 @@ std::string html_escape(const std::string& s) {
   return out;
 }
 
-// Where two run records differ (their *_time_s fields aside), or "".
+// Where two run records differ (their timing fields aside), or "".
 std::string record_difference(const json& a, const json& b) {
+  const json x = without_timing(a), y = without_timing(b);
   std::set<std::string> keys;
-  for (const auto& [k, v] : a.items()) keys.insert(k);
-  for (const auto& [k, v] : b.items()) keys.insert(k);
-  for (const std::string& k : keys) {
-    // Wall times (tamp_time_s, tamp_time_per_task_s, motion_planning_time_s, ...) differ by run.
-    if (k.find("time") != std::string::npos && k.size() >= 2 && k.compare(k.size() - 2, 2, "_s") == 0) continue;
-    if (!a.contains(k) || !b.contains(k) || a[k] != b[k]) return "/" + k;
-  }
+  for (const auto& [k, v] : x.items()) keys.insert(k);
+  for (const auto& [k, v] : y.items()) keys.insert(k);
+  for (const std::string& k : keys)
+    if (!x.contains(k) || !y.contains(k) || x[k] != y[k]) return "/" + k;
   return "";
 }
 

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages Duet needs, only those that are missing.
+#   scripts/install-deps.sh [--browser]   --browser: also Chromium, for the test of duet view's page
 set -euo pipefail
 packages=(
   cmake g++ make git pkg-config
@@ -9,6 +10,11 @@ packages=(
   libjs-three
   python3 python3-numpy python3-scipy python3-matplotlib python3-pytest
 )
+case "${1:-}" in
+  "") ;;
+  --browser) packages+=(chromium) ;;
+  *) echo "install-deps: unknown option \"$1\" (only --browser)" >&2; exit 2 ;;
+esac
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # Every test: the GoogleTest suite with warnings as errors, the same suite
 # under AddressSanitizer + UndefinedBehaviorSanitizer, and the pytest suite of
-# analysis/.  Installs what is missing first.
+# analysis/.  Installs what is missing first (Chromium too, for duet view's page).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-./scripts/install-deps.sh
+./scripts/install-deps.sh --browser  # Chromium: the browser test of duet view's page
 jobs=${DUET_JOBS:-2}
 
 echo "== build (Release, -Werror) and test"

@@ -29,3 +29,15 @@ add_test(NAME Replay.ExportedTrajectoriesHoldThePhysicalInvariants
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/replay/replay_sample.sh $<TARGET_FILE:duet> ${PROJECT_SOURCE_DIR}
                  ${CMAKE_CURRENT_BINARY_DIR}/replay-sample)
 set_tests_properties(Replay.ExportedTrajectoriesHoldThePhysicalInvariants PROPERTIES TIMEOUT 900)
+
+# duet view's page in a real browser (headless Chromium): it renders without
+# JavaScript errors, its arms move between two times, its forward kinematics
+# agrees with core/panda's (fk_probe), and every placed object stands upright
+# on its slot at the end.
+add_executable(duet_fk_probe browser/fk_probe.cpp)
+target_link_libraries(duet_fk_probe PRIVATE duet_core)
+target_compile_options(duet_fk_probe PRIVATE ${DUET_WARNINGS})
+add_test(NAME Browser.ViewPagePlaysARealRun
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/browser/test_view_page.py $<TARGET_FILE:duet>
+                 $<TARGET_FILE:duet_fk_probe> ${CMAKE_CURRENT_BINARY_DIR}/browser-check)
+set_tests_properties(Browser.ViewPagePlaysARealRun PROPERTIES TIMEOUT 300)

@@ -384,7 +384,7 @@
     checks.forEach((box) => {
       const key = box.getAttribute('data-overlay');
       const apply = () => {
-        if (key === 'shelf') shelfGroup.visible = box.checked;
+        if (key === 'shelf') shelfGroup.visible = box.checked && !flat; // flat: nothing translucent over the arms
         else if (key === 'labels') labels.visible = box.checked;
         else for (const k of Object.keys(overlays)) if (k.startsWith(key)) overlays[k].visible = box.checked;
         renderer.render(scene, camera);

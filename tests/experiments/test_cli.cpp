@@ -816,3 +816,76 @@ TEST_F(Cli, MethodsBeyondThePaperRunByNameAndDurationsFitsTheirModel) {
 
 }  // namespace
 }  // namespace duet
+
+namespace duet {
+namespace {
+
+// duet view (issue 13): one self-contained page, the same from the trajectory
+// file and from re-running the results file's run; bad input is one line.
+// (tests/browser/test_view_page.py loads the page in Chromium.)
+TEST_F(Cli, ViewWritesOneSelfContainedPageAndRefusesBadInput) {
+  generate("i.json", 12, 2);
+  ASSERT_EQ(duet("run --instances i.json --methods search --no-progress --trajectories traj --out r.jsonl").status, 0);
+  const json set = json::parse(slurp(path("i.json")));
+  const std::string id = set["instances"][0]["id"], traj = "traj/" + id + "__search.json";
+  const Result r = duet("view --trajectory " + traj + " --out page.html");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string page = slurp(path("page.html"));
+  EXPECT_EQ(page.rfind("<!DOCTYPE html>", 0), 0u);
+  EXPECT_NE(page.find("REVISION=\"111\""), std::string::npos);  // three.js embedded, not fetched
+  EXPECT_EQ(page.find("<script src"), std::string::npos);
+  EXPECT_EQ(page.find("<link"), std::string::npos);
+  // Six scripts (error hook, three.js, OrbitControls, data, viewer, probe), each closed once: no
+  // "</script" inside the data or the libraries.
+  auto count = [&](const std::string& s) {
+    std::size_t n = 0;
+    for (std::size_t at = page.find(s); at != std::string::npos; at = page.find(s, at + 1)) ++n;
+    return n;
+  };
+  EXPECT_EQ(count("<script"), 6u);
+  EXPECT_EQ(count("</script>"), 6u);
+  const std::size_t open = page.find("<script type=\"application/json\" id=\"duet-data\">");
+  ASSERT_NE(open, std::string::npos);
+  const std::size_t begin = page.find('>', open) + 1, end = page.find("</script>", begin);
+  const json data = json::parse(page.substr(begin, end - begin));
+  const json t = json::parse(slurp(path(traj)));
+  EXPECT_EQ(data["format"], "duet.view/1");
+  EXPECT_EQ(data["steps"].size(), t["steps"].size());
+  EXPECT_EQ(data["objects"], t["objects"]);
+  EXPECT_EQ(data["panda"]["dh"].size(), 7u);
+  EXPECT_EQ(data["tgraph"].size(), 2u);
+
+  // Re-running the run from the results file gives the same page, byte for byte.
+  ASSERT_EQ(duet("view --instances i.json --results r.jsonl --instance " + id + " --method search --out again.html").status, 0);
+  EXPECT_EQ(slurp(path("again.html")), page);
+
+  // Bad input: one line, exit 2, no page.
+  expect_bad("view --out p.html", "give either --trajectory", "p.html");
+  expect_bad("view --trajectory " + traj + " --results r.jsonl --out p.html", "give either --trajectory", "p.html");
+  expect_bad("view --instances i.json --results r.jsonl --method search --out p.html", "--instance", "p.html");
+  expect_bad("view --trajectory missing.json --out p.html", "missing.json", "p.html");
+  expect_bad("view --trajectory r.jsonl --out p.html", "r.jsonl", "p.html");
+  write("other.json", json{{"format", "duet.results/1"}}.dump());
+  expect_bad("view --trajectory other.json --out p.html", "duet.trajectory/2", "p.html");
+  json bad = t;
+  bad["steps"][0]["samples"][1] = json::array({0.01, 0.2, 0.3});
+  write("bad.json", bad.dump());
+  expect_bad("view --trajectory bad.json --out p.html", "/steps/0/samples/1", "p.html");
+  bad = t;
+  bad["steps"][0]["actions"][0]["robot"] = 3;
+  write("bad.json", bad.dump());
+  expect_bad("view --trajectory bad.json --out p.html", "/steps/0/actions/0/robot", "p.html");
+  expect_bad("view --instances i.json --results r.jsonl --instance " + id + " --method distance --out p.html",
+             "no method \"distance\"", "p.html");
+  expect_bad("view --instances i.json --results r.jsonl --instance nope --method search --out p.html", "no instance",
+             "p.html");
+  generate("j.json", 12, 2, 7);
+  expect_bad("view --instances j.json --results r.jsonl --instance " + id + " --method search --out p.html",
+             "is not the instance set", "p.html");
+  ASSERT_EQ(duet("run --instances i.json --methods search --motion none --no-progress --out task.jsonl").status, 0);
+  expect_bad("view --instances i.json --results task.jsonl --instance " + id + " --method search --out p.html",
+             "task-level", "p.html");
+}
+
+}  // namespace
+}  // namespace duet
