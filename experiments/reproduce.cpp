@@ -16,6 +16,7 @@
 #include "experiments/analysis_call.hpp"
 #include "experiments/build_info.hpp"
 #include "experiments/sweep.hpp"
+#include "experiments/view.hpp"
 #include "planners/allocation/registry.hpp"
 
 namespace duet {
@@ -23,6 +24,7 @@ namespace {
 
 constexpr int kSizes[] = {12, 16, 20};
 constexpr const char* kPaperMethods[] = {"search", "greedy", "distance", "random"};
+constexpr const char* kViewMethods[] = {"search", "distance"};  // the runs shown as 3-D pages
 
 
 std::string cpu_model() {
@@ -80,6 +82,27 @@ int run_reproduce(const ReproduceOptions& options) {
                       {"wall_s", s.wall_s}});
   }
   const double runs_wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  // 3-D pages of a few runs (duet view): the first instance of each N, by
+  // SEARCH and DISTANCE, re-run with trajectories (runs are deterministic).
+  nlohmann::json views = nlohmann::json::array();
+  if (motion_mode(options.motion) == MotionMode::planned) {
+    std::filesystem::create_directories(options.out + "/views", ec);
+    for (int n : kSizes) {
+      const std::string instances = options.out + "/instances-n" + std::to_string(n) + ".json";
+      const std::string results = options.out + "/results-n" + std::to_string(n) + ".jsonl";
+      const std::string id = load_instances(instances).instances.at(0).id;
+      for (const char* method : kViewMethods) {
+        std::string difference;
+        const nlohmann::json trajectory = rerun_trajectory(instances, results, id, method, &difference);
+        if (!difference.empty())
+          std::fprintf(stderr, "duet reproduce: warning: the re-run of %s on %s differs from its record at %s\n", method,
+                       id.c_str(), difference.c_str());
+        const std::string page = "views/" + id + "__" + method + ".html";
+        write_file_atomic(options.out + "/" + page, render_view_page(view_data(trajectory, results)));
+        views.push_back(page);
+      }
+    }
+  }
   // Tables, statistics and figures (analysis/, Python).
   std::vector<std::string> args{"--out", options.out};
   args.insert(args.end(), results_files.begin(), results_files.end());
@@ -104,6 +127,7 @@ int run_reproduce(const ReproduceOptions& options) {
   info["protocol"] = {{"objects", kSizes}, {"instances_per_size", options.count}, {"scene", options.scene}, {"seed", kProtocolSeed},
                       {"methods", methods}, {"time_limit_s", RunOptions{}.time_limit_s}};
   info["sweeps"] = sweeps;
+  info["views"] = views;
   info["runs_wall_s"] = runs_wall_s;
   info["wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   write_file_atomic(options.out + "/run-info.json", info.dump(1) + "\n");

@@ -14,7 +14,7 @@ import os
 import secrets
 import shutil
 import sys
-from typing import Any, Callable, Dict, List, Optional, Sequence
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -224,7 +224,29 @@ def render_inputs(data: Dataset, heading: str = "##") -> str:
     return "\n".join(lines)
 
 
-def render_report(data: Dataset, parts: Dict[str, str]) -> str:
+def render_views(views: Sequence[str], methods: Sequence[str] = (), heading: str = "##") -> str:
+    """Links to the 3-D pages of duet view in the output folder (views/<instance>__<method>.html), per
+    instance, the methods in the results' order."""
+    if not views:
+        return ""
+    by_instance: Dict[str, List[Tuple[str, str]]] = {}
+    for page in sorted(views):
+        instance, _, method = os.path.splitext(os.path.basename(page))[0].rpartition("__")
+        by_instance.setdefault(instance, []).append((method, page))
+    for pages in by_instance.values():
+        pages.sort(key=lambda p: (list(methods).index(p[0]) if p[0] in methods else len(methods), p[0]))
+    lines = [f"{heading} Watch the runs", "",
+             "3-D pages of `duet view` (one self-contained HTML file each; open it in a browser, it needs no "
+             "network): the shelf, the objects and both arms through every MMAS step, with a timeline.", "",
+             "| instance | pages |", "|---|---|"]
+    for instance, pages in by_instance.items():
+        links = ", ".join(f"[{method.upper()}]({page})" for method, page in pages)
+        lines.append(f"| {instance} | {links} |")
+    lines.append("")
+    return "\n".join(lines)
+
+
+def render_report(data: Dataset, parts: Dict[str, str], views: Sequence[str] = ()) -> str:
     return "\n".join([
         "# Duet: Section V of Ahn, Kim, Nam (ICRA 2022) reproduced", "",
         "Tables, paired statistics, the headline claim and figures from Duet's results files, beside the "
@@ -234,7 +256,7 @@ def render_report(data: Dataset, parts: Dict[str, str]) -> str:
         "## Figures", "",
         "Fig. 7 (switching rate and TAMP time per N; [SVG](fig7.svg)):", "", "![Fig. 7](fig7.png)", "",
         "Fig. 8 (N = 20: makespan, the paper's execution time, #switching and switching rate; "
-        "[SVG](fig8.svg)):", "", "![Fig. 8](fig8.png)", ""])
+        "[SVG](fig8.svg)):", "", "![Fig. 8](fig8.png)", ""] + ([render_views(views, [m.name for m in data.methods_present()])] if views else []))
 
 
 # --- the whole run ----------------------------------------------------------------------------
@@ -260,9 +282,11 @@ def resolve_reference(data: Dataset, reference: Optional[str]) -> str:
     raise OptionError(f"--reference {reference}", f"not among the methods in the results ({known})")
 
 
-def build(result_paths: Sequence[str], paper_dir: str, reference: Optional[str] = None) -> Dict[str, bytes]:
+def build(result_paths: Sequence[str], paper_dir: str, reference: Optional[str] = None,
+          views: Sequence[str] = ()) -> Dict[str, bytes]:
     """Every output file's bytes; raises InputError for bad input before anything is written.
-    reference: the method compared with every other in the statistics (default SEARCH)."""
+    reference: the method compared with every other in the statistics (default SEARCH); views: the
+    duet view pages to link, relative to the output folder."""
     data = load_results(result_paths)
     reference = resolve_reference(data, reference)
     paper1, paper2 = load_paper_tables(paper_dir)
@@ -283,7 +307,7 @@ def build(result_paths: Sequence[str], paper_dir: str, reference: Optional[str] 
     parts = {"table1": render_markdown(t1, "##"), "table2": render_markdown(t2, "##"),
              "statistics": render_statistics(data, results, "##", reference),
              "claim": render_claim(claim, paper2, "##"), "replans": render_replans(data, "##")}
-    out["report.md"] = render_report(data, parts)
+    out["report.md"] = render_report(data, parts, views)
     encoded = {k: v.encode("utf-8") for k, v in out.items()}
     encoded.update({"statistics.json": statistics_json(data, results, claim, reference), "fig7.png": fig7_png,
                     "fig7.svg": fig7_svg, "fig8.png": fig8_png, "fig8.svg": fig8_svg})
@@ -428,7 +452,10 @@ def main(argv: Optional[Sequence[str]] = None, default_paper_dir: Optional[str] 
     args = parser.parse_args(argv)
     if args.paper_dir is None:
         parser.error("--paper-dir is needed")
-    return build_and_write(args.out, lambda: build(args.results, args.paper_dir, args.reference))
+    # The pages duet reproduce writes beside the tables (views/), linked from report.md.
+    views = sorted("views/" + f for f in os.listdir(os.path.join(args.out, "views"))
+                   if f.endswith(".html")) if os.path.isdir(os.path.join(args.out, "views")) else []
+    return build_and_write(args.out, lambda: build(args.results, args.paper_dir, args.reference, views))
 
 
 def build_and_write(out_dir: str, make: Callable[[], Dict[str, bytes]], prefix: str = _Parser.prefix,

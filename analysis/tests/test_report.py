@@ -299,3 +299,22 @@ def test_a_failure_while_staging_changes_nothing(tmp_path, outputs, monkeypatch)
         write_outputs(str(tmp_path / "fresh"), outputs)
     assert not (tmp_path / "fresh").exists()
     assert _no_temporaries(str(tmp_path))
+
+
+def test_report_md_links_the_view_pages_in_views(tmp_path):
+    """duet reproduce writes views/<instance>__<method>.html; report.md links them, per instance, the
+    methods in the results' order; without views/ there is no such section."""
+    out = tmp_path / "out"
+    (out / "views").mkdir(parents=True)
+    for name in ("n12-a__distance.html", "n12-a__search.html", "n16-b__search.html", "notes.txt"):
+        (out / "views" / name).write_text("<html></html>")
+    proc = cli(["--out", str(out)] + TASK)
+    assert proc.returncode == 0, proc.stderr
+    report = (out / "report.md").read_text()
+    assert "## Watch the runs" in report
+    assert "| n12-a | [SEARCH](views/n12-a__search.html), [DISTANCE](views/n12-a__distance.html) |" in report
+    assert "| n16-b | [SEARCH](views/n16-b__search.html) |" in report
+    assert "notes" not in report
+    bare = tmp_path / "bare"
+    assert cli(["--out", str(bare)] + TASK).returncode == 0
+    assert "Watch the runs" not in (bare / "report.md").read_text()

@@ -390,6 +390,7 @@
         renderer.render(scene, camera);
       };
       box.addEventListener('change', apply);
+      if (params.has('show')) box.checked = params.get('show').split(',').includes(key); // #show=tgraph,plan,labels,shelf
       apply();
     });
     play.addEventListener('click', () => setPlaying(!playing));
@@ -436,7 +437,7 @@
   });
   document.addEventListener('keydown', (e) => { if (e.key === ' ' && e.target === document.body) { e.preventDefault(); setPlaying(!playing); } });
 
-  // #t=SECONDS poses the run there (paused); #play starts playing.
+  // #t=SECONDS poses the run there (paused); #play starts playing; #show=... picks the overlays.
   pose(params.has('t') ? Number(params.get('t')) : 0);
   if (params.has('play')) setPlaying(true);
   requestAnimationFrame(frame);
