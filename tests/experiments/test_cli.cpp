@@ -517,6 +517,31 @@ TEST_F(Cli, ReproduceAtTaskLevel) {
   // Table I as the analysis wrote it (its one implementation), on stdout.
   EXPECT_NE(r.out.find("## N = 20"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("| SEARCH | GREEDY | DISTANCE | RANDOM |"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(path("rep/views")));  // task-level runs have no trajectories
+}
+
+// With motion, reproduce writes the 3-D pages of the first instance of each N by SEARCH and
+// DISTANCE, each the page of its run's re-run, and report.md links them.
+TEST_F(Cli, ReproduceWritesViewPagesAndLinksThem) {
+  const Result r = duet("reproduce --count 1 --out rep");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.err.find("warning"), std::string::npos) << r.err;
+  const std::string report = slurp(path("rep/report.md"));
+  const json info = json::parse(slurp(path("rep/run-info.json")));
+  ASSERT_EQ(info["views"].size(), 6u);
+  for (const json& page : info["views"]) {
+    const std::string name = page.get<std::string>();
+    ASSERT_TRUE(fs::exists(path("rep/" + name))) << name;
+    EXPECT_NE(report.find("(" + name + ")"), std::string::npos) << name;
+    const std::string file = fs::path(name).stem().string();
+    const std::string id = file.substr(0, file.find("__")), method = file.substr(file.find("__") + 2);
+    const std::string n = id.substr(1, id.find('-') - 1);
+    ASSERT_EQ(duet("view --instances rep/instances-n" + n + ".json --results rep/results-n" + n + ".jsonl --instance " +
+                   id + " --method " + method + " --out again.html")
+                  .status,
+              0);
+    EXPECT_EQ(slurp(path("again.html")), slurp(path("rep/" + name))) << name;
+  }
 }
 
 // --- Input that cannot escape or lie: one line, exit 2, nothing written ---
