@@ -84,11 +84,22 @@ TEST(Mmas, EmptySequenceHasNoSteps) { EXPECT_TRUE(sequence_actions({}).steps.emp
 namespace duet {
 namespace {
 
-TEST(Sequencer, MatchesSequenceActionsWithoutFloors) {
+// Worked by hand from DESIGN §7 for X_R = (r1, r2, r1, r1, r2):
+//   task 0 (o1, r1): pick 0, hold 1, place 2, back 3;
+//   task 1 (o3, r2): pick after task 0's hold (1): 2; hold 3, place 4, back 5;
+//   task 2 (o9, r1): pick after task 1's hold (3) and r1's back (3): 4; 5, 6, 7;
+//   task 3 (o4, r1): pick after task 2's hold (5) and r1's back (7): 8; 9, 10, 11;
+//   task 4 (o6, r2): pick after task 3's hold (9), r2 free since 5: 10; 11, 12, 13.
+TEST(Sequencer, BuildsAHandWorkedScheduleTaskByTask) {
   const std::vector<Task> tasks{{1, 1}, {3, 2}, {9, 1}, {4, 1}, {6, 2}};
+  const std::vector<std::string> expected{
+      "r1:pick1", "r1:hold1", "r1:place1 r2:pick3", "r1:back1 r2:hold3", "r1:pick9 r2:place3", "r1:hold9 r2:back3",
+      "r1:place9", "r1:back9", "r1:pick4", "r1:hold4", "r1:place4 r2:pick6", "r1:back4 r2:hold6", "r2:place6",
+      "r2:back6"};
   Sequencer s;
   for (const Task& t : tasks) s.add(t);
-  EXPECT_EQ(s.schedule(), sequence_actions(tasks));
+  EXPECT_EQ(picture(s.schedule()), expected);
+  EXPECT_EQ(picture(sequence_actions(tasks)), expected);
 }
 
 TEST(Sequencer, RemovingTheLastTaskRestoresThePrefix) {

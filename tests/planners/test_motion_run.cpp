@@ -178,29 +178,40 @@ TEST(MotionRun, MotionsDescribeTheExecutedSteps) {
   }
 }
 
-TEST(MotionRun, MakespanIsTheSumOfStepDurations) {
+// The makespan against the trajectories' own timestamps: each step's motion
+// ends at its last sample, and the step adds the gripper's actuation when it
+// picks (close_s) or places (open_s), the longer if both; the makespan is
+// the sum over steps (a step where both arms move counts once).
+TEST(MotionRun, MakespanIsTheTrajectoriesDurationPlusTheGripper) {
   const InstanceSet set = generate_instances(paper(), 12, 3, 65);
+  RunOptions options = with_motion();
+  options.keep_motions = true;
   int timed = 0;
   for (const Instance& inst : set.instances)
     for (const char* method : {"search", "distance"}) {
-      const RunRecord r = run_pipeline(paper(), inst, method, with_motion());
+      const RunRecord r = run_pipeline(paper(), inst, method, options);
       if (!r.success) {
         EXPECT_FALSE(r.makespan_s);
         continue;
       }
       ++timed;
       ASSERT_TRUE(r.makespan_s);
-      // One duration per executed step: a step where both arms move counts once.
-      ASSERT_EQ(r.step_durations_s.size(), r.schedule.steps.size());
-      double sum = 0;
-      for (std::size_t s = 0; s < r.step_durations_s.size(); ++s) {
-        sum += r.step_durations_s[s];
-        bool grips = false;
-        for (const Action& a : r.schedule.steps[s]) grips = grips || a.kind == ActionKind::pick || a.kind == ActionKind::place;
-        EXPECT_GE(r.step_durations_s[s], grips ? paper().gripper.close_s : 0.0);
+      ASSERT_EQ(r.motions.size(), r.schedule.steps.size());
+      double total = 0;
+      for (const StepMotion& m : r.motions) {
+        ASSERT_FALSE(m.samples.empty());
+        double gripper = 0;
+        for (const Action& a : m.actions) {
+          if (a.kind == ActionKind::pick) gripper = std::max(gripper, paper().gripper.close_s);
+          if (a.kind == ActionKind::place) gripper = std::max(gripper, paper().gripper.open_s);
+        }
+        EXPECT_EQ(m.samples.front()[0], 0.0);
+        const double motion = m.samples.back()[0];
+        EXPECT_GT(motion, 0.0);
+        EXPECT_NEAR(m.duration_s, motion + gripper, 1e-9);
+        total += motion + gripper;
       }
-      EXPECT_DOUBLE_EQ(*r.makespan_s, sum);
-      EXPECT_LE(*r.makespan_s, *r.makespan_trapezoid_s + 1e-12);
+      EXPECT_NEAR(*r.makespan_s, total, 1e-9 * total) << inst.id << " " << method;
     }
   EXPECT_GT(timed, 0);
 }

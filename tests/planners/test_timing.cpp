@@ -87,13 +87,46 @@ Path gentle_path(RandomStream& rng, std::size_t dof, std::size_t points) {
   return p;
 }
 
-TEST(Timing, NeverSlowerThanTheBaseline) {
+// Rest to rest over a distance D with |v| <= v and |a| <= a takes at least
+// D / v + v / a (cruising, D >= v^2 / a) or 2 sqrt(D / a) (a triangle).
+double rest_to_rest_s(double d, double v, double a) { return d >= v * v / a ? d / v + v / a : 2 * std::sqrt(d / a); }
+
+// Bounds worked out independently of the code: the trajectory passes through
+// every waypoint in order, so joint j travels at least the total variation
+// of its waypoint values, from rest to rest: duration >= max_j
+// rest_to_rest(TV_j).  The stop-and-go baseline stops at every waypoint, all
+// joints together along the straight segment q0 + s dq, s from 0 to 1 with
+// |ds/dt| <= min_j v_j / |dq_j| and |d2s/dt2| <= min_j a_j / |dq_j|: the sum
+// over segments of rest_to_rest(1, those two).  The result is never below
+// the first (that would break a limit) nor above the second (it never does
+// worse than the baseline).
+TEST(Timing, NeverBelowTheAnalyticBoundNorAboveTheBaseline) {
   RandomStream rng(12);
   for (int k = 0; k < 60; ++k) {
     const std::size_t arms = 1 + static_cast<std::size_t>(k % 2), points = 2 + static_cast<std::size_t>(k % 19);
     const Path p = k % 3 ? random_path(rng, 7 * arms, points) : gentle_path(rng, 7 * arms, points);
-    const TimingResult r = time_parametrize(p, panda_limits(arms));
-    EXPECT_LE(r.duration_s, r.trapezoid_s) << k;
+    const PathLimits l = panda_limits(arms);
+    double bound = 0, baseline = 0;
+    for (std::size_t j = 0; j < p[0].size(); ++j) {
+      double tv = 0;
+      for (std::size_t i = 1; i < p.size(); ++i) tv += std::abs(p[i][j] - p[i - 1][j]);
+      bound = std::max(bound, rest_to_rest_s(tv, l.velocity[j], l.acceleration[j]));
+    }
+    for (std::size_t i = 1; i < p.size(); ++i) {
+      double sv = INFINITY, sa = INFINITY;
+      for (std::size_t j = 0; j < p[0].size(); ++j) {
+        const double d = std::abs(p[i][j] - p[i - 1][j]);
+        if (d > 0) {
+          sv = std::min(sv, l.velocity[j] / d);
+          sa = std::min(sa, l.acceleration[j] / d);
+        }
+      }
+      if (std::isfinite(sv)) baseline += rest_to_rest_s(1.0, sv, sa);
+    }
+    const TimingResult r = time_parametrize(p, l);
+    EXPECT_GE(r.duration_s, bound * (1 - 1e-9)) << k;
+    EXPECT_LE(r.duration_s, baseline * (1 + 1e-9)) << k;
+    EXPECT_NEAR(r.trapezoid_s, baseline, 1e-9 * baseline) << k;
     EXPECT_EQ(r.fallback, !(r.spline_s < r.trapezoid_s)) << k;
   }
 }
