@@ -123,6 +123,12 @@ TEST(MotionRun, InjectedPlannerFailuresAreReplanned) {
       const RunRecord r = run_pipeline(paper(), inst, method, options);
       ASSERT_EQ(failed.size(), 1u);
       EXPECT_GE(r.replans, 1);
+      // The first replan is the injected one, of that very task, and the only injected one.
+      ASSERT_FALSE(r.replan_log.empty());
+      EXPECT_EQ(r.replan_log.front().cause, ReplanCause::injected);
+      EXPECT_EQ(r.replan_log.front().robot, failed.front().robot);
+      EXPECT_EQ(r.replan_log.front().object, failed.front().object);
+      EXPECT_EQ(r.replan_causes.count(ReplanCause::injected) ? r.replan_causes.at(ReplanCause::injected) : 0, 1);
       for (const Task& t : r.sequence) EXPECT_FALSE(t == failed.front()) << "a failed (robot, object) was retried";
       if (r.success) {
         ++replanned_and_finished;

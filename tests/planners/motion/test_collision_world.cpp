@@ -2,6 +2,9 @@
 // self-collision, carried objects and the pick exemption.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include "core/panda.hpp"
 #include "core/random.hpp"
 #include "planners/motion/collision_world.hpp"
@@ -35,21 +38,80 @@ TEST(CollisionWorld, ReadyPoseIsFreeOfSelfCollision) {
   EXPECT_TRUE(world.valid(std::span(&arm, 1)));
 }
 
-TEST(CollisionWorld, SelfCollisionHappensForSomeConfigurations) {
+// Closest distance between segments p1q1 and p2q2 (Ericson, Real-Time
+// Collision Detection, 5.1.9), written here independently of the checker.
+double segment_distance(const Eigen::Vector3d& p1, const Eigen::Vector3d& q1, const Eigen::Vector3d& p2,
+                        const Eigen::Vector3d& q2) {
+  const Eigen::Vector3d d1 = q1 - p1, d2 = q2 - p2, r = p1 - p2;
+  const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
+  double s = 0, t = 0;
+  if (a <= 1e-18 && e <= 1e-18) return r.norm();
+  if (a <= 1e-18) {
+    t = std::clamp(f / e, 0.0, 1.0);
+  } else {
+    const double c = d1.dot(r);
+    if (e <= 1e-18) {
+      s = std::clamp(-c / a, 0.0, 1.0);
+    } else {
+      const double b = d1.dot(d2), denom = a * e - b * b;
+      s = denom > 1e-18 ? std::clamp((b * f - c * e) / denom, 0.0, 1.0) : 0.0;
+      t = (b * s + f) / e;
+      if (t < 0) {
+        t = 0;
+        s = std::clamp(-c / a, 0.0, 1.0);
+      } else if (t > 1) {
+        t = 1;
+        s = std::clamp((b - c) / a, 0.0, 1.0);
+      }
+    }
+  }
+  return ((p1 + d1 * s) - (p2 + d2 * t)).norm();
+}
+
+// Self-collision (DESIGN §8: non-adjacent links) against an independent
+// capsule test: wherever two capsules of links at least three apart overlap,
+// the checker reports a self-contact; where it reports one that the capsules
+// do not explain, the hand's finger boxes are involved.  Far from everything,
+// so that only the arm itself can collide.
+TEST(CollisionWorld, SelfCollisionAgreesWithAnIndependentCapsuleTest) {
   Scene far = *scene_preset("paper");
-  far.robots[0].base = Vec3{0, -3, 0};
-  far.robots[1].base = Vec3{3, -3, 0};
+  far.robots[0].base = Vec3{0, -3, 2};
+  far.robots[1].base = Vec3{3, -3, 2};
   CollisionWorld world(far, one_object(0.3, 0.3));
+  const Eigen::Isometry3d base = panda::base_in_world(far.robot(1));
+  const auto& capsules = panda::capsules();
   RandomStream rng(1);
-  int invalid = 0;
+  int overlapping = 0, reported = 0, by_fingers = 0;
   const int samples = 2000;
   for (int k = 0; k < samples; ++k) {
     const ArmPose arm{1, random_q(rng)};
-    invalid += world.valid(std::span(&arm, 1)) ? 0 : 1;
+    const auto frames = panda::link_frames(arm.q.data());
+    bool overlap = false, borderline = false;
+    for (std::size_t i = 0; i < capsules.size(); ++i)
+      for (std::size_t j = i + 1; j < capsules.size(); ++j) {
+        if (!panda::self_collision_pair(capsules[i].link, capsules[j].link)) continue;
+        const Eigen::Isometry3d fi = base * frames[static_cast<std::size_t>(capsules[i].link)];
+        const Eigen::Isometry3d fj = base * frames[static_cast<std::size_t>(capsules[j].link)];
+        const double gap = segment_distance(fi * capsules[i].a, fi * capsules[i].b, fj * capsules[j].a, fj * capsules[j].b) -
+                           capsules[i].radius - capsules[j].radius;
+        overlap = overlap || gap < 0;
+        borderline = borderline || std::abs(gap) < 1e-9;
+      }
+    if (borderline) continue;
+    const Contact c = world.contact(std::span(&arm, 1));
+    overlapping += overlap;
+    reported += c.kind == Contact::Kind::self;
+    if (overlap) {
+      EXPECT_EQ(c.kind, Contact::Kind::self) << k << ": " << c.text;
+    } else if (c) {
+      EXPECT_EQ(c.kind, Contact::Kind::self) << k << ": " << c.text;  // nothing else is near
+      EXPECT_NE(c.text.find("hand"), std::string::npos) << k << ": " << c.text;
+      ++by_fingers;
+    }
   }
-  // Folded arms collide with themselves (or the floor under the far base); most poses do not.
-  EXPECT_GT(invalid, samples / 50);
-  EXPECT_LT(invalid, samples * 9 / 10);
+  // Random configurations do fold onto themselves: the test has cases.
+  EXPECT_GT(overlapping, samples / 20) << overlapping;
+  EXPECT_LT(by_fingers, samples / 10) << by_fingers;
 }
 
 // Robot 1 a metre in front of the shelf (no floor under its hand), its base
