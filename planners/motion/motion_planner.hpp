@@ -31,7 +31,6 @@ namespace duet {
 struct MotionPlannerOptions {
   std::string planner = "rrtconnect";  // a name of planner_registry()
   ParameterValues parameters;          // the planner's declared parameters; empty: its defaults
-  double time_limit_s = 10.0;          // wall-clock ceiling, a safety net only
   double resolution_m = 0.01;          // no robot point moves more than this between checks
 };
 

@@ -29,9 +29,12 @@ RunOptions with_motion() {
 // Runs compared for equality: without the planner's wall-clock safety net,
 // which a loaded machine (or a sanitizer build) can reach before the
 // iteration budget, and then the run is no longer a function of its inputs.
-RunOptions with_repeatable_motion() {
+// (The planner's time_limit_s parameter is its net; the run's own limit is lifted too.)
+RunOptions with_repeatable_motion(const std::string& planner = "rrtconnect") {
   RunOptions o = with_motion();
-  o.planner.time_limit_s = 1e9;
+  o.planner.planner = planner;
+  o.planner.parameters = planner_parameters(*find_planner(planner));
+  o.planner.parameters.set("time_limit_s", "1000000000");
   o.time_limit_s = 1e9;
   return o;
 }
@@ -96,9 +99,8 @@ TEST(MotionRun, EveryMotionPlannerRunsThePipeline) {
   // whose paths pass the dense re-check, the same on a second run.
   const Instance inst = generate_instances(paper(), 12, 1, 61).instances.front();
   for (const PlannerInfo& info : planner_registry()) {
-    RunOptions options = with_repeatable_motion();
+    RunOptions options = with_repeatable_motion(info.name);
     options.verify_motions = true;
-    options.planner.planner = info.name;
     const RunRecord r = run_pipeline(paper(), inst, "search", options);
     EXPECT_TRUE(r.success) << info.name << ": " << r.failure;
     EXPECT_EQ(r.verification_failures, 0) << info.name;

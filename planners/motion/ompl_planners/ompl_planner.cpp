@@ -97,7 +97,9 @@ std::vector<std::vector<double>> shortcut(std::vector<std::vector<double>> waypo
 }
 
 // The shared parameters are ours; the planner's own are set by their OMPL names.
-bool shared_parameter(const std::string& name) { return name == "max_iterations" || name == "shortcut_attempts"; }
+bool shared_parameter(const std::string& name) {
+  return name == "max_iterations" || name == "shortcut_attempts" || name == "time_limit_s";
+}
 
 void set_declared_parameters(ob::Planner& planner, const ParameterValues& values) {
   for (const ParameterSpec& spec : values.specs()) {
@@ -120,6 +122,10 @@ std::vector<ParameterSpec> ompl_planner_parameters(int max_iterations, std::vect
   specs.insert(specs.end(), own.begin(), own.end());
   specs.push_back({"shortcut_attempts", ParameterType::integer, 8, 0, 1000,
                    "shortcuts tried from each kept waypoint of the path (farthest first)"});
+  // The wall clock only guards: a query it stops is no longer a function of
+  // its inputs.  Byte-for-byte comparisons lift it (tests, DESIGN §10).
+  specs.push_back({"time_limit_s", ParameterType::real, 10.0, 1e-3, 1e9,
+                   "wall-clock safety net per query (s), not the budget: a query it stops ends as 'no path in time'"});
   return specs;
 }
 
@@ -184,7 +190,7 @@ MotionResult OmplMotionPlanner::plan(const MotionQuery& query) const {
   planner->setProblemDefinition(pdef);
   planner->setup();
   int iterations = 0;
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(common.time_limit_s);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(parameters().real("time_limit_s"));
   const ob::PlannerTerminationCondition ptc([&] {
     return ++iterations > max_iterations || std::chrono::steady_clock::now() > deadline;
   });

@@ -246,7 +246,8 @@ TEST(MotionPlanner, RegistryNamesPlannersAndTheirParameters) {
   const PlannerInfo* rrt = find_planner("rrtconnect");
   ASSERT_NE(rrt, nullptr);
   const ParameterValues p = planner_parameters(*rrt);
-  EXPECT_EQ(p.to_json(), (nlohmann::json{{"max_iterations", 4000}, {"range", 1.0}, {"shortcut_attempts", 8}}));
+  EXPECT_EQ(p.to_json(),
+            (nlohmann::json{{"max_iterations", 4000}, {"range", 1.0}, {"shortcut_attempts", 8}, {"time_limit_s", 10.0}}));
   EXPECT_EQ(find_planner("prm"), nullptr);
 
   const Scene scene = *scene_preset("paper-v1");
@@ -343,13 +344,13 @@ TEST_P(EveryPlanner, SameQueryAndSeedSamePathWhateverRanBeforeAndOnAnyThread) {
   for (const PickProblem& p : picks) queries.push_back({p.instance, pick_query(scene, p, 3)});
   // Without the wall-clock safety net: a loaded machine or a sanitizer build
   // can reach it before the iteration budget, and then nothing repeats.
-  MotionPlannerOptions untimed;
-  untimed.time_limit_s = 1e9;
   const auto plan_all = [&](const std::string& name) {
+    ParameterValues untimed = planner_parameters(*find_planner(name));
+    untimed.set("time_limit_s", "1000000000");
     std::vector<MotionResult> results;
     for (const SearchQuery& sq : queries) {
       const CollisionWorld world(scene, sq.instance);  // each thread its own world
-      results.push_back(make_motion_planner(name, world, untimed, {})->plan(sq.query));
+      results.push_back(make_motion_planner(name, world, {}, untimed)->plan(sq.query));
     }
     return results;
   };
