@@ -21,6 +21,11 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
+// Runs with motion compared byte for byte: the planner's wall-clock safety
+// net lifted, so that only its iteration budget decides (a loaded machine or a
+// sanitizer build could otherwise stop a query early, DESIGN §10).
+constexpr const char* kUntimed = "--param rrtconnect.time_limit_s=1000000000";
+
 struct Result {
   int status = -1;
   std::string out, err;
@@ -227,7 +232,20 @@ TEST_F(Cli, RunWritesTheDesignKeys) {
       EXPECT_TRUE(r.contains(key)) << key;
     ++runs;
   }
-  EXPECT_EQ(runs, 8);  // 2 instances x 4 methods, in canonical order
+  EXPECT_EQ(runs, 8);  // 2 instances x 4 methods
+  // Canonical order: instances in file order, methods in the order given.
+  ASSERT_EQ(duet("run --instances i.json --motion none --methods random,search,distance --workers 2 --out o.jsonl").status, 0);
+  const json set = json::parse(slurp(path("i.json")));
+  std::vector<std::string> want, got;
+  for (const json& inst : set["instances"])
+    for (const char* m : {"random", "search", "distance"}) want.push_back(inst["id"].get<std::string>() + " " + m);
+  std::istringstream order(slurp(path("o.jsonl")));
+  std::getline(order, line);
+  while (std::getline(order, line)) {
+    const json r = json::parse(line);
+    got.push_back(r["instance"].get<std::string>() + " " + r["method"].get<std::string>());
+  }
+  EXPECT_EQ(got, want);
 }
 
 TEST_F(Cli, BadFlags) {
@@ -335,6 +353,47 @@ TEST_F(Cli, WorkersDoNotChangeResults) {
   EXPECT_EQ(comparable("r1.jsonl").size(), 1u + 12 * 4);
 }
 
+// With motion too: one worker and two give the same file, timing aside.
+TEST_F(Cli, WorkersDoNotChangeResultsWithMotion) {
+  generate("i.json", 12, 3, 5);
+  const std::string run = "run --instances i.json --methods search,random " + std::string(kUntimed) + " --no-progress ";
+  ASSERT_EQ(duet(run + "--workers 1 --out r1.jsonl").status, 0);
+  ASSERT_EQ(duet(run + "--workers 2 --out r2.jsonl").status, 0);
+  EXPECT_EQ(comparable("r1.jsonl"), comparable("r2.jsonl"));
+  ASSERT_EQ(comparable("r1.jsonl").size(), 1u + 3 * 2);
+  EXPECT_NE(slurp(path("r1.jsonl")).find("\"makespan_s\""), std::string::npos);  // with motion indeed
+}
+
+// Resume with motion after a kill: finished runs are kept, the half-written
+// line is dropped and run again, and the file equals the uninterrupted one.
+TEST_F(Cli, ResumeWithMotionAfterATruncatedLine) {
+  generate("i.json", 12, 3, 6);
+  const std::string run = "run --instances i.json --methods search,distance " + std::string(kUntimed) + " --no-progress ";
+  ASSERT_EQ(duet(run + "--out full.jsonl").status, 0);
+  std::istringstream in(slurp(path("full.jsonl")));
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  ASSERT_EQ(lines.size(), 7u);
+  write("part.jsonl", lines[0] + "\n" + lines[4] + "\n" + lines[2] + "\n" + lines[5].substr(0, lines[5].size() / 3));
+  const Result r = duet(run + "--workers 2 --resume --out part.jsonl");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("2 resumed"), std::string::npos) << r.err;
+  EXPECT_EQ(comparable("part.jsonl"), comparable("full.jsonl"));
+}
+
+// Stale temporary files of a killed run (a plain file and a mkstemp-style
+// name) beside the output are neither used nor removed.
+TEST_F(Cli, StaleTemporaryFilesAreLeftAlone) {
+  write_instances("i.json", 12, 2);
+  write("r.jsonl.tmp", "stale\n");
+  write("r.jsonl.tmp.Ab12Cd", "stale too\n");
+  ASSERT_EQ(duet("run --instances i.json --motion none --out r.jsonl").status, 0);
+  EXPECT_EQ(slurp(path("r.jsonl.tmp")), "stale\n");
+  EXPECT_EQ(slurp(path("r.jsonl.tmp.Ab12Cd")), "stale too\n");
+  EXPECT_EQ(comparable("r.jsonl").size(), 1u + 2 * 4);
+  EXPECT_EQ(listing(), (std::set<std::string>{"i.json", "r.jsonl", "r.jsonl.tmp", "r.jsonl.tmp.Ab12Cd"}));
+}
+
 TEST_F(Cli, ResumeAfterAKillGivesTheSameRecords) {
   generate("i.json", 20, 10);
   ASSERT_EQ(duet("run --instances i.json --motion none --out full.jsonl").status, 0);
@@ -425,10 +484,10 @@ TEST_F(Cli, ShardsMergeIntoTheSingleProcessFile) {
   EXPECT_EQ(comparable("merged.jsonl"), comparable("single.jsonl"));
 
   generate("m.json", 12, 2, 3);
-  ASSERT_EQ(duet("run --instances m.json --methods search,distance --out msingle.jsonl").status, 0);
+  ASSERT_EQ(duet("run --instances m.json --methods search,distance " + std::string(kUntimed) + " --out msingle.jsonl").status, 0);
   for (int k = 0; k < 3; ++k)
-    ASSERT_EQ(duet("run --instances m.json --methods search,distance --shard " + std::to_string(k) + "/3 --out m" +
-                   std::to_string(k) + ".jsonl").status, 0);
+    ASSERT_EQ(duet("run --instances m.json --methods search,distance " + std::string(kUntimed) + " --shard " +
+                   std::to_string(k) + "/3 --out m" + std::to_string(k) + ".jsonl").status, 0);
   ASSERT_EQ(duet("merge --out mmerged.jsonl m0.jsonl m1.jsonl m2.jsonl").status, 0);
   EXPECT_EQ(comparable("mmerged.jsonl"), comparable("msingle.jsonl"));
 }
