@@ -76,7 +76,10 @@ def test_figures_are_written_with_a_colour_per_method(mine):
     for name in ("fig7.svg", "fig8.svg"):
         assert mine[name].startswith(b"<?xml")
     colours = [_color(i) for i in range(40)]
-    assert len(set(colours)) == 40 and colours == [_color(i) for i in range(40)]
+    # matplotlib's tab10 order first (the paper's four methods, then MINE's #9467bd below); all 40
+    # distinct, valid hex colours.
+    assert colours[:5] == ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd"]
+    assert len(set(colours)) == 40 and all(len(c) == 7 and int(c[1:], 16) >= 0 for c in colours)
     assert "#9467bd" in mine["fig8.svg"].decode()  # the fifth colour: MINE's bars
 
 

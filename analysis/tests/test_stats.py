@@ -235,3 +235,28 @@ def test_significant_rank_test_with_a_ci_containing_0_is_flagged(tmp_path):
     assert g.significant_but_ci_contains_0 and ci_disagrees(g)
     assert r.p_holm < 0.05 and r.ci95[1] < 0 and not r.significant_but_ci_contains_0
     assert g.as_dict()["significant_but_ci_contains_0"] is True
+
+
+def test_bootstrap_intervals_cover_a_known_mean_and_reduction_about_95_percent():
+    """Coverage on synthetic paired data with a known truth (issue 15): over 200 seeded samples, the
+    nominal 95 % percentile intervals contain the true mean difference (40 pairs) and the true
+    relative reduction (60 pairs) at least 93 % of the time, and are not so wide that they always do
+    (at most 99.5 %). Measured: 197 and 189 of 200; passing 90 % intervals off as 95 % gives 184 and
+    180, and fails."""
+    true_mean, mean_ref, mean_other = 0.7, 10.0, 12.0
+    true_reduction = (mean_other - mean_ref) / mean_other
+    samples = 200
+    rng = np.random.default_rng(20261218)
+    hits_mean = 0
+    for k in range(samples):
+        lo, hi = bootstrap_mean_ci(rng.normal(true_mean, 2.0, size=40), resamples=2000, seed=k)
+        hits_mean += lo <= true_mean <= hi
+    rng = np.random.default_rng(20261219)
+    hits_reduction = 0
+    for k in range(samples):
+        ref = rng.normal(mean_ref, 1.5, size=60)
+        other = ref + rng.normal(mean_other - mean_ref, 1.0, size=60)  # paired: the same instances
+        lo, hi = bootstrap_reduction_ci(ref, other, resamples=2000, seed=k)
+        hits_reduction += lo <= true_reduction <= hi
+    for hits in (hits_mean, hits_reduction):
+        assert 0.93 * samples <= hits <= 0.995 * samples, (hits_mean, hits_reduction)
