@@ -1,0 +1,157 @@
+// Regression tests named after the defects that independent checks found
+// (in the manner of TOPP-RA's test_issue_* files): each reruns the case in
+// which the defect was seen and asserts that it is gone, so that it cannot
+// come back unnoticed.  Issue 9's audit replayed the first reproduction's
+// trajectories (the first preset, paper-v1, whose frozen sets these are).
+// Its bad-input cases are pinned in tests/experiments/test_cli.cpp
+// (UnsafeInstanceIdsAreRefused, TimeLimitMustBeFiniteAndPositive,
+// ImpossibleScenesAreRefused, TemporaryFilesNeverFollowSymlinks,
+// EmptyMethodNamesAndShardsAreRefused, AFolderIsNotAFile).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "core/json_io.hpp"
+#include "core/panda.hpp"
+#include "planners/motion/collision_world.hpp"
+#include "planners/motion/grasps.hpp"
+#include "planners/motion/ik.hpp"
+#include "planners/motion/planner_registry.hpp"
+#include "planners/pipeline/pipeline.hpp"
+
+namespace duet {
+namespace {
+
+InstanceSet frozen_first_preset_set(int objects) {
+  return load_instances(std::string(DUET_SOURCE_DIR) + "/paper_results/paper-v1/instances/instances-n" +
+                        std::to_string(objects) + ".json");
+}
+
+const Instance& by_id(const InstanceSet& set, const std::string& id) {
+  for (const Instance& inst : set.instances)
+    if (inst.id == id) return inst;
+  throw std::runtime_error("no instance " + id);
+}
+
+// With motion and the step trajectories kept; only the iteration budget decides.
+RunRecord run_with_motions(const Scene& scene, const Instance& inst, const std::string& method) {
+  RunOptions options;
+  options.motion = MotionMode::planned;
+  options.keep_motions = true;
+  options.planner.parameters = planner_parameters(*find_planner("rrtconnect"));
+  options.planner.parameters.set("time_limit_s", "1000000000");
+  return run_pipeline(scene, inst, method, options);
+}
+
+JointVector arm_of(const std::vector<double>& sample, int robot) {
+  JointVector q{};
+  for (int i = 0; i < kJoints; ++i) q[static_cast<std::size_t>(i)] = sample[1 + static_cast<std::size_t>(kJoints * (robot - 1) + i)];
+  return q;
+}
+
+Eigen::Isometry3d tcp_world(const Scene& scene, int robot, const JointVector& q) {
+  return panda::base_in_world(scene.robot(robot)) * panda::tcp_pose(q.data());
+}
+
+// Issue 9, finding 1: 186 of 735 places turned the object over.  In
+// n12-s2022-0001 with GREEDY, step 4 picked object 10 with the hand's x axis
+// down and step 6 placed it with the x axis up: the object ended with its
+// axis pointing down, its base 0.157 m above the table.  Now every placed
+// object ends upright with its base on the slot's surface: its pose in the
+// hand is taken at the first sample of the step that starts with it in the
+// hand, and carried to the last sample of its place step.
+TEST(Issue9, PlacesKeepTheObjectUprightOfN12Instance1ByGreedy) {
+  const InstanceSet set = frozen_first_preset_set(12);
+  const Instance& inst = by_id(set, "n12-s2022-0001");
+  const RunRecord r = run_with_motions(set.scene, inst, "greedy");
+  ASSERT_TRUE(r.success) << r.failure;
+  int placed = 0;
+  bool saw_object_10 = false;
+  for (std::size_t s = 0; s < r.motions.size(); ++s)
+    for (std::size_t k = 0; k < r.motions[s].actions.size(); ++k) {
+      const Action& a = r.motions[s].actions[k];
+      if (a.kind != ActionKind::place) continue;
+      // The first step that started with the object in this hand: its grasp.
+      std::size_t first = s;
+      while (first > 0 && r.motions[first - 1].carrying[a.robot] == a.object) --first;
+      ASSERT_EQ(r.motions[first].carrying[a.robot], a.object);
+      const Object& o = inst.objects[static_cast<std::size_t>(a.object)];
+      Eigen::Isometry3d on_shelf = Eigen::Isometry3d::Identity();
+      on_shelf.translation() = Eigen::Vector3d(o.x, o.y, o.h / 2);
+      const Eigen::Isometry3d in_hand =
+          tcp_world(set.scene, a.robot, arm_of(r.motions[first].samples.front(), a.robot)).inverse() * on_shelf;
+      const Eigen::Isometry3d released = tcp_world(set.scene, a.robot, arm_of(r.motions[s].samples.back(), a.robot)) * in_hand;
+      const Vec3& slot = set.scene.robot(a.robot).place_slots[static_cast<std::size_t>(r.motions[s].slots[k])];
+      EXPECT_GT(released.linear()(2, 2), std::cos(0.01)) << "object " << a.object << " tilted or upside down";
+      EXPECT_NEAR(released.translation().z() - o.h / 2, slot.z, 1e-3) << "object " << a.object << "'s base off the table";
+      EXPECT_NEAR(released.translation().x(), slot.x, 1e-3);
+      EXPECT_NEAR(released.translation().y(), slot.y, 1e-3);
+      ++placed;
+      saw_object_10 = saw_object_10 || a.object == 10;
+    }
+  EXPECT_GE(placed, 2);
+  EXPECT_TRUE(saw_object_10) << "the audit's object 10 is no longer placed in this run";
+}
+
+// Issue 9, finding 2: in n12-s2022-0023 with SEARCH, q7 of both arms rose
+// above 2.8973 from t = 0.01 to 0.34 s of step 4 (peak 2.92488): the standby
+// sat on the limit and the spline overshot it.  Now every sample of every step
+// lies inside every joint's position limits.
+TEST(Issue9, EverySampleInsideThePositionLimitsOfN12Instance23BySearch) {
+  const InstanceSet set = frozen_first_preset_set(12);
+  const RunRecord r = run_with_motions(set.scene, by_id(set, "n12-s2022-0023"), "search");
+  ASSERT_GT(r.motions.size(), 4u);
+  double worst = -INFINITY;  // the largest excess over a limit (negative: inside)
+  for (const StepMotion& m : r.motions)
+    for (const auto& sample : m.samples)
+      for (int robot = 1; robot <= set.scene.robot_count(); ++robot) {
+        const JointVector q = arm_of(sample, robot);
+        for (std::size_t i = 0; i < 7; ++i)
+          worst = std::max({worst, q[i] - panda::kUpper[i], panda::kLower[i] - q[i]});
+      }
+  EXPECT_LT(worst, 0.0) << "a sample lies " << worst << " rad beyond a limit";
+}
+
+// Issue 9, finding 3: the closest approach of the whole protocol was a
+// carried object 0.01 mm above the shelf floor right after its grasp (the
+// 3 mm lift used up).  Now a carried object keeps the hand's margin: lifted
+// 1 mm it still touches the floor (unless the lift's support exemption
+// allows it), lifted 3 mm it is clear.
+TEST(Issue9, ACarriedObjectKeepsTheHandsMarginAboveTheFloor) {
+  const Scene scene = *scene_preset("paper");
+  Instance inst;
+  inst.id = "one";
+  inst.objects.push_back(Object{0, 0.0, 0.20, 0.03, 0.15});
+  CollisionWorld world(scene, inst);
+  const IkSolver ik(scene);
+  const Object& o = inst.objects.front();
+  const auto poses = grasp_candidates(scene, o, scene.robot(1).node);
+  std::optional<JointVector> grasp;
+  std::size_t pose = 0;
+  for (const IkSolution& s : ik.solutions(1, poses, scene.robot(1).standby)) {
+    const ArmPose arm{1, s.q};
+    if (world.valid(std::span(&arm, 1), 1, 0)) {
+      grasp = s.q;
+      pose = static_cast<std::size_t>(s.pose);
+      break;
+    }
+  }
+  ASSERT_TRUE(grasp) << "no collision-free grasp of the test object";
+  world.grasp(1, 0, *grasp);
+  const Exemption support{1, Exemption::kSupport};
+  const auto lifted = [&](double dz) {
+    const auto q = ik.solve(1, raised(poses[pose], dz), *grasp);
+    EXPECT_TRUE(q) << dz;
+    return ArmPose{1, q.value_or(*grasp)};
+  };
+  const ArmPose at_grasp{1, *grasp}, up1 = lifted(0.001), up3 = lifted(0.003);
+  EXPECT_FALSE(world.valid(std::span(&at_grasp, 1)));  // standing on the floor, inflated by the margin
+  EXPECT_TRUE(world.valid(std::span(&at_grasp, 1), std::span(&support, 1)));
+  EXPECT_FALSE(world.valid(std::span(&up1, 1))) << world.first_contact(std::span(&up1, 1));
+  EXPECT_NE(world.first_contact(std::span(&up1, 1)).find("floor"), std::string::npos) << world.first_contact(std::span(&up1, 1));
+  EXPECT_TRUE(world.valid(std::span(&up3, 1))) << world.first_contact(std::span(&up3, 1));
+}
+
+}  // namespace
+}  // namespace duet
