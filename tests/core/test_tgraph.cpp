@@ -105,6 +105,38 @@ Instance make_instance(std::vector<Object> objects, int target) {
   return inst;
 }
 
+// The disc rule's threshold (DESIGN §5) is (r_k + r_g + m)^2 summed in IEEE
+// double as written, left to right, then squared, and compared strictly.
+// With r_k = 0.0333, r_g = 0.055, m = 0.005: (r_k + r_g) + m is the double
+// just above 0.0933, r_k + (r_g + m) is 0.0933 itself.  An object at exactly
+// the double 0.0933 from the edge R1 (-0.3, 0) -> b (0.3, 0) has squared
+// distance 0.0933^2 (exactly, the edge lying on y = 0), below the first
+// threshold squared and not below the second: blocked only if the sum runs
+// left to right (worked out with exact rationals).  And at a threshold whose
+// square is exact (0.0625 + 0.0625 + 0 = 0.125), the tangent object is not
+// blocked.
+TEST(TGraph, ThresholdIsSummedLeftToRightAndComparedStrictly) {
+  const auto edge_free = [](double r_k, double r_g, double m, double d) {
+    Scene scene = *scene_preset("paper");
+    scene.tgraph = TGraphParams{};
+    scene.tgraph.rule = TGraphRule::disc;
+    scene.tgraph.gripper_radius = r_g;
+    scene.tgraph.margin = m;
+    scene.robots[0].node = Vec2{-0.3, 0.0};
+    Instance inst;
+    inst.id = "threshold";
+    inst.target = 0;
+    inst.objects = {Object{0, 0.3, 0.0, 0.03, 0.15}, Object{1, 0.0, d, r_k, 0.15}};
+    const Clutter clutter(inst, scene);
+    return TGraph(clutter, 1, ObjectSet{}, ObjectSet{}).adjacent(0, 1);  // node 1 = object 0
+  };
+  ASSERT_NE((0.0333 + 0.055) + 0.005, 0.0333 + (0.055 + 0.005));  // the two orders differ here
+  EXPECT_FALSE(edge_free(0.0333, 0.055, 0.005, 0.0933));
+  EXPECT_TRUE(edge_free(0.0333, 0.055, 0.005, std::nextafter((0.0333 + 0.055) + 0.005, 1.0)));
+  EXPECT_TRUE(edge_free(0.0625, 0.0625, 0.0, 0.125));
+  EXPECT_FALSE(edge_free(0.0625, 0.0625, 0.0, std::nextafter(0.125, 0.0)));
+}
+
 TEST(TGraph, PlanGoesThroughTheBlockingObject) {
   // Target at the back, one object right in front of it on robot 1's line;
   // robot 2 sees the target past it (0.2 m from its line of sight).
