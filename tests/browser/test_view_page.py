@@ -48,10 +48,14 @@ def run(cmd):
 def chromium(binary, profile, url, *flags):
     cmd = [binary, "--headless", "--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
            "--hide-scrollbars", "--no-first-run", "--disable-extensions", "--disable-background-networking",
+           "--disable-dev-shm-usage",  # containers often give /dev/shm only 64 MB
            "--user-data-dir=" + profile, "--window-size=1280,800",
            # No network: every host name fails to resolve, so the page must be self-contained.
            "--host-resolver-rules=MAP * ~NOTFOUND", *flags, url]
-    return subprocess.run(cmd, capture_output=True, text=True, timeout=180).stdout
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=180)
+    if done.returncode != 0:
+        print("chromium exited with %d:\n%s" % (done.returncode, "\n".join(done.stderr.splitlines()[-15:])))
+    return done.stdout
 
 
 def interpolate(step, tau, robot):
