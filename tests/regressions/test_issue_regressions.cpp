@@ -153,5 +153,32 @@ TEST(Issue9, ACarriedObjectKeepsTheHandsMarginAboveTheFloor) {
   EXPECT_TRUE(world.valid(std::span(&up3, 1))) << world.first_contact(std::span(&up3, 1));
 }
 
+// Issue 9, finding 1 (its last sentence): the second slot of each robot was
+// never used in 735 places.  Now every slot of every robot of the default
+// preset can take an object held either way up: for both rolls of the hand
+// there is a collision-free IK solution of the place pose.
+TEST(Issue9, EverySlotCanBeUsedWithEitherRoll) {
+  const Scene scene = *scene_preset("paper");
+  Instance far;
+  far.id = "far";
+  far.objects.push_back(Object{0, 0.0, 0.45, 0.03, 0.15});  // at the back of the shelf, out of the way
+  const CollisionWorld world(scene, far);
+  const IkSolver ik(scene);
+  for (const RobotSetup& robot : scene.robots)
+    for (std::size_t slot = 0; slot < robot.place_slots.size(); ++slot)
+      for (bool flip : {false, true}) {
+        const auto poses = place_candidates(scene, robot.id, robot.place_slots[slot], flip);
+        bool usable = false;
+        for (const IkSolution& s : ik.solutions(robot.id, poses, robot.standby)) {
+          const ArmPose arm{robot.id, s.q};
+          if (world.valid(std::span(&arm, 1))) {
+            usable = true;
+            break;
+          }
+        }
+        EXPECT_TRUE(usable) << "robot " << robot.id << " slot " << slot << (flip ? " (flipped hand)" : "");
+      }
+}
+
 }  // namespace
 }  // namespace duet
