@@ -969,6 +969,11 @@ TEST_F(Cli, ViewWritesOneSelfContainedPageAndRefusesBadInput) {
   ASSERT_EQ(duet("run --instances i.json --methods search --motion none --no-progress --out task.jsonl").status, 0);
   expect_bad("view --instances i.json --results task.jsonl --instance " + id + " --method search --out p.html",
              "task-level", "p.html");
+  // A failed rename (issue 15): the page is computed and written to its temporary file, and the
+  // final rename onto an existing folder fails; one line, exit 2, the temporary file removed.
+  fs::create_directories(path("afolder"));
+  expect_bad("view --trajectory " + traj + " --out afolder", "rename", "afolder");
+  EXPECT_TRUE(fs::is_empty(path("afolder")));
 }
 
 }  // namespace
