@@ -53,9 +53,12 @@ int run_reproduce(const ReproduceOptions& options) {
   int exit_status = 0;
 
   // Every instance set first, so that the progress line counts the whole protocol.
+  std::vector<std::string> first_ids;  // the first instance of each N, for the 3-D pages
   for (int n : kSizes) {
     const std::string instances = options.out + "/instances-n" + std::to_string(n) + ".json";
-    write_file_atomic(instances, dump_pretty(instances_to_json(generate_instances(scene, n, options.count, kProtocolSeed))));
+    const InstanceSet set = generate_instances(scene, n, options.count, kProtocolSeed);
+    first_ids.push_back(set.instances.at(0).id);
+    write_file_atomic(instances, dump_pretty(instances_to_json(set)));
   }
   ProgressBase base;
   base.start = start;
@@ -87,10 +90,10 @@ int run_reproduce(const ReproduceOptions& options) {
   nlohmann::json views = nlohmann::json::array();
   if (motion_mode(options.motion) == MotionMode::planned) {
     std::filesystem::create_directories(options.out + "/views", ec);
-    for (int n : kSizes) {
-      const std::string instances = options.out + "/instances-n" + std::to_string(n) + ".json";
-      const std::string results = options.out + "/results-n" + std::to_string(n) + ".jsonl";
-      const std::string id = load_instances(instances).instances.at(0).id;
+    for (std::size_t i = 0; i < std::size(kSizes); ++i) {
+      const std::string n = std::to_string(kSizes[i]), &id = first_ids[i];
+      const std::string instances = options.out + "/instances-n" + n + ".json";
+      const std::string results = options.out + "/results-n" + n + ".jsonl";
       for (const char* method : kViewMethods) {
         std::string difference;
         const nlohmann::json trajectory = rerun_trajectory(instances, results, id, method, &difference);

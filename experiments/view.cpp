@@ -279,9 +279,8 @@ json rerun_trajectory(const std::string& instances, const std::string& results, 
   run.keep_motions = true;
   const RunRecord record = run_pipeline(set.scene, *inst, method, run);
   if (difference) {
-    const std::string where = record_difference(run_record_to_json(record), json::parse(stored->text));
-    *difference = where.empty() ? "" : where;
-    if (!where.empty() && h.build.is_object() && h.build.value("commit", "") != build_info().value("commit", ""))
+    *difference = record_difference(run_record_to_json(record), json::parse(stored->text));
+    if (!difference->empty() && h.build.is_object() && h.build.value("commit", "") != build_info().value("commit", ""))
       *difference += " (the results were made by commit " + h.build.value("commit", std::string("?")) + ")";
   }
   return trajectory_to_json(record, set.scene, *inst);

@@ -118,7 +118,7 @@
   carriage.forEach((c, o) => {
     if (!c) return;
     const first = steps[c.first], last = steps[c.last];
-    const qGrasp = rowAt(first, first.samples[0][0]).slice(1 + J * (c.robot - 1), 1 + J * c.robot);
+    const qGrasp = first.samples[0].slice(1 + J * (c.robot - 1), 1 + J * c.robot);
     c.grasp = compose(inverse(tcpWorld(c.robot, qGrasp)), shelfPose(objects[o])); // the object in the hand's frame
     const lastRow = last.samples[last.samples.length - 1];
     const qRelease = lastRow.slice(1 + J * (c.robot - 1), 1 + J * c.robot);

@@ -115,11 +115,12 @@ def main(duet, fk_probe, work):
     # The two screenshot times: the start, and when the most moving arm is farthest from where it started.
     best = (0.0, 0.0, 1)
     start = 0.0
+    first_row = np.array(traj["steps"][0]["samples"][0])
     for step in traj["steps"]:
         for row in step["samples"]:
             for robot in range(1, len(traj["scene"]["robots"]) + 1):
-                q0 = np.array(traj["steps"][0]["samples"][0][1 + 7 * (robot - 1):1 + 7 * robot])
-                d = float(np.abs(np.array(row[1 + 7 * (robot - 1):1 + 7 * robot]) - q0).max())
+                cols = slice(1 + 7 * (robot - 1), 1 + 7 * robot)
+                d = float(np.abs(np.array(row[cols]) - first_row[cols]).max())
                 if d > best[0]:
                     best = (d, start + row[0], robot)
         start += step["duration_s"]
