@@ -258,7 +258,7 @@ json scene_to_json(const Scene& s) {
                       {"node", vec2(r.node)},
                       {"place_slots", slots}});
   }
-  return json{
+  json out{
       {"name", s.name},
       {"shelf", {{"width", s.shelf.width}, {"depth", s.shelf.depth}, {"height", s.shelf.height},
                  {"wall", s.shelf.wall}}},
@@ -277,6 +277,9 @@ json scene_to_json(const Scene& s) {
       {"workspace", workspace_to_json(s.workspace)},
       {"target_region", {{"y_min", s.target_region.y_min}, {"y_max", s.target_region.y_max}}},
   };
+  // Written only when set, so that scenes from before the key keep their bytes.
+  if (s.carried_tilt_max_deg) out["carried_tilt_max_deg"] = *s.carried_tilt_max_deg;
+  return out;
 }
 
 Scene scene_from_json(const JsonCursor& c) {
@@ -364,6 +367,12 @@ Scene scene_from_json(const JsonCursor& c) {
     s.target_region = TargetRegion{tr.at("y_min").non_negative(), tr.at("y_max").positive()};
     if (s.target_region.y_max > s.shelf.depth) tr.at("y_max").fail("beyond the shelf's depth (" + json(s.shelf.depth).dump() + ")");
     if (!(s.target_region.y_min < s.target_region.y_max)) tr.at("y_min").fail("must be below y_max");
+  }
+  // Absent in files before it: carried objects unbounded (docs/decisions.md "Carried upright").
+  if (c.has("carried_tilt_max_deg")) {
+    const JsonCursor t = c.at("carried_tilt_max_deg");
+    s.carried_tilt_max_deg = t.positive();
+    if (*s.carried_tilt_max_deg > 180.0) t.fail("must be at most 180 (degrees)");
   }
   validate_scene(s, c.file(), c.pointer());
   return s;

@@ -204,12 +204,32 @@ Scene paper_scene() {
   return s;
 }
 
-std::vector<std::string> scene_preset_names() { return {"paper", "paper-v1", "three"}; }
+// Carried objects stay within this angle of upright (docs/decisions.md
+// "Carried upright"); the presets before it, paper-v2 and three-v1, are the
+// same scenes without the bound, so that every results file made with them
+// can be remade.
+namespace {
+constexpr double kCarriedTiltMaxDeg = 30.0;
+
+Scene renamed(Scene s, std::string name) {
+  s.name = std::move(name);
+  return s;
+}
+
+Scene upright(Scene s) {
+  s.carried_tilt_max_deg = kCarriedTiltMaxDeg;
+  return s;
+}
+}  // namespace
+
+std::vector<std::string> scene_preset_names() { return {"paper", "paper-v2", "paper-v1", "three", "three-v1"}; }
 
 std::optional<Scene> scene_preset(std::string_view name) {
-  if (name == "paper") return paper_scene();
+  if (name == "paper") return upright(paper_scene());
+  if (name == "paper-v2") return renamed(paper_scene(), "paper-v2");
   if (name == "paper-v1") return paper_v1_scene();
-  if (name == "three") return three_scene();
+  if (name == "three") return upright(three_scene());
+  if (name == "three-v1") return renamed(three_scene(), "three-v1");
   return std::nullopt;
 }
 

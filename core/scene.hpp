@@ -140,6 +140,12 @@ struct Scene {
   GripperTimes gripper;
   WorkspaceModel workspace;
   TargetRegion target_region;
+  /// How far a carried object's axis may turn from vertical (degrees), from
+  /// the lift after its pick to the lowering onto its slot; the carrying
+  /// standby then keeps the grasp's roll (DESIGN §8, docs/decisions.md
+  /// "Carried upright").  Unset: no bound and one standby configuration per
+  /// robot, as the presets before it (paper-v2, three-v1) had.
+  std::optional<double> carried_tilt_max_deg;
   friend bool operator==(const Scene&, const Scene&) = default;
 
   int robot_count() const { return static_cast<int>(robots.size()); }

@@ -39,6 +39,7 @@ LIMIT_REL_TOL = 1e-6  # relative, on finite-difference velocities and accelerati
 CONTINUITY_TOL = 1e-9  # rad: step joins, standby start, robots that hold still, rest slack
 GRASP_POS_TOL = 1e-3  # m
 ANGLE_TOL = 0.01  # rad: grasp axes horizontal, placed object upright
+TILT_TOL = math.radians(0.5)  # rad beyond the scene's carried_tilt_max_deg: the planner checks it every ~1 cm of motion
 SLOT_TOL = 1e-3  # m: base on the slot (height and centre)
 SLOT_MATCH = 0.05  # m: a place within this of a slot's centre (x, y) uses that slot
 SUPPORT_ALLOWANCE = 0.02  # m: a carried object may touch the surface it rests on while this close to it
@@ -48,7 +49,7 @@ NEAR = 0.02  # m: pairs closer than this get an exact distance (deepest penetrat
 SUPPORT_RADIUS = 0.01  # m: min_clearance counts the support once the object is this far (sideways) from where it stood
 
 KINDS = ("position_limit", "velocity_limit", "acceleration_limit", "continuity", "grasp", "upright_place",
-         "slot_reuse", "collision", "makespan")
+         "carried_tilt", "slot_reuse", "collision", "makespan")
 CATEGORIES = ("arm-shelf", "arm-table", "arm-object", "arm-arm", "self", "carried-shelf", "carried-table",
               "carried-object", "carried-arm", "carried-self")
 CLEARANCE_CATEGORIES = ("carried-shelf", "carried-table", "carried-object", "carried-arm", "carried-self")
@@ -80,6 +81,7 @@ class Scene:
     acceleration_scaling: float
     close_s: float
     open_s: float
+    carried_tilt_max: Optional[float] = None  # rad; None: the scene sets no bound (files before it)
 
 
 @dataclass
@@ -166,8 +168,12 @@ def parse_scene(c: _Cursor) -> Scene:
     vel = _vector(limits.at("velocity"), 7, positive=True)
     acc = _vector(limits.at("acceleration"), 7, positive=True)
     gripper = c.at("gripper")
+    tilt = None
+    if isinstance(c.value, dict) and "carried_tilt_max_deg" in c.value:
+        tilt = math.radians(_number(c.at("carried_tilt_max_deg"), 0.0, 180.0, positive=True))
     return Scene(width, depth, height, wall, robots, _number(c.at("grasp_height"), 0.0),
-                 vel * vs, acc * as_, vs, as_, _number(gripper.at("close_s"), 0.0), _number(gripper.at("open_s"), 0.0))
+                 vel * vs, acc * as_, vs, as_, _number(gripper.at("close_s"), 0.0), _number(gripper.at("open_s"), 0.0),
+                 tilt)
 
 
 def parse_objects(c: _Cursor) -> Dict[int, Obj]:
@@ -482,6 +488,10 @@ class RunChecker:
         self.found.append(Violation(self.tr.name, kind, step, None if t is None else float(t), what, float(amount),
                                     unit, category, samples))
 
+    def step_of(self, sample: int) -> int:
+        """The step whose samples include this index of the concatenated samples."""
+        return next(k for k, (a, b) in enumerate(self.bounds) if a <= sample < b)
+
     def where(self, step: Optional[int], t: Optional[float] = None, extra: str = "") -> str:
         parts = [self.tr.name]
         if step is not None:
@@ -668,6 +678,20 @@ class RunChecker:
         c["base"][g0:g1 + 1] = np.einsum("sij,j->si", rot, base_local) + pos
         c["axis"][g0:g1 + 1] = np.einsum("sij,j->si", rot, axis_local)
         self.carries.append({"robot": rid, "object": oid, "g0": g0, "g1": g1, "placed": placed})
+        bound = self.sc.carried_tilt_max
+        if bound is None or g1 < g0:
+            return
+        # The scene's upright bound, on every sample from the grasp to the release.
+        tilt = np.arccos(np.clip(c["axis"][g0:g1 + 1, 2], -1.0, 1.0))
+        i = int(np.argmax(tilt))
+        worst = float(tilt[i])
+        k = self.step_of(g0 + i)
+        self.rep.note("carried_tilt", "carried object's axis off vertical (rad)", worst - bound - TILT_TOL, worst,
+                      bound + TILT_TOL, "rad", self.where(k, self.t[g0 + i], f"robot {rid} carries object {oid}"))
+        if worst > bound + TILT_TOL:
+            self.add("carried_tilt", k, self.t[g0 + i], f"robot {rid} carries object {oid} tilted "
+                     f"{math.degrees(worst):.2f} deg from upright, beyond the scene's {math.degrees(bound):g} deg",
+                     worst - bound, "rad")
 
     def _place(self, k, rid, obj, base, axis, used_slots) -> Dict[str, Any]:
         robot = next(r for r in self.sc.robots if r.id == rid)

@@ -311,6 +311,31 @@ def test_the_same_run_as_trajectory_2_gives_the_same_findings(tmp_path):
         assert a["violation_list"] == b["violation_list"] and a["worst"] == b["worst"]
 
 
+def test_carried_objects_beyond_the_scenes_tilt_bound(tmp_path):
+    # The greedy fixture (the first preset, no bound) turns object 10 over in transit.
+    doc = as_v2(read_doc(GREEDY))
+    assert "carried_tilt_max_deg" not in doc["scene"]
+    assert "carried_tilt" not in kinds(replay(tmp_path, doc))
+    doc["scene"]["carried_tilt_max_deg"] = 30
+    report = replay(tmp_path, doc)
+    tilted = [v for v in report.violations if v.kind == "carried_tilt"]
+    assert tilted and all("beyond the scene's 30 deg" in v.what for v in tilted)
+    assert any("object 10" in v.what for v in tilted)
+    worst = max(v.amount for v in tilted)
+    assert math.pi - math.radians(30) - 0.01 < worst <= math.pi - math.radians(30) + 1e-9  # upside down
+    doc["scene"]["carried_tilt_max_deg"] = 180
+    assert "carried_tilt" not in kinds(replay(tmp_path, doc))
+
+
+def test_bad_input_carried_tilt_bound(tmp_path):
+    doc = as_v2(clean_doc())
+    doc["scene"]["carried_tilt_max_deg"] = -5
+    path = write(tmp_path, doc)
+    proc = cli([path])
+    assert proc.returncode == 2
+    assert "/scene/carried_tilt_max_deg" in proc.stderr and proc.stdout == ""
+
+
 def test_a_sample_pushed_past_the_position_limit(tmp_path):
     doc = clean_doc()
     row = doc["steps"][1]["samples"][40]

@@ -10,6 +10,8 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
+#include <numbers>
 
 #include "core/panda.hpp"
 
@@ -79,6 +81,17 @@ Contact make_contact(const Tag& a, int link_a, const Tag& b, int link_b, int rob
   } else {
     c.kind = Contact::Kind::other_arm;
   }
+  return c;
+}
+
+// A carried object whose axis has this cosine with the vertical, beyond the bound.
+Contact tilted(int object, int robot, double cos_vertical) {
+  Contact c;
+  c.kind = Contact::Kind::tilt;
+  c.object = object;
+  const double deg = std::acos(std::clamp(cos_vertical, -1.0, 1.0)) * 180.0 / std::numbers::pi;
+  c.text = "object " + std::to_string(object) + " (carried by robot " + std::to_string(robot) + ") tilted " +
+           std::to_string(static_cast<int>(std::lround(deg))) + " deg";
   return c;
 }
 
@@ -185,6 +198,7 @@ struct CollisionWorld::Impl {
   PerRobot<Eigen::Isometry3d> bases;
   std::vector<std::pair<int, int>> self_pairs;     // piece indices checked for self-collision
   std::vector<Tag> shelf_tags;
+  double min_upright_cos = -2.0;  // cos of carried_tilt_max_deg; below -1: no bound
 
   Eigen::Isometry3d tcp(int robot, const JointVector& q) const {
     return bases[robot] * panda::tcp_pose(q.data());
@@ -197,6 +211,7 @@ CollisionWorld::CollisionWorld(const Scene& scene, const Instance& instance, Col
   w.scene = scene;
   w.instance = instance;
   w.margins = margins;
+  if (scene.carried_tilt_max_deg) w.min_upright_cos = std::cos(*scene.carried_tilt_max_deg * std::numbers::pi / 180.0);
   w.env = std::make_unique<fcl::DynamicAABBTreeCollisionManagerd>();
 
   // The shelf: floor, ceiling, side walls and back wall around the interior box.
@@ -359,6 +374,12 @@ int CollisionWorld::carried_by(int robot) const { return impl_->carried[robot]; 
 
 Eigen::Isometry3d CollisionWorld::tcp_in_world(int robot, const JointVector& q) const { return impl_->tcp(robot, q); }
 
+double CollisionWorld::carried_upright_cos(int robot, const JointVector& q) const {
+  const Impl& w = *impl_;
+  if (w.carried[robot] < 0) return 1.0;
+  return (w.tcp(robot, q).linear() * w.grasp[robot].linear().col(2)).z();
+}
+
 bool CollisionWorld::valid(std::span<const ArmPose> arms, std::span<const Exemption> exempt) const {
   return !contact(arms, exempt);
 }
@@ -388,7 +409,10 @@ Contact CollisionWorld::contact(std::span<const ArmPose> arms, std::span<const E
     const int object = w.carried[arm.robot];
     if (object >= 0) {
       Object3* obj = w.carried_geometry[static_cast<std::size_t>(object)].get();
-      obj->setTransform(w.bases[arm.robot] * frames[10] * w.grasp[arm.robot]);
+      const Eigen::Isometry3d pose = w.bases[arm.robot] * frames[10] * w.grasp[arm.robot];
+      // Upright within the bound: the cylinder's axis (its z) against the world's vertical.
+      if (pose.linear()(2, 2) < w.min_upright_cos) return tilted(object, arm.robot, pose.linear()(2, 2));
+      obj->setTransform(pose);
       obj->computeAABB();
       carried.push_back(obj);
     }

@@ -4,8 +4,9 @@
 // environment, in a dynamic AABB tree.  Each arm is the Panda's capsules plus
 // the hand and the open fingers (core/panda.hpp), inflated by a safety margin
 // for the environment and the other arm; self-collision uses the raw capsules
-// of non-adjacent links.  A carried object rides with its hand.  Not thread
-// safe: each run owns its world.
+// of non-adjacent links.  A carried object rides with its hand and, when the
+// scene bounds it, may not tilt further than carried_tilt_max_deg from
+// upright.  Not thread safe: each run owns its world.
 #pragma once
 
 #include <memory>
@@ -41,7 +42,7 @@ struct Exemption {
 /// The first contact found in a configuration, for diagnostics: what the
 /// arm of interest (the last one given) touched.
 struct Contact {
-  enum class Kind { none, self, other_arm, shelf, object };
+  enum class Kind { none, self, other_arm, shelf, object, tilt };  // tilt: a carried object beyond the scene's bound
   Kind kind = Kind::none;
   int object = -1;   // for Kind::object: the object's id
   std::string text;  // e.g. "robot 1 link 3 / robot 1 hand"; "" when free
@@ -75,7 +76,8 @@ class CollisionWorld {
   /// World pose of an object's centre (not meaningful for removed objects).
   Eigen::Isometry3d object_pose(int object) const;
 
-  /// Whether the arms are free of self, arm–arm and environment collisions.
+  /// Whether the arms are free of self, arm–arm and environment collisions,
+  /// and every carried object within the scene's carried_tilt_max_deg of upright.
   /// `exempt_object` >= 0 lets the hand and fingers of `exempt_robot` touch
   /// that object (the approach of a pick, DESIGN §8).
   bool valid(std::span<const ArmPose> arms, std::span<const Exemption> exempt = {}) const;
@@ -94,6 +96,10 @@ class CollisionWorld {
     const Exemption e{exempt_robot, exempt_object};
     return first_contact(arms, std::span(&e, 1));
   }
+
+  /// The cosine between the axis of the object `robot` carries and the
+  /// vertical, with the arm at q (1 if it carries none).
+  double carried_upright_cos(int robot, const JointVector& q) const;
 
   /// World pose of the tool centre point of `robot` at q.
   Eigen::Isometry3d tcp_in_world(int robot, const JointVector& q) const;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <utility>
 
 namespace duet {
@@ -16,6 +17,28 @@ bool QueryCheck::valid(const double* v) const {
   for (std::size_t k = 0; k < query_.robots.size(); ++k)
     for (std::size_t j = 0; j < kJoints; ++j) arms_[k].q[j] = v[kJoints * k + j];
   return world_.valid(arms_, query_.exempt);
+}
+
+void QueryCheck::turn_upright(double* v, double lower, double upper) const {
+  if (!world_.scene().carried_tilt_max_deg) return;
+  for (std::size_t k = 0; k < query_.robots.size(); ++k) {
+    const int robot = query_.robots[k];
+    if (world_.carried_by(robot) < 0) continue;
+    // The object's vertical component is A cos q7 + B sin q7 + C (q7 turns
+    // the hand about a fixed axis): three evaluations give A, B, C.
+    JointVector q;
+    std::copy(v + kJoints * k, v + kJoints * (k + 1), q.begin());
+    const auto f = [&](double q7) {
+      q[kJoints - 1] = q7;
+      return world_.carried_upright_cos(robot, q);
+    };
+    const double f0 = f(0.0), f90 = f(std::numbers::pi / 2), f180 = f(std::numbers::pi);
+    const double a = (f0 - f180) / 2, c = (f0 + f180) / 2, b = f90 - c;
+    double best = std::atan2(b, a);  // in [-pi, pi]; the Panda's q7 spans less than a turn
+    if (best < lower) best += 2 * std::numbers::pi;
+    if (best > upper) best -= 2 * std::numbers::pi;
+    if (best >= lower && best <= upper) v[kJoints * k + kJoints - 1] = best;
+  }
 }
 
 // Checks so that no point of any moving arm moves more than `step` between two.

@@ -23,6 +23,13 @@ class QueryCheck {
   /// last valid check (1 if all are valid).
   double valid_fraction(const double* a, const double* b, double step) const;
 
+  /// Turns the last joint of every moving arm that carries an object, when
+  /// the scene bounds carried objects' tilt, to where the object is most
+  /// nearly upright (if that lies inside `lower`..`upper`): a sampler's
+  /// projection onto the part of the space the bound leaves, which uniform
+  /// samples rarely hit.  Nothing otherwise.
+  void turn_upright(double* v, double lower, double upper) const;
+
   std::size_t dimension() const { return kJoints * query_.robots.size(); }  // a stacked configuration
 
  private:

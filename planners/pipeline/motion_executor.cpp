@@ -36,6 +36,7 @@ struct GoalSearch {
       case Contact::Kind::shelf: ++collisions[Blocker::shelf]; break;
       case Contact::Kind::other_arm: ++collisions[Blocker::other_arm]; break;
       case Contact::Kind::self: ++collisions[Blocker::self]; break;
+      case Contact::Kind::tilt:  // goals hold their object upright: not reached
       case Contact::Kind::none: break;
     }
   }
@@ -139,7 +140,10 @@ class StepPlanner {
           break;
         }
         case ActionKind::standby_carrying: {
-          goal = scene_.robot(a.robot).standby;
+          goal = carrying_standby(a.robot, arm.flipped, placed_arms, at_goals);
+          if (!goal)
+            return failed(Failure::no_motion, " for step " + std::to_string(s) + " (no upright carrying standby for robot " +
+                                                  std::to_string(a.robot) + ")");
           // The object leaves the floor straight up before anything else moves.
           std::vector<Exemption> exempt = query.exempt;
           exempt.push_back(Exemption{a.robot, Exemption::kSupport});
@@ -284,6 +288,21 @@ class StepPlanner {
     for (const IkSolution& s : ik_.solutions(robot, std::span(&target, 1), q))
       if (accept(s.q)) return s.q;
     return std::nullopt;
+  }
+
+  // Where a robot waits with an object (DESIGN §7's carrying standby): its
+  // standby configuration, or, when the scene keeps carried objects upright
+  // and the grasp took the hand's other roll, the standby pose with that roll
+  // (the collision-free IK solution nearest the standby configuration:
+  // about q7 turned half a turn), so that the object is not held upside down.
+  std::optional<JointVector> carrying_standby(int robot, bool flipped_grasp, const std::vector<ArmPose>& placed,
+                                              const std::vector<Exemption>& exempt) const {
+    const JointVector& standby = scene_.robot(robot).standby;
+    if (!scene_.carried_tilt_max_deg || !flipped_grasp) return standby;
+    const Eigen::Isometry3d unflipped = standby_pose(scene_, robot);
+    const Eigen::Vector3d approach = unflipped.linear().col(2);
+    const Eigen::Isometry3d pose = horizontal_pose(unflipped.translation(), Vec2{approach.x(), approach.y()}, 0.0, true);
+    return search(robot, {pose}, standby, placed, exempt, false).q;
   }
 
   // The nearest IK solution for any of `poses` that is clear of the placed

@@ -135,6 +135,32 @@ json one_object(double x, double y, double r) {
               {"objects", json::array({json{{"id", 0}, {"x", x}, {"y", y}, {"r", r}, {"h", 0.15}}})}};
 }
 
+// The carried-tilt bound: absent in scenes before it (and then not written,
+// so that their files keep their bytes), a positive angle up to 180 degrees.
+TEST(JsonIo, CarriedTiltBoundIsOptionalAndAnAngle) {
+  const Scene upright = *scene_preset("paper");
+  ASSERT_TRUE(upright.carried_tilt_max_deg.has_value());
+  EXPECT_EQ(scene_to_json(upright).at("carried_tilt_max_deg"), 30.0);
+  EXPECT_EQ(scene_from_json(JsonCursor(scene_to_json(upright), "s")), upright);
+  const Scene before = *scene_preset("paper-v2");
+  EXPECT_FALSE(before.carried_tilt_max_deg.has_value());
+  EXPECT_FALSE(scene_to_json(before).contains("carried_tilt_max_deg"));
+  EXPECT_EQ(scene_from_json(JsonCursor(scene_to_json(before), "s")), before);
+  Scene same = upright;  // the bound is the only difference between the two presets but the name
+  same.carried_tilt_max_deg.reset();
+  same.name = "paper-v2";
+  EXPECT_EQ(same, before);
+  json scene = scene_to_json(upright);
+  for (const json& bad : {json(0.0), json(-5.0), json("30")}) {
+    scene["carried_tilt_max_deg"] = bad;
+    expect_scene_error(scene, "/carried_tilt_max_deg", bad.is_string() ? "number" : "positive");
+  }
+  scene["carried_tilt_max_deg"] = 180.5;
+  expect_scene_error(scene, "/carried_tilt_max_deg", "at most 180");
+  scene["carried_tilt_max_deg"] = 180.0;
+  EXPECT_NO_THROW(scene_from_json(JsonCursor(scene, "s.json")));
+}
+
 TEST(JsonIo, PhysicalFileLoads) {
   EXPECT_NO_THROW(instances_from_json(JsonCursor(physical_file(), "f.json")));
   EXPECT_NO_THROW(scene_from_json(JsonCursor(physical_scene_json(), "s.json")));

@@ -37,20 +37,28 @@ TEST(Protocol, FirstPresetsFrozenSetsAreWhatTheSamplerDraws) {
   }
 }
 
-// The calibrated preset's protocol sets (paper_results/instances, issue 11):
-// what the sampler draws for "paper" and seed 2022, byte for byte, with at
-// most 10 % of the draws redrawn as infeasible at every N (DESIGN §4, §14).
+// The default preset's protocol sets (paper_results/instances): what the
+// sampler draws for "paper" and seed 2022, byte for byte, with at most 10 %
+// of the draws redrawn as infeasible at every N (DESIGN §4, §14).  The
+// calibrated preset before the carried-tilt bound (issue 11's, now
+// "paper-v2") drew the same instances; its sets, which its files call
+// "paper", are paper_results/paper-v2/instances, byte for byte.
 TEST(Protocol, CalibratedPresetsFrozenSetsAreWhatTheSamplerDraws) {
-  const Scene scene = *scene_preset("paper");
+  const Scene scene = *scene_preset("paper"), before = *scene_preset("paper-v2");
   for (int n : {12, 16, 20}) {
-    const std::string path =
-        std::string(DUET_SOURCE_DIR) + "/paper_results/instances/instances-n" + std::to_string(n) + ".json";
+    const std::string name = "/instances-n" + std::to_string(n) + ".json";
+    const std::string path = std::string(DUET_SOURCE_DIR) + "/paper_results/instances" + name;
+    const std::string path_v2 = std::string(DUET_SOURCE_DIR) + "/paper_results/paper-v2/instances" + name;
     const InstanceSet drawn = generate_instances(scene, n, 30, kProtocolSeed);
     EXPECT_EQ(dump_pretty(instances_to_json(drawn)), read_text_file(path)) << path;
     ASSERT_TRUE(drawn.generator.draws.has_value());
     const DrawCounts& d = *drawn.generator.draws;
     EXPECT_LE(10 * d.infeasible, d.total) << path << ": more than 10 % of the draws infeasible";
     EXPECT_EQ(load_instances(path).scene, scene) << path;
+    InstanceSet drawn_v2 = generate_instances(before, n, 30, kProtocolSeed);
+    EXPECT_EQ(drawn_v2.instances, drawn.instances) << path_v2;
+    drawn_v2.scene.name = "paper";
+    EXPECT_EQ(dump_pretty(instances_to_json(drawn_v2)), read_text_file(path_v2)) << path_v2;
   }
 }
 

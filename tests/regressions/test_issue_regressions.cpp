@@ -9,6 +9,7 @@
 // EmptyMethodNamesAndShardsAreRefused, AFolderIsNotAFile).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -178,6 +179,72 @@ TEST(Issue9, EverySlotCanBeUsedWithEitherRoll) {
         }
         EXPECT_TRUE(usable) << "robot " << robot.id << " slot " << slot << (flip ? " (flipped hand)" : "");
       }
+}
+
+
+// The worst tilt from vertical (degrees) of every object carried in a run,
+// from the trajectories' samples: the object's pose in the hand taken at the
+// first sample of the first step that starts with it in the hand (it stood
+// upright on the shelf), carried through every sample until its place ends.
+// Also counts the objects grasped with the hand's x axis up (the other roll).
+struct CarriedTilts {
+  std::vector<double> worst;  // per carried object
+  int other_roll = 0;
+};
+
+CarriedTilts carried_tilts(const Scene& scene, const Instance& inst, const RunRecord& r) {
+  CarriedTilts out;
+  for (int robot = 1; robot <= scene.robot_count(); ++robot)
+    for (std::size_t s = 0; s < r.motions.size(); ++s) {
+      const int object = r.motions[s].carrying[robot];
+      if (object < 0 || (s > 0 && r.motions[s - 1].carrying[robot] == object)) continue;
+      const Object& o = inst.objects[static_cast<std::size_t>(object)];
+      Eigen::Isometry3d on_shelf = Eigen::Isometry3d::Identity();
+      on_shelf.translation() = Eigen::Vector3d(o.x, o.y, o.h / 2);
+      const Eigen::Isometry3d grasp = tcp_world(scene, robot, arm_of(r.motions[s].samples.front(), robot));
+      out.other_roll += grasp.linear()(2, 0) > 0.0;
+      const Eigen::Isometry3d in_hand = grasp.inverse() * on_shelf;
+      double worst = 0.0;
+      for (std::size_t k = s; k < r.motions.size() && r.motions[k].carrying[robot] == object; ++k)
+        for (const auto& sample : r.motions[k].samples) {
+          const double up = (tcp_world(scene, robot, arm_of(sample, robot)) * in_hand).linear()(2, 2);
+          worst = std::max(worst, std::acos(std::clamp(up, -1.0, 1.0)) * 180.0 / M_PI);
+        }
+      out.worst.push_back(worst);
+    }
+  return out;
+}
+
+// Issue 13's viewer showed carried objects turning over in transit: the
+// carrying standby was one configuration per robot whatever the grasp's
+// roll, so 63 of 846 carried objects of the protocol (62 of 360 runs) were
+// upside down there, and RRTConnect tilted 346 more past 45 degrees on the
+// way.  In n12-s2022-0004 with SEARCH, on the preset before the fix
+// (paper-v2), an object grasped with the other roll reached the standby at
+// 180 degrees.  Now (paper: carried_tilt_max_deg = 30) the carrying standby
+// keeps the grasp's roll, and no sample of the run, 10 ms apart, tilts a
+// carried object more than the bound (plus 0.5 degrees: the bound is
+// checked every centimetre of motion, the samples fall between checks).
+TEST(Issue13, CarriedObjectsStayUprightInTransitInN12Instance4BySearch) {
+  const InstanceSet set = load_instances(std::string(DUET_SOURCE_DIR) + "/paper_results/instances/instances-n12.json");
+  const Instance& inst = by_id(set, "n12-s2022-0004");
+  const Scene before = *scene_preset("paper-v2"), upright = *scene_preset("paper");
+  ASSERT_EQ(set.scene, upright);
+  ASSERT_EQ(upright.carried_tilt_max_deg, 30.0);
+
+  const RunRecord old = run_with_motions(before, inst, "search");
+  const CarriedTilts old_tilts = carried_tilts(before, inst, old);
+  ASSERT_FALSE(old_tilts.worst.empty());
+  EXPECT_GT(*std::max_element(old_tilts.worst.begin(), old_tilts.worst.end()), 179.0)
+      << "the case no longer shows the defect on the preset before the fix";
+
+  const RunRecord r = run_with_motions(upright, inst, "search");
+  ASSERT_TRUE(r.success) << r.failure;
+  const CarriedTilts tilts = carried_tilts(upright, inst, r);
+  ASSERT_GE(tilts.worst.size(), 2u);
+  EXPECT_GE(tilts.other_roll, 1) << "no grasp took the other roll: the case does not exercise the kept roll";
+  for (std::size_t k = 0; k < tilts.worst.size(); ++k)
+    EXPECT_LE(tilts.worst[k], 30.5) << "carried object " << k << " of the run tilted " << tilts.worst[k] << " deg";
 }
 
 }  // namespace

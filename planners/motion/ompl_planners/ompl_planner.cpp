@@ -24,15 +24,19 @@ namespace {
 
 const double* values(const ob::State* s) { return s->as<ob::RealVectorStateSpace::StateType>()->values; }
 
-// Samples uniformly from the query's own portable stream.
+// Samples uniformly from the query's own portable stream; an arm that
+// carries an object under the scene's tilt bound gets its last joint turned
+// upright (QueryCheck::turn_upright).
 class SeededSampler final : public ob::StateSampler {
  public:
-  SeededSampler(const ob::StateSpace* space, std::uint64_t seed) : ob::StateSampler(space), rng_(seed) {}
+  SeededSampler(const ob::StateSpace* space, std::uint64_t seed, const QueryCheck& check)
+      : ob::StateSampler(space), rng_(seed), check_(check) {}
   void sampleUniform(ob::State* state) override {
     const auto* rv = space_->as<ob::RealVectorStateSpace>();
     const ob::RealVectorBounds& b = rv->getBounds();
     double* v = state->as<ob::RealVectorStateSpace::StateType>()->values;
     for (unsigned i = 0; i < rv->getDimension(); ++i) v[i] = b.low[i] + rng_.uniform01() * (b.high[i] - b.low[i]);
+    check_.turn_upright(v, b.low[kJoints - 1], b.high[kJoints - 1]);
   }
   void sampleUniformNear(ob::State* state, const ob::State* near, double distance) override {
     const auto* rv = space_->as<ob::RealVectorStateSpace>();
@@ -41,6 +45,7 @@ class SeededSampler final : public ob::StateSampler {
     const double* c = values(near);
     for (unsigned i = 0; i < rv->getDimension(); ++i)
       v[i] = std::clamp(c[i] + (2 * rng_.uniform01() - 1) * distance, b.low[i], b.high[i]);
+    check_.turn_upright(v, b.low[kJoints - 1], b.high[kJoints - 1]);
   }
   void sampleGaussian(ob::State* state, const ob::State* mean, double stdDev) override {
     sampleUniformNear(state, mean, stdDev);  // none of our planners uses it
@@ -48,6 +53,7 @@ class SeededSampler final : public ob::StateSampler {
 
  private:
   RandomStream rng_;
+  const QueryCheck& check_;
 };
 
 class BoundedMotionValidator final : public ob::MotionValidator {
@@ -172,7 +178,7 @@ MotionResult OmplMotionPlanner::plan(const MotionQuery& query) const {
   space->setBounds(bounds);
   const std::uint64_t sampler_seed = derive_seed(query.seed, 1);
   space->setStateSamplerAllocator(
-      [sampler_seed](const ob::StateSpace* s) { return std::make_shared<SeededSampler>(s, sampler_seed); });
+      [sampler_seed, &check](const ob::StateSpace* s) { return std::make_shared<SeededSampler>(s, sampler_seed, check); });
   auto si = std::make_shared<ob::SpaceInformation>(space);
   si->setStateValidityChecker([&check](const ob::State* s) { return check.valid(values(s)); });
   si->setMotionValidator(std::make_shared<BoundedMotionValidator>(si, check, common.resolution_m));

@@ -183,6 +183,53 @@ TEST(CollisionWorld, CarriedObjectsMoveWithTheHandAndStayWhereReleased) {
   EXPECT_TRUE(world.valid(std::span(&at_grasp, 1)));
 }
 
+// The scene's tilt bound (30 degrees in the paper preset): a carried object
+// whose axis turns further from vertical is a "tilt" contact; within it, and
+// in a scene without the bound, the same configurations are free.  The
+// expected angle comes from the hand's rotation alone (the object was upright
+// at the grasp), not from the world's grasp transform.
+TEST(CollisionWorld, ACarriedObjectMayNotTiltBeyondTheScenesBound) {
+  const Scene s = hand_scene();
+  ASSERT_EQ(s.carried_tilt_max_deg, 30.0);
+  Scene unbounded = s;
+  unbounded.carried_tilt_max_deg.reset();
+  CollisionWorld probe(s, one_object(0.3, 0.3));
+  const Eigen::Isometry3d at_grasp = probe.tcp_in_world(1, kReady);
+  const Instance held = one_object(at_grasp.translation().x(), at_grasp.translation().y(), 0.03, 0.1);
+  CollisionWorld world(s, held), free_world(unbounded, held);
+  world.grasp(1, 0, kReady);
+  free_world.grasp(1, 0, kReady);
+  int tilted = 0, upright = 0;
+  for (double dq : {-1.2, -0.8, -0.54, -0.5, -0.3, 0.0, 0.3, 0.5, 0.54, 0.8, 1.2}) {
+    for (std::size_t joint : {4u, 5u}) {
+      JointVector q = kReady;
+      q[joint] += dq;
+      const Eigen::Vector3d axis = world.tcp_in_world(1, q).linear() * at_grasp.linear().transpose() * Eigen::Vector3d::UnitZ();
+      const double deg = std::acos(std::clamp(axis.z(), -1.0, 1.0)) * 180.0 / M_PI;
+      EXPECT_NEAR(world.carried_upright_cos(1, q), axis.z(), 1e-12);
+      const ArmPose arm{1, q};
+      const Contact c = world.contact(std::span(&arm, 1));
+      const Contact c_free = free_world.contact(std::span(&arm, 1));
+      EXPECT_NE(c_free.kind, Contact::Kind::tilt);
+      if (deg > 30.0 + 1e-9) {
+        EXPECT_EQ(c.kind, Contact::Kind::tilt) << "joint " << joint << " by " << dq << ": " << deg << " deg, " << c.text;
+        EXPECT_EQ(c.object, 0);
+        EXPECT_NE(c.text.find("tilted"), std::string::npos) << c.text;
+        ++tilted;
+      } else {
+        EXPECT_EQ(c.kind, c_free.kind) << "joint " << joint << " by " << dq << ": " << deg << " deg, " << c.text;
+        ++upright;
+      }
+    }
+  }
+  EXPECT_GE(tilted, 4);
+  EXPECT_GE(upright, 4);
+  const ArmPose none{1, kReady};
+  world.release(1, kReady);
+  EXPECT_EQ(world.carried_upright_cos(1, kReady), 1.0);  // nothing carried
+  EXPECT_NE(world.contact(std::span(&none, 1)).kind, Contact::Kind::tilt);
+}
+
 TEST(CollisionWorld, ShelfWallsAreObstacles) {
   const Scene scene = *scene_preset("paper");
   CollisionWorld world(scene, one_object(0.4, 0.4));
