@@ -182,6 +182,43 @@ TEST(Issue9, EverySlotCanBeUsedWithEitherRoll) {
 }
 
 
+// Issue 9 (found while fixing it, by the replay of its item 6): arms reached
+// up to 93 mm below the table top over the place slots, because the tables
+// were not modelled.  Now each robot's table is an obstacle: with the hand
+// 2 cm below the table top over a slot, no IK solution of any place pose is
+// free, and the table is the first contact of some; at the place pose
+// itself, where a place releases its object, some are free.
+TEST(Issue9, ArmsCannotReachIntoThePlaceTables) {
+  const Scene scene = *scene_preset("paper");
+  Instance far;
+  far.id = "far";
+  far.objects.push_back(Object{0, 0.0, 0.45, 0.03, 0.15});
+  const CollisionWorld world(scene, far);
+  const IkSolver ik(scene);
+  for (const RobotSetup& robot : scene.robots)
+    for (const Vec3& slot : {robot.place_slots.front(), robot.place_slots.back()}) {
+      const std::string table = "table of robot " + std::to_string(robot.id);
+      int inside = 0, free_above = 0, touches_table = 0;  // the first contact found may be another link's
+      for (const double dz : {-scene.grasp_height - 0.02, 0.0}) {
+        const Vec3 at{slot.x, slot.y, slot.z + dz};
+        for (const IkSolution& s : ik.solutions(robot.id, place_candidates(scene, robot.id, at, false), robot.standby)) {
+          const ArmPose arm{robot.id, s.q};
+          const Contact c = world.contact(std::span(&arm, 1));
+          if (dz < 0) {
+            ++inside;
+            EXPECT_TRUE(c) << "robot " << robot.id << ": its hand 2 cm inside the table is free";
+            touches_table += c.text.find(table) != std::string::npos;
+          } else {
+            free_above += !c;
+          }
+        }
+      }
+      EXPECT_GT(inside, 0) << "robot " << robot.id << ": no configuration with the hand inside the table to test";
+      EXPECT_GT(touches_table, 0) << "robot " << robot.id << ": the table is never the first contact";
+      EXPECT_GT(free_above, 0) << "robot " << robot.id << ": no free configuration above the table";
+    }
+}
+
 // The worst tilt from vertical (degrees) of every object carried in a run,
 // from the trajectories' samples: the object's pose in the hand taken at the
 // first sample of the first step that starts with it in the hand (it stood

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -102,9 +103,48 @@ std::vector<std::vector<double>> shortcut(std::vector<std::vector<double>> waypo
   return shortened;
 }
 
+// Partial shortcuts (Hauser & Ng-Thow-Hing, ICRA 2010): two points drawn
+// uniformly along the path's joint-space length; when the straight segment
+// between them is valid it replaces the path between them.  Waypoint
+// shortcuts cannot shorten a path whose long chords all collide or leave the
+// tilt bound; short chords between points inside segments can.  `iterations`
+// draws from the query's own stream.
+std::vector<std::vector<double>> partial_shortcuts(std::vector<std::vector<double>> path, const QueryCheck& check,
+                                                   int iterations, double resolution_m, RandomStream& rng) {
+  const auto point = [&](const std::vector<double>& cumulative, double at, std::size_t& segment) {
+    segment = static_cast<std::size_t>(std::upper_bound(cumulative.begin(), cumulative.end(), at) - cumulative.begin());
+    segment = std::clamp<std::size_t>(segment, 1, path.size() - 1) - 1;  // path[segment] .. path[segment + 1]
+    const double length = cumulative[segment + 1] - cumulative[segment];
+    const double f = length > 0.0 ? std::clamp((at - cumulative[segment]) / length, 0.0, 1.0) : 0.0;
+    std::vector<double> p(path[segment].size());
+    for (std::size_t j = 0; j < p.size(); ++j) p[j] = path[segment][j] + f * (path[segment + 1][j] - path[segment][j]);
+    return p;
+  };
+  for (int it = 0; it < iterations && path.size() > 2; ++it) {
+    std::vector<double> cumulative{0.0};
+    for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+      double d2 = 0.0;
+      for (std::size_t j = 0; j < path[i].size(); ++j) d2 += (path[i + 1][j] - path[i][j]) * (path[i + 1][j] - path[i][j]);
+      cumulative.push_back(cumulative.back() + std::sqrt(d2));
+    }
+    double a = rng.uniform01() * cumulative.back(), b = rng.uniform01() * cumulative.back();
+    if (a > b) std::swap(a, b);
+    std::size_t i = 0, j = 0;
+    const std::vector<double> pa = point(cumulative, a, i), pb = point(cumulative, b, j);
+    if (j <= i) continue;  // within one segment: nothing to gain
+    if (!check.segment(pa.data(), pb.data(), resolution_m)) continue;
+    std::vector<std::vector<double>> shorter(path.begin(), path.begin() + static_cast<std::ptrdiff_t>(i) + 1);
+    shorter.push_back(pa);
+    shorter.push_back(pb);
+    shorter.insert(shorter.end(), path.begin() + static_cast<std::ptrdiff_t>(j) + 1, path.end());
+    path = std::move(shorter);
+  }
+  return path;
+}
+
 // The shared parameters are ours; the planner's own are set by their OMPL names.
 bool shared_parameter(const std::string& name) {
-  return name == "max_iterations" || name == "shortcut_attempts" || name == "time_limit_s";
+  return name == "max_iterations" || name == "shortcut_attempts" || name == "partial_shortcuts" || name == "time_limit_s";
 }
 
 void set_declared_parameters(ob::Planner& planner, const ParameterValues& values) {
@@ -128,6 +168,9 @@ std::vector<ParameterSpec> ompl_planner_parameters(int max_iterations, std::vect
   specs.insert(specs.end(), own.begin(), own.end());
   specs.push_back({"shortcut_attempts", ParameterType::integer, 8, 0, 1000,
                    "shortcuts tried from each kept waypoint of the path (farthest first)"});
+  // 0 gives the paths of every results file made before the parameter existed.
+  specs.push_back({"partial_shortcuts", ParameterType::integer, 100, 0, 100000,
+                   "then shortcuts between two random points along the path (seeded per query)"});
   // The wall clock only guards: a query it stops is no longer a function of
   // its inputs.  Byte-for-byte comparisons lift it (tests, DESIGN §10).
   specs.push_back({"time_limit_s", ParameterType::real, 10.0, 1e-3, 1e9,
@@ -213,6 +256,9 @@ MotionResult OmplMotionPlanner::plan(const MotionQuery& query) const {
   result.status = MotionStatus::solved;
   result.path.waypoints =
       shortcut(std::move(waypoints), check, parameters().integer("shortcut_attempts"), common.resolution_m);
+  RandomStream rng(derive_seed(query.seed, 3));
+  result.path.waypoints = partial_shortcuts(std::move(result.path.waypoints), check,
+                                            parameters().integer("partial_shortcuts"), common.resolution_m, rng);
   return result;
 }
 

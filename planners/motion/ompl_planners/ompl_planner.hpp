@@ -44,7 +44,7 @@ class OmplMotionPlanner final : public MotionPlanner {
 /// The parameters of an OMPL planner, in this order: max_iterations (the
 /// deterministic budget: calls of the termination condition, about one per
 /// planner iteration) with its default, the planner's own,
-/// shortcut_attempts (the shared shortcutting) and time_limit_s (the
+/// shortcut_attempts and partial_shortcuts (the shared shortcutting) and time_limit_s (the
 /// wall-clock safety net per query).  The planner's own carry the
 /// names of its OMPL ParamSet ("range", "goal_bias", ...), which sets them.
 std::vector<ParameterSpec> ompl_planner_parameters(int max_iterations, std::vector<ParameterSpec> own);

@@ -221,9 +221,29 @@ std::uint64_t waypoint_hash(const JointPath& path) {  // FNV-1a over the bits of
   return h;
 }
 
+// The planner "rrtconnect" with `partial` partial shortcuts, its other parameters the defaults.
+std::unique_ptr<MotionPlanner> rrtconnect_with(const CollisionWorld& world, int partial) {
+  MotionPlannerOptions options;
+  options.parameters = planner_parameters(*find_planner("rrtconnect"));
+  options.parameters.set("partial_shortcuts", std::to_string(partial));
+  return make_motion_planner(world, options);
+}
+
+double joint_length(const JointPath& path) {
+  double length = 0.0;
+  for (std::size_t i = 0; i + 1 < path.waypoints.size(); ++i) {
+    double d2 = 0.0;
+    for (std::size_t j = 0; j < path.waypoints[i].size(); ++j)
+      d2 += (path.waypoints[i + 1][j] - path.waypoints[i][j]) * (path.waypoints[i + 1][j] - path.waypoints[i][j]);
+    length += std::sqrt(d2);
+  }
+  return length;
+}
+
 TEST(MotionPlanner, RRTConnectGivesThePathsOfTheFirstVersion) {
   // Waypoint hashes of the four two-arm search queries, recorded with the
-  // single-class RRTConnect planner before the planners were registered.
+  // single-class RRTConnect planner before the planners were registered
+  // (and before partial shortcuts: with none, the paths are those).
   const Scene scene = *scene_preset("paper-v1");
   const std::map<std::uint64_t, std::vector<std::uint64_t>> recorded{
       {11, {0x82622c64e6e263e2, 0xc4363a25540482b0, 0x55d4f9212c8f461b, 0x8dc7ab71a93951c0}},
@@ -233,10 +253,34 @@ TEST(MotionPlanner, RRTConnectGivesThePathsOfTheFirstVersion) {
     ASSERT_EQ(queries.size(), hashes.size());
     for (std::size_t i = 0; i < queries.size(); ++i) {
       const CollisionWorld world(scene, queries[i].instance);
-      EXPECT_EQ(waypoint_hash(make_motion_planner(world)->plan(queries[i].query).path), hashes[i])
+      EXPECT_EQ(waypoint_hash(rrtconnect_with(world, 0)->plan(queries[i].query).path), hashes[i])
           << "query " << i << ", seed " << seed;
     }
   }
+}
+
+// Partial shortcuts start from the same path (the same seed, the same
+// waypoint shortcuts) and only replace pieces by valid straight segments:
+// the result is collision-free when rechecked densely, ends where the query
+// does, and is never longer in joint space; on these queries it is shorter
+// at least once.
+TEST(MotionPlanner, PartialShortcutsKeepPathsValidAndNeverLonger) {
+  const Scene scene = *scene_preset("paper-v1");
+  int shorter = 0, planned = 0;
+  for (std::uint64_t seed : {11u, 2022u})
+    for (const SearchQuery& sq : search_queries(scene, seed)) {
+      const CollisionWorld world(scene, sq.instance);
+      const auto none = rrtconnect_with(world, 0), some = rrtconnect_with(world, 100);
+      const MotionResult a = none->plan(sq.query), b = some->plan(sq.query);
+      ASSERT_EQ(a.success, b.success);
+      if (!a.success || a.path.waypoints.size() <= 2) continue;
+      ++planned;
+      expect_dense_valid(*some, sq.query, b);
+      EXPECT_LE(joint_length(b.path), joint_length(a.path) + 1e-9);
+      shorter += joint_length(b.path) < joint_length(a.path) - 1e-6;
+    }
+  EXPECT_GT(planned, 0);
+  EXPECT_GT(shorter, 0);
 }
 
 TEST(MotionPlanner, RegistryNamesPlannersAndTheirParameters) {
@@ -247,7 +291,8 @@ TEST(MotionPlanner, RegistryNamesPlannersAndTheirParameters) {
   ASSERT_NE(rrt, nullptr);
   const ParameterValues p = planner_parameters(*rrt);
   EXPECT_EQ(p.to_json(),
-            (nlohmann::json{{"max_iterations", 4000}, {"range", 1.0}, {"shortcut_attempts", 8}, {"time_limit_s", 10.0}}));
+            (nlohmann::json{{"max_iterations", 4000}, {"partial_shortcuts", 100}, {"range", 1.0}, {"shortcut_attempts", 8},
+                            {"time_limit_s", 10.0}}));
   EXPECT_EQ(find_planner("prm"), nullptr);
 
   const Scene scene = *scene_preset("paper-v1");
