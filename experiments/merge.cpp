@@ -18,86 +18,124 @@ ResultsFile read_part(const std::string& path) {
   return file;
 }
 
-}  // namespace
-
-MergeSummary merge_results(const std::vector<std::string>& inputs, const std::string& out) {
-  if (inputs.empty()) throw InputError("duet merge", "", "needs at least one results file");
-  std::error_code ec;
-  if (std::filesystem::exists(out, ec)) throw InputError(out, "", "already exists; remove it or choose another --out");
+// The files of one sweep, validated: the same header but for host, date,
+// file spelling and shard; one file per shard index of one count; every run
+// in the header's sweep and in its own shard, once.
+struct ShardSet {
   std::vector<ResultsFile> parts;
-  for (const std::string& path : inputs) parts.push_back(read_part(path));
+  std::map<int, const ResultsFile*> by_index;
+  int count = 1;
+  SweepPlan plan;
+  std::vector<std::string> runs, where;  // by canonical index: the record's line, its file
+};
 
-  // One sweep: the same header but for host, date, file spelling and shard.
-  const ResultsFile& first = parts.front();
+ShardSet read_shards(const std::vector<std::string>& inputs, bool finished) {
+  if (inputs.empty()) throw InputError("duet merge", "", "needs at least one results file");
+  ShardSet set;
+  for (const std::string& path : inputs) {
+    ResultsFile file = finished ? read_part(path) : read_results_file(path);
+    if (!file.header) throw InputError(path, "/line/1", "has no header yet: its shard has not started writing");
+    set.parts.push_back(std::move(file));
+  }
+  const ResultsFile& first = set.parts.front();
   const nlohmann::json reference = comparable_header(*first.header, true);
-  for (const ResultsFile& p : parts) {
+  for (const ResultsFile& p : set.parts) {
     const nlohmann::json mine = comparable_header(*p.header, true);
     if (mine != reference)
       throw InputError(p.path, header_difference(reference, mine),
                        "differs from " + first.path + ": not a shard of the same sweep");
   }
-
-  // Shards: one file per index of one count.
-  const int count = first.header->shard.count;
-  std::map<int, const ResultsFile*> by_index;
-  for (const ResultsFile& p : parts) {
+  set.count = first.header->shard.count;
+  for (const ResultsFile& p : set.parts) {
     const Shard& shard = p.header->shard;
-    if (shard.count != count)
+    if (shard.count != set.count)
       throw InputError(p.path, "/header/shard", "is of " + std::to_string(shard.count) + " shards, " + first.path +
-                                                    " of " + std::to_string(count));
-    if (by_index.count(shard.index))
+                                                    " of " + std::to_string(set.count));
+    if (set.by_index.count(shard.index))
       throw InputError(p.path, "/header/shard/index",
-                       "shard " + std::to_string(shard.index) + " is also " + by_index[shard.index]->path);
-    by_index[shard.index] = &p;
+                       "shard " + std::to_string(shard.index) + " is also " + set.by_index[shard.index]->path);
+    set.by_index[shard.index] = &p;
   }
-  for (int i = 0; i < count; ++i)
-    if (!by_index.count(i))
-      throw InputError(first.path, "/header/shard/count",
-                       "is " + std::to_string(count) + " but shard " + std::to_string(i) + "/" + std::to_string(count) +
-                           " is not among the " + std::to_string(parts.size()) + " files given");
-
   // The sweep's runs in canonical order: instances as in the header's seeds, methods as given.
-  const ResultsFile& zero = *by_index.at(0);
-  const SweepPlan plan{zero.header->instance_ids(), zero.header->method_names(), Shard{0, count}};
+  set.plan = SweepPlan{first.header->instance_ids(), first.header->method_names(), Shard{0, set.count}};
   std::map<RunKey, std::size_t> index_of;
-  for (std::size_t g = 0; g < plan.size(); ++g)
-    if (!index_of.emplace(plan.key(g), g).second)
-      throw InputError(zero.path, "/header", "names run " + plan.key(g).first + " / " + plan.key(g).second + " twice");
-
-  std::vector<std::string> runs(plan.size()), where(plan.size());
-  MergeSummary summary;
-  for (const ResultsFile& p : parts)
+  for (std::size_t g = 0; g < set.plan.size(); ++g)
+    if (!index_of.emplace(set.plan.key(g), g).second)
+      throw InputError(first.path, "/header",
+                       "names run " + set.plan.key(g).first + " / " + set.plan.key(g).second + " twice");
+  set.runs.assign(set.plan.size(), {});
+  set.where.assign(set.plan.size(), {});
+  for (const ResultsFile& p : set.parts)
     for (const ResultsLine& run : p.runs) {
       const RunKey key{run.record.instance, run.record.method};
       const std::string at = "/line/" + std::to_string(run.line);
       const auto it = index_of.find(key);
       if (it == index_of.end())
         throw InputError(p.path, at, "run " + key.first + " / " + key.second + " is not in the sweep's header");
-      if (plan.shard_of(it->second) != p.header->shard.index)
+      if (set.plan.shard_of(it->second) != p.header->shard.index)
         throw InputError(p.path, at, "run " + key.first + " / " + key.second + " belongs to shard " +
-                                         std::to_string(plan.shard_of(it->second)));
-      if (!runs[it->second].empty())
-        throw InputError(p.path, at, "run " + key.first + " / " + key.second + " is also in " + where[it->second]);
+                                         std::to_string(set.plan.shard_of(it->second)));
+      if (!set.runs[it->second].empty())
+        throw InputError(p.path, at, "run " + key.first + " / " + key.second + " is also in " + set.where[it->second]);
+      set.runs[it->second] = run.text;
+      set.where[it->second] = p.path;
+    }
+  return set;
+}
+
+}  // namespace
+
+std::vector<ShardState> check_shards(const std::vector<std::string>& inputs) {
+  const ShardSet set = read_shards(inputs, false);
+  std::vector<ShardState> states(static_cast<std::size_t>(set.count));
+  for (int i = 0; i < set.count; ++i) states[static_cast<std::size_t>(i)].index = i;
+  for (std::size_t g = 0; g < set.plan.size(); ++g) ++states[static_cast<std::size_t>(set.plan.shard_of(g))].expected;
+  for (const auto& [index, file] : set.by_index) {
+    ShardState& s = states[static_cast<std::size_t>(index)];
+    s.path = file->path;
+    s.unfinished = file->unfinished;
+    for (const ResultsLine& run : file->runs) {
+      ++s.done;
+      s.internal_errors += is_internal_error(run.record);
+    }
+  }
+  return states;
+}
+
+MergeSummary merge_results(const std::vector<std::string>& inputs, const std::string& out) {
+  if (inputs.empty()) throw InputError("duet merge", "", "needs at least one results file");
+  std::error_code ec;
+  if (std::filesystem::exists(out, ec)) throw InputError(out, "", "already exists; remove it or choose another --out");
+  const ShardSet set = read_shards(inputs, true);
+  const ResultsFile& first = set.parts.front();
+  for (int i = 0; i < set.count; ++i)
+    if (!set.by_index.count(i))
+      throw InputError(first.path, "/header/shard/count",
+                       "is " + std::to_string(set.count) + " but shard " + std::to_string(i) + "/" +
+                           std::to_string(set.count) + " is not among the " + std::to_string(set.parts.size()) +
+                           " files given");
+  MergeSummary summary;
+  for (const ResultsFile& p : set.parts)
+    for (const ResultsLine& run : p.runs) {
       if (is_internal_error(run.record))
-        throw InputError(p.path, at + "/failure", "is an internal error of duet: rerun that shard with --resume first");
-      runs[it->second] = run.text;
-      where[it->second] = p.path;
+        throw InputError(p.path, "/line/" + std::to_string(run.line) + "/failure",
+                         "is an internal error of duet: rerun that shard with --resume first");
       if (!run.record.success) ++summary.failures;
     }
-  for (std::size_t g = 0; g < runs.size(); ++g)
-    if (runs[g].empty()) {
-      const ResultsFile& p = *by_index.at(plan.shard_of(g));
-      throw InputError(p.path, "", "misses run " + plan.key(g).first + " / " + plan.key(g).second +
+  for (std::size_t g = 0; g < set.runs.size(); ++g)
+    if (set.runs[g].empty()) {
+      const ResultsFile& p = *set.by_index.at(set.plan.shard_of(g));
+      throw InputError(p.path, "", "misses run " + set.plan.key(g).first + " / " + set.plan.key(g).second +
                                        ": finish that shard with --resume first");
     }
-
+  const ResultsFile& zero = *set.by_index.at(0);
   ResultsHeader merged = *zero.header;
   merged.shard = Shard{};
   std::string text = nlohmann::json{{"format", kResultsFormat}, {"header", results_header_to_json(merged)}}.dump() + "\n";
-  for (const std::string& line : runs) text += line + "\n";
+  for (const std::string& line : set.runs) text += line + "\n";
   write_file_atomic(out, text);
-  summary.files = static_cast<int>(parts.size());
-  summary.runs = static_cast<int>(runs.size());
+  summary.files = static_cast<int>(set.parts.size());
+  summary.runs = static_cast<int>(set.runs.size());
   return summary;
 }
 

@@ -20,4 +20,21 @@ struct MergeSummary {
 /// then writes `out` atomically.  `out` must not exist yet.
 MergeSummary merge_results(const std::vector<std::string>& inputs, const std::string& out);
 
+/// Where one shard of a sweep stands (duet merge --check).
+struct ShardState {
+  int index = 0;
+  std::string path;            // empty: no file given for it
+  int expected = 0;            // runs the shard must hold
+  int done = 0;                // runs it holds, internal errors included
+  int internal_errors = 0;     // runs to redo (resume reruns them)
+  bool unfinished = false;     // the file ends in a line a kill cut off
+  bool complete() const { return !path.empty() && done == expected && internal_errors == 0 && !unfinished; }
+};
+
+/// The state of every shard of the sweep the files belong to, writing
+/// nothing.  Files of different sweeps, a repeated shard or a run in the
+/// wrong shard are InputErrors, as for merge_results; missing shards and
+/// unfinished files are states.
+std::vector<ShardState> check_shards(const std::vector<std::string>& inputs);
+
 }  // namespace duet

@@ -20,8 +20,16 @@ Shard parse_shard(const std::string& text) {
 
 RunKey SweepPlan::key(std::size_t index) const { return {instances[instance_of(index)], methods[method_of(index)]}; }
 
+// Round-robin over the runs, instance by instance, with each instance's
+// methods rotated by its index: run (i, m) takes place i M + (m + i) mod M
+// in the deal.  Every instance's M places are a permutation of its M
+// indices, so the counts per shard are the round robin's (they differ by at
+// most one), and with n = M shards method m of instance i goes to shard
+// (m + i) mod n: every shard holds every method, not one each.
 int SweepPlan::shard_of(std::size_t index) const {
-  return static_cast<int>(index % static_cast<std::size_t>(shard.count));
+  const std::size_t m = methods.size(), i = instance_of(index);
+  const std::size_t place = i * m + (method_of(index) + i) % m;
+  return static_cast<int>(place % static_cast<std::size_t>(shard.count));
 }
 
 std::vector<std::size_t> SweepPlan::slice() const {

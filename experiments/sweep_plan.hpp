@@ -11,7 +11,7 @@
 
 namespace duet {
 
-/// --shard i/n: the runs whose canonical index is i modulo n.
+/// --shard i/n: the i-th of n slices of a sweep, dealt as SweepPlan::shard_of says.
 struct Shard {
   int index = 0, count = 1;
   friend bool operator==(const Shard&, const Shard&) = default;
@@ -31,7 +31,7 @@ struct SweepPlan {
   RunKey key(std::size_t index) const;  // the run at a canonical index
   std::size_t instance_of(std::size_t index) const { return index / methods.size(); }
   std::size_t method_of(std::size_t index) const { return index % methods.size(); }
-  int shard_of(std::size_t index) const;  // the shard that runs it
+  int shard_of(std::size_t index) const;  // the shard that runs it: round robin, each instance's methods rotated
   /// This shard's canonical indices, in order.
   std::vector<std::size_t> slice() const;
 };

@@ -542,6 +542,40 @@ TEST_F(Cli, MergeRefusesWhatIsNotOneWholeSweep) {
   EXPECT_NE(r.err.find("already exists"), std::string::npos) << r.err;
 }
 
+// merge --check (issue 16): one line per shard saying what it holds, exit 0
+// only when merge would succeed, 1 while shards are missing or unfinished,
+// and never a file written; files of another sweep are still bad input.
+TEST_F(Cli, MergeCheckSaysWhichShardsAreMissingOrUnfinished) {
+  generate("i.json", 12, 5);
+  generate("j.json", 12, 5, 2);
+  for (int k = 0; k < 4; ++k)
+    ASSERT_EQ(duet("run --instances i.json --motion none --shard " + std::to_string(k) + "/4 --out s" +
+                   std::to_string(k) + ".jsonl").status, 0);
+  ASSERT_EQ(duet("run --instances j.json --motion none --shard 1/4 --out t1.jsonl").status, 0);
+  const std::string s2 = slurp(path("s2.jsonl"));
+  write("s2.jsonl", s2.substr(0, s2.size() - 20));  // killed while writing its last record
+  const std::set<std::string> before = listing();
+  Result r = duet("merge --check s0.jsonl s2.jsonl s1.jsonl");
+  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_NE(r.out.find("shard 0/4: s0.jsonl: 5 of 5 runs: complete"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("shard 2/4: s2.jsonl: 4 of 5 runs, the last line cut off: unfinished"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("shard 3/4: missing"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("incomplete: shards 2, 3 of 4"), std::string::npos) << r.out;
+  EXPECT_EQ(listing(), before);
+  // Resumed and complete: exit 0, and merge then succeeds.
+  ASSERT_EQ(duet("run --instances i.json --motion none --shard 2/4 --resume --out s2.jsonl").status, 0);
+  r = duet("merge --check s0.jsonl s1.jsonl s2.jsonl s3.jsonl");
+  EXPECT_EQ(r.status, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("all 4 shards complete"), std::string::npos) << r.out;
+  ASSERT_EQ(duet("merge --out merged.jsonl s0.jsonl s1.jsonl s2.jsonl s3.jsonl").status, 0);
+  // Bad input stays bad input.
+  expect_bad("merge --check s0.jsonl t1.jsonl", "t1.jsonl: /header/");
+  expect_bad("merge --check s0.jsonl s0.jsonl", "s0.jsonl: /header/shard/index");
+  expect_bad("merge --check --out x.jsonl s0.jsonl", "--out");
+  expect_bad("merge s0.jsonl", "--out");
+  EXPECT_FALSE(fs::exists(path("x.jsonl")));
+}
+
 // Results headers carry the commit that was built (read at build time, not
 // at configure time), with a digest of the diff when the tree is dirty.
 TEST_F(Cli, VersionNamesTheCommitBuilt) {
