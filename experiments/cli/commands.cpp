@@ -15,6 +15,7 @@ const std::vector<Command>& commands() {
       {"merge", "join the results files of a sharded sweep into one", declare_merge},
       {"show", "draw an instance, its T-graphs, plans and an allocation as SVG", declare_show},
       {"view", "one run as a self-contained 3-D page with a timeline (HTML, works offline)", declare_view},
+      {"report", "tables, paired statistics, the claim check and figures of results files (analysis/report.py)", declare_report},
       {"reproduce", "the paper protocol end to end (DESIGN §10)", declare_reproduce},
       {"study", "a regime study: scene keys x N x methods, then the regime report (DESIGN §14)", declare_study},
       {"durations", "fit or check MAKESPAN's duration model on timed runs", declare_durations},

@@ -576,6 +576,23 @@ TEST_F(Cli, MergeCheckSaysWhichShardsAreMissingOrUnfinished) {
   EXPECT_FALSE(fs::exists(path("x.jsonl")));
 }
 
+// duet report (issue 16): the analysis from the tool, wherever it runs (the
+// installed copy of analysis/ beside the binary, else the source tree); a
+// file that cannot be read is one line and exit 2.
+TEST_F(Cli, ReportRunsTheAnalysisOnResultsFiles) {
+  generate("i.json", 12, 3);
+  ASSERT_EQ(duet("run --instances i.json --motion none --out r.jsonl").status, 0);
+  const Result r = duet("report --out rep r.jsonl");
+  ASSERT_EQ(r.status, 0) << r.err;
+  for (const char* f : {"report.md", "table1.md", "statistics.json"}) EXPECT_TRUE(fs::exists(path("rep") / f)) << f;
+  expect_bad("report --out rep2 missing.jsonl", "missing.jsonl: (document): is not a results file that can be read", "rep2");
+  write("bad.jsonl", "{\"format\": \"duet.other/1\"}\n");
+  const Result bad = duet("report --out rep3 bad.jsonl");
+  EXPECT_EQ(bad.status, 2) << bad.err;
+  EXPECT_NE(bad.err.find("bad.jsonl"), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(path("rep3") / "report.md"));
+}
+
 // Results headers carry the commit that was built (read at build time, not
 // at configure time), with a digest of the diff when the tree is dirty.
 TEST_F(Cli, VersionNamesTheCommitBuilt) {
