@@ -36,3 +36,14 @@ foreach(f table1.md table2.md statistics.md claim.md fig7.png fig8.svg report.md
     message(FATAL_ERROR "the installed duet reproduce did not write ${f}")
   endif()
 endforeach()
+# The installed duet report, run from a folder that is neither the source nor
+# the build tree (issue 16: a Slurm job's working folder), on those results.
+file(MAKE_DIRECTORY "${WORK}/elsewhere")
+execute_process(COMMAND "${prefix}/bin/duet" report --out report "${WORK}/reproduction/results-n12.jsonl"
+                WORKING_DIRECTORY "${WORK}/elsewhere" RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_QUIET)
+if(NOT rc EQUAL 0 OR NOT err MATCHES "${prefix}/share/duet/analysis/report.py")
+  message(FATAL_ERROR "the installed duet report failed or did not use the installed analysis: ${err}")
+endif()
+if(NOT EXISTS "${WORK}/elsewhere/report/report.md")
+  message(FATAL_ERROR "the installed duet report did not write report.md")
+endif()
