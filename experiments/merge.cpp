@@ -103,7 +103,6 @@ std::vector<ShardState> check_shards(const std::vector<std::string>& inputs) {
 }
 
 MergeSummary merge_results(const std::vector<std::string>& inputs, const std::string& out) {
-  if (inputs.empty()) throw InputError("duet merge", "", "needs at least one results file");
   std::error_code ec;
   if (std::filesystem::exists(out, ec)) throw InputError(out, "", "already exists; remove it or choose another --out");
   const ShardSet set = read_shards(inputs, true);

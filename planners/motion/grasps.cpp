@@ -49,9 +49,9 @@ Eigen::Isometry3d raised(const Eigen::Isometry3d& pose, double dz) {
   return t;
 }
 
-Eigen::Isometry3d standby_pose(const Scene& scene, int robot) {
+Eigen::Isometry3d standby_pose(const Scene& scene, int robot, bool flip) {
   const RobotSetup& r = scene.robot(robot);
-  return horizontal_pose({r.node.x, r.node.y, scene.standby_height}, Vec2{0.0, 1.0});
+  return horizontal_pose({r.node.x, r.node.y, scene.standby_height}, Vec2{0.0, 1.0}, 0.0, flip);
 }
 
 }  // namespace duet

@@ -43,7 +43,8 @@ std::vector<Eigen::Isometry3d> place_candidates(const Scene& scene, int robot, c
 /// A pose moved straight up by `dz`.
 Eigen::Isometry3d raised(const Eigen::Isometry3d& pose, double dz);
 
-/// The standby pose of a robot: above its robot node at grasp height, facing into the shelf.
-Eigen::Isometry3d standby_pose(const Scene& scene, int robot);
+/// The standby pose of a robot: above its robot node at grasp height, facing into the shelf;
+/// `flip`: with the hand's other roll (a carrying standby after such a grasp).
+Eigen::Isometry3d standby_pose(const Scene& scene, int robot, bool flip = false);
 
 }  // namespace duet

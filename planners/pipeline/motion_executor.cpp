@@ -299,10 +299,7 @@ class StepPlanner {
                                               const std::vector<Exemption>& exempt) const {
     const JointVector& standby = scene_.robot(robot).standby;
     if (!scene_.carried_tilt_max_deg || !flipped_grasp) return standby;
-    const Eigen::Isometry3d unflipped = standby_pose(scene_, robot);
-    const Eigen::Vector3d approach = unflipped.linear().col(2);
-    const Eigen::Isometry3d pose = horizontal_pose(unflipped.translation(), Vec2{approach.x(), approach.y()}, 0.0, true);
-    return search(robot, {pose}, standby, placed, exempt, false).q;
+    return search(robot, {standby_pose(scene_, robot, true)}, standby, placed, exempt, false).q;
   }
 
   // The nearest IK solution for any of `poses` that is clear of the placed

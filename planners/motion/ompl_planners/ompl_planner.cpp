@@ -120,13 +120,17 @@ std::vector<std::vector<double>> partial_shortcuts(std::vector<std::vector<doubl
     for (std::size_t j = 0; j < p.size(); ++j) p[j] = path[segment][j] + f * (path[segment + 1][j] - path[segment][j]);
     return p;
   };
-  for (int it = 0; it < iterations && path.size() > 2; ++it) {
-    std::vector<double> cumulative{0.0};
+  std::vector<double> cumulative;  // joint-space length up to each waypoint, remade when the path changes
+  const auto measure = [&] {
+    cumulative.assign(1, 0.0);
     for (std::size_t i = 0; i + 1 < path.size(); ++i) {
       double d2 = 0.0;
       for (std::size_t j = 0; j < path[i].size(); ++j) d2 += (path[i + 1][j] - path[i][j]) * (path[i + 1][j] - path[i][j]);
       cumulative.push_back(cumulative.back() + std::sqrt(d2));
     }
+  };
+  measure();
+  for (int it = 0; it < iterations && path.size() > 2; ++it) {
     double a = rng.uniform01() * cumulative.back(), b = rng.uniform01() * cumulative.back();
     if (a > b) std::swap(a, b);
     std::size_t i = 0, j = 0;
@@ -138,6 +142,7 @@ std::vector<std::vector<double>> partial_shortcuts(std::vector<std::vector<doubl
     shorter.push_back(pb);
     shorter.insert(shorter.end(), path.begin() + static_cast<std::ptrdiff_t>(j) + 1, path.end());
     path = std::move(shorter);
+    measure();
   }
   return path;
 }
