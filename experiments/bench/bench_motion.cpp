@@ -74,10 +74,13 @@ void BM_CollisionCheckBothArms(benchmark::State& state) {
       for (double& v : a.q) v += (rng.uniform01() - 0.5) * 0.8;
     if (world.valid(p)) configs.push_back(p);
   }
+  // Arg 0: the checker before issue 14 (contact()), 1: the fast check.
+  CollisionWorld::use_reference_checks(state.range(0) == 0);
   std::size_t i = 0;
   for (auto _ : state) benchmark::DoNotOptimize(world.valid(configs[i++ % configs.size()]));
+  CollisionWorld::use_reference_checks(false);
 }
-BENCHMARK(BM_CollisionCheckBothArms)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_CollisionCheckBothArms)->ArgName("fast")->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 // IK for one grasp (DESIGN §11): the complete closed-form sweep and the
 // collision checks until the nearest collision-free solution, per pick problem.

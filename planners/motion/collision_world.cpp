@@ -10,8 +10,10 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <numbers>
+#include <stdexcept>
 
 #include "core/panda.hpp"
 
@@ -37,6 +39,7 @@ struct Piece {
   Eigen::Vector3d a, b;         // segment in the link frame
   double radius = 0.0, radius_env = 0.0;
   mutable Eigen::Vector3d wa, wb;  // segment in the world, set by each check
+  double cube_env = 0.0, cube_raw = 0.0;  // FCL's aabb_radius of env and raw (see cube())
   std::unique_ptr<Object3> env; // inflated, for the environment and the other arm
   std::unique_ptr<Object3> raw; // uninflated, for self-collision
   Tag tag;
@@ -179,6 +182,48 @@ bool collide_callback(Object3* o1, Object3* o2, void* data) {
   return false;
 }
 
+// The box FCL 0.7 gives an object at pose t (CollisionObject::computeAABB),
+// for a geometry whose local box is centred at its origin: a cube of half
+// side aabb_radius about the origin when t rotates, the local box moved when
+// it does not.  Reproduced, not approximated, so that the fast check tests
+// exactly the pairs FCL's broad phase passes to the narrow phase.
+fcl::AABBd cube(const Eigen::Isometry3d& t, const fcl::CollisionGeometryd& g) {
+  fcl::AABBd box;
+  if (t.linear().isIdentity()) {
+    box = fcl::translate(g.aabb_local, Eigen::Vector3d(t.translation()));
+  } else {
+    const Eigen::Vector3d centre = t * g.aabb_center, delta = Eigen::Vector3d::Constant(g.aabb_radius);
+    box.min_ = centre - delta;
+    box.max_ = centre + delta;
+  }
+  return box;
+}
+
+// An obstacle of the environment as the fast check sees it: FCL's box of it
+// (the one its dynamic tree holds) and the object for the narrow phase.
+struct Obstacle {
+  fcl::AABBd box;
+  Object3* object = nullptr;
+  const Tag* tag = nullptr;
+};
+
+constexpr std::size_t kPieces = 16;  // at most, per arm
+
+// FCL's AABB::overlap (closed intervals), here so that it inlines.
+inline bool overlap(const fcl::AABBd& a, const fcl::AABBd& b) {
+  return !(a.min_.x() > b.max_.x() || a.min_.y() > b.max_.y() || a.min_.z() > b.max_.z() || a.max_.x() < b.min_.x() ||
+           a.max_.y() < b.min_.y() || a.max_.z() < b.min_.z());
+}
+
+// Whether spheres bounding two capsules (segment half-length plus radius)
+// are apart by more than any rounding: then the closed-form test says apart
+// too, and needs not run.
+bool spheres_apart(const Eigen::Vector3d& a0, const Eigen::Vector3d& a1, double ra, const Eigen::Vector3d& b0,
+                   const Eigen::Vector3d& b1, double rb) {
+  const double reach = ((a1 - a0).norm() + (b1 - b0).norm()) / 2 + ra + rb + 1e-9;
+  return ((a0 + a1) - (b0 + b1)).squaredNorm() / 4 > reach * reach;
+}
+
 }  // namespace
 
 struct CollisionWorld::Impl {
@@ -199,6 +244,43 @@ struct CollisionWorld::Impl {
   std::vector<std::pair<int, int>> self_pairs;     // piece indices checked for self-collision
   std::vector<Tag> shelf_tags;
   double min_upright_cos = -2.0;  // cos of carried_tilt_max_deg; below -1: no bound
+  std::vector<Obstacle> obstacles;  // what env holds, in the fast check's form
+  std::uint64_t version = 0;        // counts changes of the world (objects removed, grasped, released)
+
+  // One arm placed by the fast check, with what depends on it alone; kept
+  // while the arm's configuration and the world stay the same.
+  struct ArmState {
+    bool known = false;
+    std::uint64_t version = 0;
+    JointVector q{};
+    std::array<Eigen::Isometry3d, 11> world;  // panda::link_frames in the world
+    std::array<fcl::AABBd, kPieces> box;     // FCL's box of each piece's inflated geometry
+    std::array<char, kPieces> posed{};       // its FCL objects hold this pose
+    fcl::AABBd arm_box;                      // of the pieces and the carried object
+    bool carries = false, tilted = false;
+    Object3* carried = nullptr;              // its FCL object, at its pose
+    fcl::AABBd carried_box;
+    int self = -1, env = -1;                 // unknown, free, touching
+    std::vector<Exemption> env_exempt;       // the exemptions env was found with
+  };
+  mutable PerRobot<ArmState> arm_state;  // by robot
+
+  ArmState& place(int robot, const JointVector& q) const;
+  const Object3* posed(int robot, ArmState& st, std::size_t piece) const;
+  bool self_touch(int robot, ArmState& st, const Query& query) const;
+  bool env_touch(int robot, ArmState& st, const Query& query) const;
+  void changed() {
+    ++version;
+    list_obstacles();
+  }
+
+  // The obstacles as env holds them: the shelf, then the objects in it.
+  void list_obstacles() {
+    obstacles.clear();
+    for (std::size_t i = 0; i < shelf.size(); ++i) obstacles.push_back({shelf[i]->getAABB(), shelf[i].get(), &shelf_tags[i]});
+    for (std::size_t i = 0; i < objects.size(); ++i)
+      if (in_manager[i]) obstacles.push_back({objects[i]->getAABB(), objects[i].get(), &object_tags[i]});
+  }
 
   Eigen::Isometry3d tcp(int robot, const JointVector& q) const {
     return bases[robot] * panda::tcp_pose(q.data());
@@ -268,6 +350,7 @@ CollisionWorld::CollisionWorld(const Scene& scene, const Instance& instance, Col
     w.carried_geometry.push_back(std::move(carried));
   }
   w.env->setup();
+  w.list_obstacles();
 
   // The arms.
   for (const RobotSetup& r : scene.robots) {
@@ -303,12 +386,17 @@ CollisionWorld::CollisionWorld(const Scene& scene, const Instance& instance, Col
       p.raw = std::make_unique<Object3>(std::make_shared<fcl::Boxd>(b.size));
       pieces.push_back(std::move(p));
     }
+    if (pieces.size() > kPieces)
+      throw std::logic_error("CollisionWorld: more arm pieces than the fast check holds");
     w.arms.push_back(std::move(pieces));
+    w.arm_state.push_back({});
   }
   for (auto& pieces : w.arms)
     for (Piece& p : pieces) {
       p.env->setUserData(&p.tag);
       p.raw->setUserData(&p.tag);
+      p.cube_env = p.env->collisionGeometry()->aabb_radius;
+      p.cube_raw = p.raw->collisionGeometry()->aabb_radius;
     }
   // Self-collision pairs: bodies at least three links apart.  As in MoveIt's
   // Panda SRDF, nearer pairs are not checked: the coarse capsules of links one
@@ -335,7 +423,10 @@ void CollisionWorld::remove_objects(const ObjectSet& objects) {
       w.in_manager[i] = 0;
       changed = true;
     }
-  if (changed) w.env->update();
+  if (changed) {
+    w.env->update();
+    w.changed();
+  }
 }
 
 void CollisionWorld::grasp(int robot, int object, const JointVector& q) {
@@ -348,6 +439,7 @@ void CollisionWorld::grasp(int robot, int object, const JointVector& q) {
     w.env->unregisterObject(w.objects[i].get());
     w.in_manager[i] = 0;
     w.env->update();
+    w.changed();
   }
 }
 
@@ -364,6 +456,7 @@ void CollisionWorld::release(int robot, const JointVector& q) {
   w.env->registerObject(w.objects[i].get());
   w.in_manager[i] = 1;
   w.env->update();
+  w.changed();
 }
 
 Eigen::Isometry3d CollisionWorld::object_pose(int object) const {
@@ -380,12 +473,214 @@ double CollisionWorld::carried_upright_cos(int robot, const JointVector& q) cons
   return (w.tcp(robot, q).linear() * w.grasp[robot].linear().col(2)).z();
 }
 
+namespace {
+std::atomic<bool> reference_checks{false};
+}  // namespace
+
+void CollisionWorld::use_reference_checks(bool on) { reference_checks = on; }
+
+// The fast check (issue 14): the same geometry, the same closed-form capsule
+// test and the same FCL narrow-phase calls on the same pairs as contact(),
+// so the same answer; but FCL's boxes are reproduced from the pieces'
+// positions alone, the dynamic tree is replaced by a list filtered by the
+// box of each whole arm, no FCL object is moved unless a narrow-phase call
+// needs it, what depends on one arm alone is kept while its configuration
+// repeats (an arm that does not move in a query), and no diagnostic is built.
 bool CollisionWorld::valid(std::span<const ArmPose> arms, std::span<const Exemption> exempt) const {
-  return !contact(arms, exempt);
+  constexpr std::size_t kArms = 8;
+  if (reference_checks.load(std::memory_order_relaxed) || arms.size() > kArms) return !contact(arms, exempt);
+  const Impl& w = *impl_;
+  Query query;
+  query.exempt = exempt;
+  const auto narrow = [&](const Object3* a, const Object3* b) {
+    fcl::CollisionResultd result;
+    return fcl::collide(a, b, query.request, result) > 0;
+  };
+  std::array<Impl::ArmState*, kArms> state{};
+  for (std::size_t k = 0; k < arms.size(); ++k) {
+    state[k] = &w.place(arms[k].robot, arms[k].q);
+    if (state[k]->tilted) return false;
+  }
+  // Self-collision: raw capsules of non-adjacent links.
+  for (std::size_t k = 0; k < arms.size(); ++k) {
+    Impl::ArmState& st = *state[k];
+    if (st.self < 0) st.self = w.self_touch(arms[k].robot, st, query) ? 1 : 0;
+    if (st.self) return false;
+  }
+  // Arm against arm.
+  for (std::size_t x = 0; x < arms.size(); ++x)
+    for (std::size_t y = x + 1; y < arms.size(); ++y) {
+      Impl::ArmState& sx = *state[x];
+      Impl::ArmState& sy = *state[y];
+      if (!overlap(sx.arm_box, sy.arm_box)) continue;
+      const int rx = arms[x].robot, ry = arms[y].robot;
+      const auto& px = w.arms[rx];
+      const auto& py = w.arms[ry];
+      for (std::size_t i = 0; i < px.size(); ++i) {
+        if (!overlap(sx.box[i], sy.arm_box)) continue;
+        const Piece& a = px[i];
+        for (std::size_t j = 0; j < py.size(); ++j) {
+          if (!overlap(sx.box[i], sy.box[j])) continue;
+          const Piece& b = py[j];
+          const bool touch = a.capsule && b.capsule ? capsules_touch(a, a.radius_env, b, b.radius_env)
+                                                    : narrow(w.posed(rx, sx, i), w.posed(ry, sy, j));
+          if (touch) return false;
+        }
+      }
+    }
+  // The environment: what each arm and its carried object touch.
+  for (std::size_t k = 0; k < arms.size(); ++k) {
+    Impl::ArmState& st = *state[k];
+    if (st.env < 0 || !std::equal(exempt.begin(), exempt.end(), st.env_exempt.begin(), st.env_exempt.end(),
+                                  [](const Exemption& a, const Exemption& b) {
+                                    return a.robot == b.robot && a.object == b.object;
+                                  })) {
+      st.env = w.env_touch(arms[k].robot, st, query) ? 1 : 0;
+      st.env_exempt.assign(exempt.begin(), exempt.end());
+    }
+    if (st.env) return false;
+  }
+  // Carried objects against the arms (their own hand aside).
+  for (std::size_t c = 0; c < arms.size(); ++c) {
+    const Impl::ArmState& carrier = *state[c];
+    if (!carrier.carries) continue;
+    const Object3* obj = carrier.carried;
+    const Tag& tag = *static_cast<const Tag*>(obj->getUserData());
+    for (std::size_t k = 0; k < arms.size(); ++k) {
+      Impl::ArmState& st = *state[k];
+      if (!overlap(st.arm_box, carrier.carried_box)) continue;
+      const auto& pieces = w.arms[arms[k].robot];
+      for (std::size_t i = 0; i < pieces.size(); ++i)
+        if (overlap(st.box[i], carrier.carried_box) && !allowed_contact(pieces[i].tag, tag, query) &&
+            narrow(w.posed(arms[k].robot, st, i), obj))
+          return false;
+    }
+  }
+  return true;
+}
+
+CollisionWorld::Impl::ArmState& CollisionWorld::Impl::place(int robot, const JointVector& q) const {
+  ArmState& st = arm_state[robot];
+  if (st.known && st.version == version && st.q == q) return st;
+  st.known = true;
+  st.version = version;
+  st.q = q;
+  st.posed.fill(0);
+  st.carries = st.tilted = false;
+  st.carried = nullptr;
+  st.self = st.env = -1;
+  const auto frames = panda::link_frames(q.data());
+  for (std::size_t l = 0; l < frames.size(); ++l) st.world[l] = bases[robot] * frames[l];
+  const std::vector<Piece>& pieces = arms[robot];
+  for (std::size_t i = 0; i < pieces.size(); ++i) {
+    const Piece& p = pieces[i];
+    const Eigen::Isometry3d& link = st.world[static_cast<std::size_t>(p.link)];
+    // FCL's box of the piece at pose link * p.local: about that pose's origin.
+    const Eigen::Vector3d centre = link * p.local.translation();
+    st.box[i] = fcl::AABBd(centre - Eigen::Vector3d::Constant(p.cube_env), centre + Eigen::Vector3d::Constant(p.cube_env));
+    if (p.capsule) {
+      p.wa = link * p.a;
+      p.wb = link * p.b;
+    }
+    st.arm_box = i == 0 ? st.box[i] : st.arm_box + st.box[i];
+  }
+  const int object = carried[robot];
+  if (object >= 0) {
+    Object3* obj = carried_geometry[static_cast<std::size_t>(object)].get();
+    const Eigen::Isometry3d pose = bases[robot] * frames[10] * grasp[robot];
+    st.tilted = pose.linear()(2, 2) < min_upright_cos;
+    obj->setTransform(pose);
+    st.carries = true;
+    st.carried = obj;
+    st.carried_box = cube(pose, *obj->collisionGeometry());
+    st.arm_box += st.carried_box;
+  }
+  return st;
+}
+
+const Object3* CollisionWorld::Impl::posed(int robot, ArmState& st, std::size_t i) const {
+  const Piece& p = arms[robot][i];
+  if (!st.posed[i]) {
+    const Eigen::Isometry3d pose = st.world[static_cast<std::size_t>(p.link)] * p.local;
+    p.env->setTransform(pose);
+    if (!p.capsule) p.raw->setTransform(pose);
+    st.posed[i] = 1;
+  }
+  return p.env.get();
+}
+
+bool CollisionWorld::Impl::self_touch(int robot, ArmState& st, const Query& query) const {
+  const auto& pieces = arms[robot];
+  for (const auto& [i, j] : self_pairs) {
+    const auto ui = static_cast<std::size_t>(i), uj = static_cast<std::size_t>(j);
+    const Piece& pi = pieces[ui];
+    const Piece& pj = pieces[uj];
+    if (pi.capsule && pj.capsule) {
+      if (!spheres_apart(pi.wa, pi.wb, pi.radius, pj.wa, pj.wb, pj.radius) && capsules_touch(pi, pi.radius, pj, pj.radius))
+        return true;
+      continue;
+    }
+    // A capsule (inflated, as contact() has it) against a finger box (raw).
+    const auto box_of = [&](const Piece& p, std::size_t k) {
+      if (p.capsule) return st.box[k];
+      const Eigen::Vector3d centre = st.world[static_cast<std::size_t>(p.link)] * p.local.translation();
+      return fcl::AABBd(centre - Eigen::Vector3d::Constant(p.cube_raw), centre + Eigen::Vector3d::Constant(p.cube_raw));
+    };
+    if (!overlap(box_of(pi, ui), box_of(pj, uj))) continue;
+    posed(robot, st, ui);
+    posed(robot, st, uj);
+    fcl::CollisionResultd result;
+    if (fcl::collide(pi.capsule ? pi.env.get() : pi.raw.get(), pj.capsule ? pj.env.get() : pj.raw.get(), query.request,
+                     result) > 0)
+      return true;
+  }
+  return false;
+}
+
+bool CollisionWorld::Impl::env_touch(int robot, ArmState& st, const Query& query) const {
+  std::array<const Obstacle*, 64> near{};
+  std::size_t count = 0;
+  bool all = true;
+  for (const Obstacle& o : obstacles)
+    if (overlap(o.box, st.arm_box)) {
+      if (count == near.size()) {
+        all = false;
+        break;
+      }
+      near[count++] = &o;
+    }
+  const auto& pieces = arms[robot];
+  const auto test = [&](const Obstacle& o, const fcl::AABBd& box, const Tag& tag, auto&& object) {
+    if (!overlap(o.box, box) || allowed_contact(*o.tag, tag, query)) return false;
+    fcl::CollisionResultd result;
+    return fcl::collide(o.object, object(), query.request, result) > 0;
+  };
+  const auto each_near = [&](auto&& f) {
+    if (all) {
+      for (std::size_t n = 0; n < count; ++n)
+        if (f(*near[n])) return true;
+      return false;
+    }
+    for (const Obstacle& o : obstacles)
+      if (f(o)) return true;
+    return false;
+  };
+  for (std::size_t i = 0; i < pieces.size(); ++i)
+    if (each_near([&](const Obstacle& o) { return test(o, st.box[i], pieces[i].tag, [&] { return posed(robot, st, i); }); }))
+      return true;
+  if (st.carries) {
+    const Object3* obj = st.carried;
+    const Tag& tag = *static_cast<const Tag*>(obj->getUserData());
+    if (each_near([&](const Obstacle& o) { return test(o, st.carried_box, tag, [&] { return obj; }); })) return true;
+  }
+  return false;
 }
 
 Contact CollisionWorld::contact(std::span<const ArmPose> arms, std::span<const Exemption> exempt) const {
   const Impl& w = *impl_;
+  // This check moves the FCL objects and the pieces' segments: the fast
+  // check's placements are stale after it.
+  for (Impl::ArmState& st : w.arm_state) st.known = false;
   const int robot = arms.empty() ? 0 : arms.back().robot;
   Query query;
   query.exempt = exempt;

@@ -107,6 +107,10 @@ class CollisionWorld {
   const Scene& scene() const;
   const Instance& instance() const;
 
+  /// For benchmarks only: valid() runs through contact(), the checker as it
+  /// was before issue 14, so that both are timed in one run.  Same answers.
+  static void use_reference_checks(bool on);
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;

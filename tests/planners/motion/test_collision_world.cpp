@@ -4,10 +4,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iostream>
+#include <optional>
 
 #include "core/panda.hpp"
 #include "core/random.hpp"
+#include "core/sampler.hpp"
 #include "planners/motion/collision_world.hpp"
+#include "planners/motion/grasps.hpp"
+#include "planners/motion/ik.hpp"
 
 namespace duet {
 namespace {
@@ -243,6 +248,199 @@ TEST(CollisionWorld, ShelfWallsAreObstacles) {
   lean[1] = 1.2;
   const ArmPose b{1, lean};
   EXPECT_FALSE(world.valid(std::span(&b, 1)));
+}
+
+// Issue 14: valid() is the fast check, contact() the checker as it was; they
+// must agree on every configuration, at the boundary of contact too.
+// Configurations: IK solutions at grasp poses in the shelf and at the standby
+// (contact is near), perturbed at four scales, and points found by bisection
+// between a free and a colliding one (within 1e-9 rad of the boundary).
+// Worlds: with and without the tilt bound, objects carried, wider margins,
+// every kind of exemption, one arm and both in both orders.
+TEST(CollisionWorld, TheFastCheckAgreesWithTheReferenceCheck) {
+  struct Case {
+    const char* preset;
+    CollisionMargins margins;
+  };
+  const Case cases[] = {{"paper", {}}, {"paper-v2", {}}, {"paper-v2", {0.03, 0.02}}};
+  std::size_t compared = 0, tries = 0, free = 0, boundary = 0, carried_cases = 0, releases = 0;
+  RandomStream rng(14);
+  const auto gauss = [&] {  // Box-Muller, enough for perturbations
+    const double u = std::max(rng.uniform01(), 1e-300), v = rng.uniform01();
+    return std::sqrt(-2 * std::log(u)) * std::cos(2 * M_PI * v);
+  };
+  for (const Case& c : cases) {
+    const Scene scene = *scene_preset(c.preset);
+    const Instance instance = generate_instances(scene, 20, 1, 7).instances.front();
+    const IkSolver ik(scene);
+    // Seeds: IK solutions at the grasp poses of the front objects and at the standby.
+    // Half the seeds from each list, so that free and colliding tries both are common.
+    PerRobot<std::vector<JointVector>> at_grasps, at_standby;
+    PerRobot<std::vector<int>> grasped;  // the object of each grasp seed
+    for (int robot = 1; robot <= 2; ++robot) {
+      at_grasps.push_back({});
+      at_standby.push_back({});
+      grasped.push_back({});
+      std::vector<int> of_pose;
+      const Eigen::Isometry3d standby[] = {standby_pose(scene, robot), standby_pose(scene, robot, true)};
+      for (const IkSolution& s : ik.solutions(robot, standby, kReady)) at_standby[robot].push_back(s.q);
+      std::vector<Eigen::Isometry3d> poses;
+      for (const Object& o : instance.objects) {
+        const Vec2 from{scene.robots[static_cast<std::size_t>(robot - 1)].base.x, 0.0};
+        for (const auto& g : grasp_candidates(scene, o, from)) {
+          poses.push_back(g);
+          of_pose.push_back(o.id);
+        }
+      }
+      for (const IkSolution& s : ik.solutions(robot, poses, kReady)) {
+        at_grasps[robot].push_back(s.q);
+        grasped[robot].push_back(of_pose[static_cast<std::size_t>(s.pose)]);
+      }
+      ASSERT_GT(at_standby[robot].size(), 10u);
+      ASSERT_GT(at_grasps[robot].size(), 20u);
+    }
+    for (int carry = 0; carry < 3; ++carry) {  // none; robot 1 carries; both carry
+      CollisionWorld world(scene, instance, c.margins);
+      // Each robot grasps an object at a grasp seed that is free with it in the hand.
+      std::optional<std::size_t> held2;
+      const auto grasp_one = [&](int robot) -> std::optional<std::size_t> {
+        for (std::size_t g = 0; g < at_grasps[robot].size(); ++g) {
+          const int o = grasped[robot][g];
+          if (world.carried_by(1) == o) continue;
+          world.grasp(robot, o, at_grasps[robot][g]);
+          const std::vector<ArmPose> at{{robot, at_grasps[robot][g]}};
+          const std::vector<Exemption> lift{{robot, Exemption::kSupport}};  // it stands on the floor still
+          if (world.valid(at, lift)) return g;
+          world.release(robot, at_grasps[robot][g]);
+        }
+        return std::nullopt;  // the widest margins leave none
+      };
+      if (carry >= 1) grasp_one(1);
+      if (carry >= 2) held2 = grasp_one(2);
+      carried_cases += carry > 0;
+      const auto pick = [&](int robot) {
+        const auto& list = rng.uniform01() < 0.5 ? at_standby[robot] : at_grasps[robot];
+        JointVector q = list[rng.uniform_index(list.size())];
+        const double scale = std::array{0.0, 0.01, 0.05, 0.2, 0.6}[rng.uniform_index(5)];
+        for (std::size_t j = 0; j < kJoints; ++j)
+          q[j] = std::clamp(q[j] + scale * gauss(), panda::kLower[j], panda::kUpper[j]);
+        return q;
+      };
+      // The fast answers are collected first and compared afterwards, since
+      // contact() invalidates what the fast check keeps between calls; the
+      // second arm often stays where it was, as a fixed arm does in a query.
+      struct Asked {
+        std::vector<ArmPose> arms;
+        std::vector<Exemption> exempt;
+        bool fast;
+      };
+      std::vector<Asked> asked;
+      // The still arm: often at a grasp, its hand around an object that an
+      // exemption may or may not allow.
+      JointVector still = pick(2);
+      int still_object = -1;
+      const auto move_still = [&] {
+        if (rng.uniform01() < 0.5) {
+          still = pick(2);
+          still_object = -1;
+        } else {
+          const std::size_t g = rng.uniform_index(at_grasps[2].size());
+          still = at_grasps[2][g];
+          still_object = grasped[2][g];
+        }
+      };
+      const auto compare_all = [&] {
+        for (const Asked& q : asked) {
+          const Contact slow = world.contact(q.arms, q.exempt);
+          ++compared;
+          EXPECT_EQ(q.fast, !slow) << c.preset << " carry " << carry << ": " << slow.text;
+        }
+        asked.clear();
+      };
+      for (int trial = 0; trial < 1500; ++trial) {
+        if (trial == 750 && carry == 0) {  // an object is taken out: the fast check must notice
+          compare_all();
+          for (std::size_t g = 0; g < at_grasps[2].size(); ++g) {
+            const std::vector<ArmPose> at{{2, at_grasps[2][g]}};
+            const int o = grasped[2][g];
+            if (!world.valid(at, 2, o) || world.valid(at, {})) continue;  // touches o alone
+            ObjectSet gone;
+            gone.insert(o);
+            world.remove_objects(gone);
+            EXPECT_TRUE(world.valid(at, {}));
+            ++releases;
+            break;
+          }
+        }
+        if (trial == 750 && carry >= 1) {  // the world changes: the fast check must notice
+          compare_all();
+          if (carry == 2 && held2) still = at_grasps[2][*held2];
+          const std::vector<ArmPose> at{{2, still}};
+          const std::vector<Exemption> lift{{2, Exemption::kSupport}};
+          const bool before = world.valid(at, lift);  // what the fast check keeps of robot 2 before the change
+          if (carry == 2 && held2) {
+            ++releases;
+            EXPECT_TRUE(before);
+            world.release(2, still);  // now an obstacle in robot 2's hand
+            EXPECT_FALSE(world.valid(at, lift));
+          } else if (world.carried_by(1) >= 0) {
+            world.release(1, at_grasps[1][1]);
+          }
+          asked.push_back({at, lift, world.valid(at, lift)});
+        }
+        if (rng.uniform01() < 0.3) move_still();
+        // Robot 1, robot 2, (1, 2), (2, 1), and robot 1 at its standby beside robot 2 still.
+        const int layout = static_cast<int>(rng.uniform_index(5));
+        std::vector<ArmPose> arms;
+        if (layout == 0 || layout == 2) arms.push_back({1, pick(1)});
+        if (layout == 4) arms.push_back({1, at_standby[1][rng.uniform_index(at_standby[1].size())]});
+        if (layout != 0) arms.push_back({2, layout == 1 ? pick(2) : still});
+        if (layout == 3) arms.push_back({1, pick(1)});
+        std::vector<Exemption> exempt;
+        switch (layout == 4 ? 1 : rng.uniform_index(4)) {
+          case 1:
+            exempt.push_back({arms.back().robot, arms.back().robot == 2 && still_object >= 0 && rng.uniform01() < 0.5
+                                                     ? still_object
+                                                     : static_cast<int>(rng.uniform_index(20))});
+            break;
+          case 2: exempt.push_back({arms.back().robot, Exemption::kSupport}); break;
+          case 3: exempt.push_back({1, 0}); exempt.push_back({2, Exemption::kSupport}); break;
+          default: break;
+        }
+        const auto ask = [&](const std::vector<ArmPose>& at) {
+          asked.push_back({at, exempt, world.valid(at, exempt)});
+          return asked.back().fast;
+        };
+        const bool ok = ask(arms);
+        ++tries;
+        free += ok;
+        // Bisection towards another configuration with the other answer; the
+        // still arm stays.
+        std::vector<ArmPose> other = arms;
+        for (ArmPose& a : other)
+          if (!(layout >= 2 && a.robot == 2)) a.q = layout == 4 ? at_standby[1][rng.uniform_index(at_standby[1].size())] : pick(a.robot);
+        if (ask(other) == ok) continue;
+        std::vector<ArmPose> mid = arms;
+        double t0 = 0, t1 = 1;
+        while (t1 - t0 > 1e-9) {
+          const double t = (t0 + t1) / 2;
+          for (std::size_t k = 0; k < mid.size(); ++k)
+            for (std::size_t j = 0; j < kJoints; ++j) mid[k].q[j] = arms[k].q[j] + t * (other[k].q[j] - arms[k].q[j]);
+          (ask(mid) == ok ? t0 : t1) = t;
+        }
+        ++boundary;
+      }
+      compare_all();
+    }
+  }
+  // The comparison sees both answers, and many boundaries.
+  EXPECT_GT(free, tries / 10);
+  EXPECT_LT(free, tries - tries / 10);
+  EXPECT_GT(boundary, 2000u);
+  EXPECT_EQ(carried_cases, 6u);
+  EXPECT_GE(releases, 4u);
+  std::cout << compared << " configurations compared, " << free << " of " << tries << " first tries free, " << boundary
+            << " boundaries bisected\n";
 }
 
 }  // namespace
