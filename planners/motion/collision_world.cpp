@@ -40,6 +40,8 @@ struct Piece {
   double radius = 0.0, radius_env = 0.0;
   mutable Eigen::Vector3d wa, wb;  // segment in the world, set by each check
   double cube_env = 0.0, cube_raw = 0.0;  // FCL's aabb_radius of env and raw (see cube())
+  double bound_env = 0.0, bound_raw = 0.0; // a box's half diagonal, inflated and raw (its Bound about its centre)
+  double reach = 0.0;                      // a capsule's half length plus its raw radius
   std::unique_ptr<Object3> env; // inflated, for the environment and the other arm
   std::unique_ptr<Object3> raw; // uninflated, for self-collision
   Tag tag;
@@ -201,26 +203,72 @@ fcl::AABBd cube(const Eigen::Isometry3d& t, const fcl::CollisionGeometryd& g) {
 
 // An obstacle of the environment as the fast check sees it: FCL's box of it
 // (the one its dynamic tree holds) and the object for the narrow phase.
-struct Obstacle {
-  fcl::AABBd box;
-  Object3* object = nullptr;
-  const Tag* tag = nullptr;
-};
-
 constexpr std::size_t kPieces = 16;  // at most, per arm
 
-// FCL's AABB::overlap (closed intervals), here so that it inlines.
-inline bool overlap(const fcl::AABBd& a, const fcl::AABBd& b) {
-  return !(a.min_.x() > b.max_.x() || a.min_.y() > b.max_.y() || a.min_.z() > b.max_.z() || a.max_.x() < b.min_.x() ||
-           a.max_.y() < b.min_.y() || a.max_.z() < b.min_.z());
+// An axis-aligned box with FCL's AABB::overlap (closed intervals), here so
+// that it inlines.
+struct Box {
+  Eigen::Vector3d lo = Eigen::Vector3d::Zero(), hi = Eigen::Vector3d::Zero();
+  static Box of(const fcl::AABBd& b) { return {b.min_, b.max_}; }
+  static Box about(const Eigen::Vector3d& centre, double half) {
+    return {centre.array() - half, centre.array() + half};
+  }
+  Box& operator+=(const Box& o) {
+    lo = lo.cwiseMin(o.lo);
+    hi = hi.cwiseMax(o.hi);
+    return *this;
+  }
+};
+
+inline bool overlap(const Box& a, const Box& b) {
+  return !(a.lo.x() > b.hi.x() || a.lo.y() > b.hi.y() || a.lo.z() > b.hi.z() || a.hi.x() < b.lo.x() ||
+           a.hi.y() < b.lo.y() || a.hi.z() < b.lo.z());
 }
 
-// Whether spheres bounding two capsules (segment half-length plus radius)
-// are apart by more than any rounding: then the closed-form test says apart
-// too, and needs not run.
-bool spheres_apart(const Eigen::Vector3d& a0, const Eigen::Vector3d& a1, double ra, const Eigen::Vector3d& b0,
-                   const Eigen::Vector3d& b1, double rb) {
-  const double reach = ((a1 - a0).norm() + (b1 - b0).norm()) / 2 + ra + rb + 1e-9;
+// A capsule that holds a shape (a segment and a radius, in the world): the
+// fast check's proof that two shapes are apart before FCL is asked.
+struct Bound {
+  Eigen::Vector3d a = Eigen::Vector3d::Zero(), b = Eigen::Vector3d::Zero();
+  double radius = 0.0;
+};
+
+// How far apart a bound must show two shapes before FCL is not asked: far
+// beyond FCL's own tolerance (libccd's 1e-6), so that FCL would say apart too.
+constexpr double kApart = 1e-5;  // m
+
+bool apart(const Bound& x, const Bound& y) {
+  const double d = x.radius + y.radius + kApart;
+  return segment_distance2(x.a, x.b, y.a, y.b) > d * d;
+}
+
+// Against a box that is its own FCL box (the shelf's slabs and the tables,
+// never rotated): the bound's box clear of it.
+bool apart(const Bound& x, const Box& box) {
+  const Eigen::Vector3d lo = x.a.cwiseMin(x.b).array() - (x.radius + kApart);
+  const Eigen::Vector3d hi = x.a.cwiseMax(x.b).array() + (x.radius + kApart);
+  return (lo.array() > box.hi.array()).any() || (hi.array() < box.lo.array()).any();
+}
+
+// An upright or tilted cylinder of radius r and height h at `pose`: within
+// r of its axis segment.
+Bound cylinder_bound(const Eigen::Isometry3d& pose, double r, double h) {
+  return {pose * Eigen::Vector3d(0, 0, -h / 2), pose * Eigen::Vector3d(0, 0, h / 2), r};
+}
+
+struct Obstacle {
+  Box box;  // FCL's, as its dynamic tree holds it
+  Object3* object = nullptr;
+  const Tag* tag = nullptr;
+  bool slab = false;  // a box, the shelf's or a table: box is the shape itself
+  Bound bound;        // otherwise (an object)
+};
+
+// Whether spheres bounding two capsules (`reach`: segment half-length plus
+// radius) are apart by more than any rounding: then the closed-form test says
+// apart too, and needs not run.
+bool spheres_apart(const Eigen::Vector3d& a0, const Eigen::Vector3d& a1, double reach_a, const Eigen::Vector3d& b0,
+                   const Eigen::Vector3d& b1, double reach_b) {
+  const double reach = reach_a + reach_b + 1e-9;
   return ((a0 + a1) - (b0 + b1)).squaredNorm() / 4 > reach * reach;
 }
 
@@ -254,12 +302,14 @@ struct CollisionWorld::Impl {
     std::uint64_t version = 0;
     JointVector q{};
     std::array<Eigen::Isometry3d, 11> world;  // panda::link_frames in the world
-    std::array<fcl::AABBd, kPieces> box;     // FCL's box of each piece's inflated geometry
+    std::array<Box, kPieces> box;            // FCL's box of each piece's inflated geometry
     std::array<char, kPieces> posed{};       // its FCL objects hold this pose
-    fcl::AABBd arm_box;                      // of the pieces and the carried object
+    Box arm_box;                             // of the pieces and the carried object
+    std::array<Bound, kPieces> bound;        // of each piece's inflated geometry
     bool carries = false, tilted = false;
     Object3* carried = nullptr;              // its FCL object, at its pose
-    fcl::AABBd carried_box;
+    Box carried_box;
+    Bound carried_bound;
     int self = -1, env = -1;                 // unknown, free, touching
     std::vector<Exemption> env_exempt;       // the exemptions env was found with
   };
@@ -277,9 +327,14 @@ struct CollisionWorld::Impl {
   // The obstacles as env holds them: the shelf, then the objects in it.
   void list_obstacles() {
     obstacles.clear();
-    for (std::size_t i = 0; i < shelf.size(); ++i) obstacles.push_back({shelf[i]->getAABB(), shelf[i].get(), &shelf_tags[i]});
+    for (std::size_t i = 0; i < shelf.size(); ++i)
+      obstacles.push_back({Box::of(shelf[i]->getAABB()), shelf[i].get(), &shelf_tags[i], true, {}});
     for (std::size_t i = 0; i < objects.size(); ++i)
-      if (in_manager[i]) obstacles.push_back({objects[i]->getAABB(), objects[i].get(), &object_tags[i]});
+      if (in_manager[i]) {
+        const Object& o = instance.objects[i];
+        obstacles.push_back(
+            {Box::of(objects[i]->getAABB()), objects[i].get(), &object_tags[i], false, cylinder_bound(object_pose[i], o.r, o.h)});
+      }
   }
 
   Eigen::Isometry3d tcp(int robot, const JointVector& q) const {
@@ -370,6 +425,7 @@ CollisionWorld::CollisionWorld(const Scene& scene, const Instance& instance, Col
       p.b = c.b;
       p.radius = c.radius;
       p.radius_env = c.radius + margin;
+      p.reach = length / 2 + c.radius;
       p.tag = Tag{hand ? Kind::hand : Kind::link, r.id, -1};
       p.env = std::make_unique<Object3>(std::make_shared<fcl::Capsuled>(c.radius + margin, length));
       p.raw = std::make_unique<Object3>(std::make_shared<fcl::Capsuled>(c.radius, length));
@@ -384,6 +440,8 @@ CollisionWorld::CollisionWorld(const Scene& scene, const Instance& instance, Col
       const Eigen::Vector3d grown = b.size + Eigen::Vector3d::Constant(2 * margins.hand);
       p.env = std::make_unique<Object3>(std::make_shared<fcl::Boxd>(grown));
       p.raw = std::make_unique<Object3>(std::make_shared<fcl::Boxd>(b.size));
+      p.bound_env = grown.norm() / 2;
+      p.bound_raw = b.size.norm() / 2;
       pieces.push_back(std::move(p));
     }
     if (pieces.size() > kPieces)
@@ -523,7 +581,8 @@ bool CollisionWorld::valid(std::span<const ArmPose> arms, std::span<const Exempt
           if (!overlap(sx.box[i], sy.box[j])) continue;
           const Piece& b = py[j];
           const bool touch = a.capsule && b.capsule ? capsules_touch(a, a.radius_env, b, b.radius_env)
-                                                    : narrow(w.posed(rx, sx, i), w.posed(ry, sy, j));
+                                                    : !apart(sx.bound[i], sy.bound[j]) &&
+                                                          narrow(w.posed(rx, sx, i), w.posed(ry, sy, j));
           if (touch) return false;
         }
       }
@@ -552,7 +611,7 @@ bool CollisionWorld::valid(std::span<const ArmPose> arms, std::span<const Exempt
       const auto& pieces = w.arms[arms[k].robot];
       for (std::size_t i = 0; i < pieces.size(); ++i)
         if (overlap(st.box[i], carrier.carried_box) && !allowed_contact(pieces[i].tag, tag, query) &&
-            narrow(w.posed(arms[k].robot, st, i), obj))
+            !apart(st.bound[i], carrier.carried_bound) && narrow(w.posed(arms[k].robot, st, i), obj))
           return false;
     }
   }
@@ -577,12 +636,16 @@ CollisionWorld::Impl::ArmState& CollisionWorld::Impl::place(int robot, const Joi
     const Eigen::Isometry3d& link = st.world[static_cast<std::size_t>(p.link)];
     // FCL's box of the piece at pose link * p.local: about that pose's origin.
     const Eigen::Vector3d centre = link * p.local.translation();
-    st.box[i] = fcl::AABBd(centre - Eigen::Vector3d::Constant(p.cube_env), centre + Eigen::Vector3d::Constant(p.cube_env));
+    st.box[i] = Box::about(centre, p.cube_env);
     if (p.capsule) {
       p.wa = link * p.a;
       p.wb = link * p.b;
+      st.bound[i] = {p.wa, p.wb, p.radius_env};
+    } else {
+      st.bound[i] = {centre, centre, p.bound_env};
     }
-    st.arm_box = i == 0 ? st.box[i] : st.arm_box + st.box[i];
+    if (i == 0) st.arm_box = st.box[i];
+    else st.arm_box += st.box[i];
   }
   const int object = carried[robot];
   if (object >= 0) {
@@ -592,7 +655,9 @@ CollisionWorld::Impl::ArmState& CollisionWorld::Impl::place(int robot, const Joi
     obj->setTransform(pose);
     st.carries = true;
     st.carried = obj;
-    st.carried_box = cube(pose, *obj->collisionGeometry());
+    st.carried_box = Box::of(cube(pose, *obj->collisionGeometry()));
+    const Object& o = instance.objects[static_cast<std::size_t>(object)];
+    st.carried_bound = cylinder_bound(pose, o.r + margins.hand, o.h + 2 * margins.hand);
     st.arm_box += st.carried_box;
   }
   return st;
@@ -616,7 +681,7 @@ bool CollisionWorld::Impl::self_touch(int robot, ArmState& st, const Query& quer
     const Piece& pi = pieces[ui];
     const Piece& pj = pieces[uj];
     if (pi.capsule && pj.capsule) {
-      if (!spheres_apart(pi.wa, pi.wb, pi.radius, pj.wa, pj.wb, pj.radius) && capsules_touch(pi, pi.radius, pj, pj.radius))
+      if (!spheres_apart(pi.wa, pi.wb, pi.reach, pj.wa, pj.wb, pj.reach) && capsules_touch(pi, pi.radius, pj, pj.radius))
         return true;
       continue;
     }
@@ -624,9 +689,13 @@ bool CollisionWorld::Impl::self_touch(int robot, ArmState& st, const Query& quer
     const auto box_of = [&](const Piece& p, std::size_t k) {
       if (p.capsule) return st.box[k];
       const Eigen::Vector3d centre = st.world[static_cast<std::size_t>(p.link)] * p.local.translation();
-      return fcl::AABBd(centre - Eigen::Vector3d::Constant(p.cube_raw), centre + Eigen::Vector3d::Constant(p.cube_raw));
+      return Box::about(centre, p.cube_raw);
     };
     if (!overlap(box_of(pi, ui), box_of(pj, uj))) continue;
+    const auto bound_of = [&](const Piece& p, std::size_t k) {
+      return p.capsule ? st.bound[k] : Bound{st.bound[k].a, st.bound[k].a, p.bound_raw};
+    };
+    if (apart(bound_of(pi, ui), bound_of(pj, uj))) continue;
     posed(robot, st, ui);
     posed(robot, st, uj);
     fcl::CollisionResultd result;
@@ -650,8 +719,9 @@ bool CollisionWorld::Impl::env_touch(int robot, ArmState& st, const Query& query
       near[count++] = &o;
     }
   const auto& pieces = arms[robot];
-  const auto test = [&](const Obstacle& o, const fcl::AABBd& box, const Tag& tag, auto&& object) {
+  const auto test = [&](const Obstacle& o, const Box& box, const Bound& bound, const Tag& tag, auto&& object) {
     if (!overlap(o.box, box) || allowed_contact(*o.tag, tag, query)) return false;
+    if (o.slab ? apart(bound, o.box) : apart(bound, o.bound)) return false;
     fcl::CollisionResultd result;
     return fcl::collide(o.object, object(), query.request, result) > 0;
   };
@@ -666,12 +736,12 @@ bool CollisionWorld::Impl::env_touch(int robot, ArmState& st, const Query& query
     return false;
   };
   for (std::size_t i = 0; i < pieces.size(); ++i)
-    if (each_near([&](const Obstacle& o) { return test(o, st.box[i], pieces[i].tag, [&] { return posed(robot, st, i); }); }))
+    if (each_near([&](const Obstacle& o) { return test(o, st.box[i], st.bound[i], pieces[i].tag, [&] { return posed(robot, st, i); }); }))
       return true;
   if (st.carries) {
     const Object3* obj = st.carried;
     const Tag& tag = *static_cast<const Tag*>(obj->getUserData());
-    if (each_near([&](const Obstacle& o) { return test(o, st.carried_box, tag, [&] { return obj; }); })) return true;
+    if (each_near([&](const Obstacle& o) { return test(o, st.carried_box, st.carried_bound, tag, [&] { return obj; }); })) return true;
   }
   return false;
 }
