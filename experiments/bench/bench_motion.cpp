@@ -23,6 +23,16 @@ namespace {
 using namespace duet;
 using Clock = std::chrono::steady_clock;
 
+// Issue 14's ratios in one run: with the benchmark argument `fast` = 0, every
+// collision check goes through the checker as it was before the fast check
+// (CollisionWorld::contact); the answers, and so the paths, are the same.
+struct CheckerChoice {
+  explicit CheckerChoice(benchmark::State& state, int arg) { CollisionWorld::use_reference_checks(state.range(arg) == 0); }
+  ~CheckerChoice() { CollisionWorld::use_reference_checks(false); }
+  CheckerChoice(const CheckerChoice&) = delete;
+  CheckerChoice& operator=(const CheckerChoice&) = delete;
+};
+
 const Scene& scene() {
   static const Scene s = *scene_preset("paper");
   return s;
@@ -74,11 +84,9 @@ void BM_CollisionCheckBothArms(benchmark::State& state) {
       for (double& v : a.q) v += (rng.uniform01() - 0.5) * 0.8;
     if (world.valid(p)) configs.push_back(p);
   }
-  // Arg 0: the checker before issue 14 (contact()), 1: the fast check.
-  CollisionWorld::use_reference_checks(state.range(0) == 0);
+  const CheckerChoice checker(state, 0);
   std::size_t i = 0;
   for (auto _ : state) benchmark::DoNotOptimize(world.valid(configs[i++ % configs.size()]));
-  CollisionWorld::use_reference_checks(false);
 }
 BENCHMARK(BM_CollisionCheckBothArms)->ArgName("fast")->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
@@ -113,6 +121,7 @@ void time_picks(benchmark::State& state, Solve solve) {
 }
 
 void BM_IkGraspPose(benchmark::State& state) {
+  const CheckerChoice checker(state, 0);
   const IkSolver ik(scene());
   time_picks(state, [&](const Pick& p, const auto& poses, const auto& check, std::vector<double>& ms) {
     int found = 0;
@@ -124,9 +133,10 @@ void BM_IkGraspPose(benchmark::State& state) {
     return found;
   });
 }
-BENCHMARK(BM_IkGraspPose)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_IkGraspPose)->ArgName("fast")->Arg(0)->Arg(1)->Iterations(1)->Unit(benchmark::kMillisecond);
 
 void BM_IkGraspAllCandidates(benchmark::State& state) {
+  const CheckerChoice checker(state, 0);
   const IkSolver ik(scene());
   time_picks(state, [&](const Pick& p, const auto& poses, const auto& check, std::vector<double>& ms) {
     const auto t0 = Clock::now();
@@ -137,7 +147,7 @@ void BM_IkGraspAllCandidates(benchmark::State& state) {
     return static_cast<int>(found);
   });
 }
-BENCHMARK(BM_IkGraspAllCandidates)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_IkGraspAllCandidates)->ArgName("fast")->Arg(0)->Arg(1)->Iterations(1)->Unit(benchmark::kMillisecond);
 
 void BM_IkGraspNumeric(benchmark::State& state) {
   const NumericIkSolver ik(scene());
@@ -161,6 +171,7 @@ void report(benchmark::State& state, std::vector<double> ms, int solved, int tot
 }
 
 void BM_RRTConnectOneArm(benchmark::State& state) {
+  const CheckerChoice checker(state, 0);
   std::vector<double> ms;
   int solved = 0, total = 0;
   for (auto _ : state) {
@@ -183,10 +194,11 @@ void BM_RRTConnectOneArm(benchmark::State& state) {
   }
   report(state, ms, solved, total);
 }
-BENCHMARK(BM_RRTConnectOneArm)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RRTConnectOneArm)->ArgName("fast")->Arg(0)->Arg(1)->Iterations(1)->Unit(benchmark::kMillisecond);
 
 void BM_MotionTwoArms(benchmark::State& state, const std::string& planner_name) {
   // Robot 1 goes to its grasp while robot 2 goes to a place-like pose above its slot table.
+  const CheckerChoice checker(state, 0);
   std::vector<double> ms;
   int solved = 0, total = 0;
   const IkSolver ik(scene());
@@ -224,6 +236,9 @@ void BM_MotionTwoArms(benchmark::State& state, const std::string& planner_name) 
 const bool two_arm_benchmarks = [] {
   for (const PlannerInfo& info : planner_registry())
     benchmark::RegisterBenchmark(("BM_MotionTwoArms/" + info.name).c_str(), BM_MotionTwoArms, info.name)
+        ->ArgName("fast")
+        ->Arg(0)
+        ->Arg(1)
         ->Iterations(1)
         ->Unit(benchmark::kMillisecond);
   return true;
@@ -237,6 +252,7 @@ namespace {
 // (median and 95th percentile of TAMP time, success rate).
 void BM_WholeRunSearch(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
+  const CheckerChoice checker(state, 1);
   const InstanceSet set = generate_instances(scene(), n, 10, 2022);
   RunOptions options;
   options.motion = MotionMode::planned;
@@ -254,6 +270,10 @@ void BM_WholeRunSearch(benchmark::State& state) {
   state.counters["median_s"] = seconds[seconds.size() / 2];
   state.counters["p95_s"] = seconds[std::min(seconds.size() - 1, seconds.size() * 95 / 100)];
 }
-BENCHMARK(BM_WholeRunSearch)->Arg(12)->Arg(16)->Arg(20)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_WholeRunSearch)
+    ->ArgNames({"objects", "fast"})
+    ->ArgsProduct({{12, 16, 20}, {0, 1}})
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
