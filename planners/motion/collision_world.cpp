@@ -634,7 +634,10 @@ CollisionWorld::Impl::ArmState& CollisionWorld::Impl::place(int robot, const Joi
   for (std::size_t i = 0; i < pieces.size(); ++i) {
     const Piece& p = pieces[i];
     const Eigen::Isometry3d& link = st.world[static_cast<std::size_t>(p.link)];
-    // FCL's box of the piece at pose link * p.local: about that pose's origin.
+    // FCL's box of the piece at pose link * p.local: the cube about that
+    // pose's origin (at an identity rotation, which no arm piece meets in
+    // practice, FCL's box is the tighter local one: then this cube passes a
+    // pair more to the narrow phase, never one fewer).
     const Eigen::Vector3d centre = link * p.local.translation();
     st.box[i] = Box::about(centre, p.cube_env);
     if (p.capsule) {

@@ -79,7 +79,10 @@ class CollisionWorld {
   /// Whether the arms are free of self, arm–arm and environment collisions,
   /// and every carried object within the scene's carried_tilt_max_deg of upright.
   /// `exempt_object` >= 0 lets the hand and fingers of `exempt_robot` touch
-  /// that object (the approach of a pick, DESIGN §8).
+  /// that object (the approach of a pick, DESIGN §8).  The fast check (issue
+  /// 14): the same answer as !contact(), found without FCL's broad phase,
+  /// with FCL's narrow phase only where bounding capsules leave a pair in
+  /// doubt, and keeping what depends on one arm while its configuration repeats.
   bool valid(std::span<const ArmPose> arms, std::span<const Exemption> exempt = {}) const;
   bool valid(std::span<const ArmPose> arms, int exempt_robot, int exempt_object) const {
     const Exemption e{exempt_robot, exempt_object};
