@@ -201,9 +201,7 @@ fcl::AABBd cube(const Eigen::Isometry3d& t, const fcl::CollisionGeometryd& g) {
   return box;
 }
 
-// An obstacle of the environment as the fast check sees it: FCL's box of it
-// (the one its dynamic tree holds) and the object for the narrow phase.
-constexpr std::size_t kPieces = 16;  // at most, per arm
+constexpr std::size_t kPieces = 16;  // arm pieces the fast check holds, at most
 
 // An axis-aligned box with FCL's AABB::overlap (closed intervals), here so
 // that it inlines.
@@ -255,6 +253,9 @@ Bound cylinder_bound(const Eigen::Isometry3d& pose, double r, double h) {
   return {pose * Eigen::Vector3d(0, 0, -h / 2), pose * Eigen::Vector3d(0, 0, h / 2), r};
 }
 
+// An obstacle of the environment as the fast check sees it: FCL's box of it
+// (the one its dynamic tree holds), the object for the narrow phase, and a
+// shape that holds it.
 struct Obstacle {
   Box box;  // FCL's, as its dynamic tree holds it
   Object3* object = nullptr;
