@@ -169,13 +169,18 @@ bool allowed_contact(const Tag& a, const Tag& b, const Query& q) {
   return pair(a, b) || pair(b, a);
 }
 
+// FCL's narrow phase on one pair, in the order given (both checkers use it).
+bool narrow_touch(const Object3* a, const Object3* b, const fcl::CollisionRequestd& request) {
+  fcl::CollisionResultd result;
+  return fcl::collide(a, b, request, result) > 0;
+}
+
 bool collide_callback(Object3* o1, Object3* o2, void* data) {
   auto* q = static_cast<Query*>(data);
   const Tag& a = *static_cast<const Tag*>(o1->getUserData());
   const Tag& b = *static_cast<const Tag*>(o2->getUserData());
   if (allowed_contact(a, b, *q)) return false;
-  fcl::CollisionResultd result;
-  if (fcl::collide(o1, o2, q->request, result) > 0) {
+  if (narrow_touch(o1, o2, q->request)) {
     q->hit = true;
     q->a = &a;
     q->b = &b;
@@ -551,10 +556,7 @@ bool CollisionWorld::valid(std::span<const ArmPose> arms, std::span<const Exempt
   const Impl& w = *impl_;
   Query query;
   query.exempt = exempt;
-  const auto narrow = [&](const Object3* a, const Object3* b) {
-    fcl::CollisionResultd result;
-    return fcl::collide(a, b, query.request, result) > 0;
-  };
+  const auto narrow = [&](const Object3* a, const Object3* b) { return narrow_touch(a, b, query.request); };
   std::array<Impl::ArmState*, kArms> state{};
   for (std::size_t k = 0; k < arms.size(); ++k) {
     state[k] = &w.place(arms[k].robot, arms[k].q);
@@ -702,9 +704,7 @@ bool CollisionWorld::Impl::self_touch(int robot, ArmState& st, const Query& quer
     if (apart(bound_of(pi, ui), bound_of(pj, uj))) continue;
     posed(robot, st, ui);
     posed(robot, st, uj);
-    fcl::CollisionResultd result;
-    if (fcl::collide(pi.capsule ? pi.env.get() : pi.raw.get(), pj.capsule ? pj.env.get() : pj.raw.get(), query.request,
-                     result) > 0)
+    if (narrow_touch(pi.capsule ? pi.env.get() : pi.raw.get(), pj.capsule ? pj.env.get() : pj.raw.get(), query.request))
       return true;
   }
   return false;
@@ -726,8 +726,7 @@ bool CollisionWorld::Impl::env_touch(int robot, ArmState& st, const Query& query
   const auto test = [&](const Obstacle& o, const Box& box, const Bound& bound, const Tag& tag, auto&& object) {
     if (!overlap(o.box, box) || allowed_contact(*o.tag, tag, query)) return false;
     if (o.slab ? apart(bound, o.box) : apart(bound, o.bound)) return false;
-    fcl::CollisionResultd result;
-    return fcl::collide(o.object, object(), query.request, result) > 0;
+    return narrow_touch(o.object, object(), query.request);
   };
   const auto each_near = [&](auto&& f) {
     if (all) {
