@@ -12,7 +12,7 @@ set(DUET_PLANNERS_SOURCES
     outcome.cpp
     pipeline/run_record.cpp pipeline/pipeline.cpp pipeline/task_executor.cpp pipeline/motion_executor.cpp
     motion/collision_world.cpp motion/ik.cpp motion/numeric_ik.cpp motion/grasps.cpp motion/motion_planner.cpp motion/reachability.cpp motion/layout.cpp
-    timing/time_parametrization.cpp)
+    timing/time_parametrization.cpp timing/timing_cost.cpp)
 add_library(duet_planners ${DUET_PLANNERS_SOURCES})
 add_library(duet::planners ALIAS duet_planners)
 set_target_properties(duet_planners PROPERTIES EXPORT_NAME planners)

@@ -2,6 +2,9 @@
 // 14-DOF paths of 5, 10 and 20 waypoints (target: <= 5 ms for 10 waypoints
 // at 7 DOF), with the ratios of the result to the stop-and-go baseline and
 // to the velocity-only lower bound as counters (mean, and the worst).
+// `analytic:0` is the solver as it was before issue 14 (automatic
+// differentiation, dense QR); `analytic:1` the analytic Jacobian and the
+// normal equations the pipeline uses.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -50,10 +53,12 @@ void BM_CeresTiming(benchmark::State& state) {
   const auto points = static_cast<std::size_t>(state.range(1));
   const std::vector<Path> set = paths(dof, points, 20);
   const PathLimits l = limits(dof / 7);
+  TimingOptions options;
+  options.reference_solver = state.range(2) == 0;
   double to_baseline = 0, to_bound = 0, worst_baseline = 0;
   std::size_t i = 0, n = 0;
   for (auto _ : state) {
-    const TimingResult r = time_parametrize(set[i++ % set.size()], l);
+    const TimingResult r = time_parametrize(set[i++ % set.size()], l, {}, {}, options);
     to_baseline += r.duration_s / r.trapezoid_s;
     to_bound += r.duration_s / r.lower_bound_s;
     worst_baseline = std::max(worst_baseline, r.duration_s / r.trapezoid_s);
@@ -64,8 +69,8 @@ void BM_CeresTiming(benchmark::State& state) {
   state.counters["vs_lower_bound"] = to_bound / static_cast<double>(n);
 }
 BENCHMARK(BM_CeresTiming)
-    ->ArgsProduct({{7, 14}, {5, 10, 20}})
-    ->ArgNames({"dof", "waypoints"})
+    ->ArgsProduct({{7, 14}, {5, 10, 20}, {0, 1}})
+    ->ArgNames({"dof", "waypoints", "analytic"})
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include <limits>
 
 #include "core/panda.hpp"
+#include "planners/timing/timing_cost.hpp"
 
 namespace duet {
 namespace {
@@ -102,33 +103,6 @@ class StopAndGo final : public TimedPath {
 };
 
 // ---------------------------------------------------------------- spline
-
-// Knot velocities of the clamped cubic spline (zero at both ends) through
-// points p with knot intervals h: the C2 conditions, a tridiagonal system,
-// solved by the Thomas algorithm.  Templated for Ceres' jets.
-template <class T>
-void knot_velocities(const Path& p, const T* h, std::size_t j, std::vector<T>& v) {
-  const std::size_t n = p.size() - 1;  // segments
-  v.assign(n + 1, T(0));
-  if (n < 2) return;
-  const std::size_t m = n - 1;  // unknowns v_1 .. v_{n-1}
-  std::vector<T> a(m), b(m), c(m), d(m);
-  for (std::size_t k = 0; k < m; ++k) {
-    const std::size_t i = k + 1;
-    const T h0 = h[i - 1], h1 = h[i];
-    a[k] = h1;
-    b[k] = T(2) * (h0 + h1);
-    c[k] = h0;
-    d[k] = T(3) * (h1 * T(p[i][j] - p[i - 1][j]) / h0 + h0 * T(p[i + 1][j] - p[i][j]) / h1);
-  }
-  for (std::size_t k = 1; k < m; ++k) {
-    const T w = a[k] / b[k - 1];
-    b[k] = b[k] - w * c[k - 1];
-    d[k] = d[k] - w * d[k - 1];
-  }
-  v[m] = d[m - 1] / b[m - 1];
-  for (std::size_t k = m - 1; k-- > 0;) v[k + 1] = (d[k] - c[k] * v[k + 2]) / b[k];
-}
 
 class Spline final : public TimedPath {
  public:
@@ -224,69 +198,28 @@ class Spline final : public TimedPath {
   double duration_ = 0;
 };
 
-// Ceres cost: the total time (as square roots of the intervals) and squared
-// hinges of every limit at the knots and at interior velocity extrema.
-constexpr double kPenalty = 30.0;
-constexpr double kInitialCruise = 1.5;
+constexpr double kInitialCruise = 1.5;  // the first guess: each piece at 1/1.5 of the velocity bound
 
-struct TimingCost {
-  const Path* p;
-  const PathLimits* limits;
-  template <class T>
-  bool operator()(T const* const* params, T* r) const {
-    using std::abs;
-    using std::exp;
-    using std::log;
-    using std::sqrt;
-    const std::size_t n = p->size() - 1, dof = p->front().size();
-    std::vector<T> h(n);
-    for (std::size_t i = 0; i < n; ++i) h[i] = exp(params[0][i]);
-    std::size_t k = 0;
-    for (std::size_t i = 0; i < n; ++i) r[k++] = sqrt(h[i]);
-    std::vector<T> v;
-    // A smooth hinge (softplus, sharpness 40): Levenberg-Marquardt needs
-    // derivatives that do not jump where a limit becomes active.
-    auto hinge = [](const T& x) {
-      const T z = T(40) * x;
-      return (z > T(30) ? z : log(T(1) + exp(z))) / T(40);
-    };
-    for (std::size_t j = 0; j < dof; ++j) {
-      knot_velocities(*p, h.data(), j, v);
-      const double vl = limits->velocity[j], al = limits->acceleration[j];
-      for (std::size_t i = 0; i < n; ++i) {
-        const T dq = T((*p)[i + 1][j] - (*p)[i][j]);
-        const T a2 = (T(3) * dq / h[i] - T(2) * v[i] - v[i + 1]) / h[i];
-        const T a3 = (v[i] + v[i + 1] - T(2) * dq / h[i]) / (h[i] * h[i]);
-        const T acc0 = T(2) * a2, acc1 = T(2) * a2 + T(6) * a3 * h[i];
-        // Velocity at the segment's middle stands in for the interior extremum (smooth).
-        const T mid = v[i] + (h[i] / T(2)) * (T(2) * a2 + T(3) * a3 * h[i] / T(2));
-        r[k++] = T(kPenalty) * hinge(abs(mid) / T(vl) - T(1));
-        r[k++] = T(kPenalty) * hinge(abs(v[i + 1]) / T(vl) - T(1));
-        r[k++] = T(kPenalty) * hinge(abs(acc0) / T(al) - T(1));
-        r[k++] = T(kPenalty) * hinge(abs(acc1) / T(al) - T(1));
-      }
-    }
-    return true;
-  }
-};
-
-std::vector<double> solve_intervals(const Path& p, const PathLimits& limits, std::vector<double> h0, int iterations) {
-  const std::size_t n = p.size() - 1, dof = p.front().size();
+std::vector<double> solve_intervals(const Path& p, const PathLimits& limits, std::vector<double> h0,
+                                    const TimingOptions& timing) {
+  const std::size_t n = p.size() - 1;
   std::vector<double> u(n);
   for (std::size_t i = 0; i < n; ++i) u[i] = std::log(std::max(h0[i], 1e-4));
-  auto* cost = new ceres::DynamicAutoDiffCostFunction<TimingCost, 8>(new TimingCost{&p, &limits});
-  cost->AddParameterBlock(static_cast<int>(n));
-  cost->SetNumResiduals(static_cast<int>(n + 4 * n * dof));
   ceres::Problem problem;
-  problem.AddResidualBlock(cost, nullptr, u.data());
+  problem.AddResidualBlock(make_timing_cost(p, limits, !timing.reference_solver), nullptr, u.data());
   ceres::Solver::Options options;
-  options.linear_solver_type = ceres::DENSE_QR;
-  options.max_num_iterations = iterations;
+  // The normal equations: J is tall (n + 4 n dof rows, n columns) and J^T J
+  // well conditioned (each sqrt(h_i) residual puts h_i / 4 on its diagonal).
+  options.linear_solver_type = timing.reference_solver ? ceres::DENSE_QR : ceres::DENSE_NORMAL_CHOLESKY;
+  options.max_num_iterations = timing.max_iterations;
   options.function_tolerance = 1e-10;
   options.num_threads = 1;
   options.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
   ceres::Solve(options, &problem, &summary);
+  if (std::getenv("DUET_TIMING_DEBUG"))
+    std::fprintf(stderr, "n %zu iterations %zu cost %.9g -> %.9g %s\n", n, summary.iterations.size(), summary.initial_cost,
+                 summary.final_cost, summary.message.c_str());
   std::vector<double> h(n);
   for (std::size_t i = 0; i < n; ++i) h[i] = std::exp(u[i]);
   return h;
@@ -432,7 +365,7 @@ TimingResult time_parametrize(const Path& waypoints, const PathLimits& limits, c
       const double s0 = std::max({1.0, rv0, std::sqrt(ra0)});
       for (double& x : h0) x *= s0;
     }
-    std::vector<double> h = solve_intervals(points, limits, h0, options.max_iterations);
+    std::vector<double> h = solve_intervals(points, limits, h0, options);
     // Restore exact feasibility: scaling time by s divides velocities by s
     // and accelerations by s^2 without changing the curve.
     const auto [rv, ra] = Spline(points, h).worst_ratios(limits);

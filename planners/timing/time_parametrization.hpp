@@ -53,6 +53,9 @@ struct TimingOptions {
   int max_iterations = 100;         // Ceres
   int pieces = 3;                   // paths shorter than min_knots: each segment split into this many pieces
   int min_knots = 6;                // and then the longest pieces split until there are this many knots
+  bool reference_solver = false;    // benchmarks and tests only: the solver as it was before issue 14
+                                    // (automatic differentiation, dense QR) instead of the analytic
+                                    // Jacobian and the normal equations
 };
 
 struct TimingResult {

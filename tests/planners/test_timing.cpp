@@ -5,11 +5,15 @@
 // a collision check off the straight path is honoured.
 #include <gtest/gtest.h>
 
+#include <ceres/ceres.h>
+
 #include <cmath>
+#include <memory>
 
 #include "core/panda.hpp"
 #include "core/random.hpp"
 #include "planners/timing/time_parametrization.hpp"
+#include "planners/timing/timing_cost.hpp"
 
 namespace duet {
 namespace {
@@ -226,6 +230,60 @@ TEST(Timing, BaselineIsTheTrapezoidOfEachSegment) {
   Path q{{0, 0, 0, 0, 0, 0, 0}, {0.1, 0, 0, 0, 0, 0, 0}};
   EXPECT_NEAR(stop_and_go(q, l)->duration(), 2 * std::sqrt(0.1 / 15), 1e-12);
   EXPECT_NEAR(velocity_lower_bound(p, l), 1 / 2.175, 1e-12);
+}
+
+TEST(Timing, AnalyticJacobianIsTheAutomaticOne) {
+  // The analytic cost against Ceres' automatic differentiation of the same
+  // residuals, at intervals from a tenth to ten times the velocity bound (so
+  // that hinges are active, inactive and in their bend), 1 to 19 segments.
+  RandomStream rng(29);
+  const PathLimits l1 = panda_limits(1), l2 = panda_limits(2);
+  double worst = 0;
+  int active = 0;
+  for (int k = 0; k < 200; ++k) {
+    const std::size_t dof = k % 2 ? 14 : 7, points = 2 + static_cast<std::size_t>(k % 19);
+    const PathLimits& l = dof == 7 ? l1 : l2;
+    const Path p = random_path(rng, dof, points);
+    const std::size_t n = points - 1, rows = timing_residual_count(n, dof);
+    std::vector<double> u(n);
+    for (std::size_t i = 0; i < n; ++i)
+      u[i] = std::log(std::max(1e-3, velocity_lower_bound(Path{p[i], p[i + 1]}, l) * std::pow(10.0, 2 * rng.uniform01() - 1)));
+    std::unique_ptr<ceres::CostFunction> analytic(make_timing_cost(p, l, true)), automatic(make_timing_cost(p, l, false));
+    ASSERT_EQ(analytic->num_residuals(), static_cast<int>(rows));
+    std::vector<double> ra(rows), rb(rows), ja(rows * n), jb(rows * n);
+    const double* params[] = {u.data()};
+    double* jac_a[] = {ja.data()};
+    double* jac_b[] = {jb.data()};
+    ASSERT_TRUE(analytic->Evaluate(params, ra.data(), jac_a));
+    ASSERT_TRUE(automatic->Evaluate(params, rb.data(), jac_b));
+    for (std::size_t e = 0; e < rows; ++e)  // the same code, but a jet divides by multiplying with the inverse
+      ASSERT_NEAR(ra[e], rb[e], 1e-10 * std::max(1.0, std::abs(rb[e]))) << k << " residual " << e;
+    for (std::size_t e = 0; e < rows * n; ++e) {
+      const double err = std::abs(ja[e] - jb[e]) / std::max(1.0, std::abs(jb[e]));
+      worst = std::max(worst, err);
+      if (std::abs(jb[e]) > 1e-3) ++active;
+    }
+  }
+  EXPECT_LE(worst, 1e-9);
+  EXPECT_GT(active, 10000);  // the comparison covers derivatives that matter
+}
+
+TEST(Timing, AnalyticSolverTimesLikeTheReferenceOne) {
+  // The analytic Jacobian and the normal equations change the solver's
+  // steps by rounding only, so Levenberg-Marquardt ends where it ended:
+  // durations within 0.1 % (issue 14, item 5).
+  RandomStream rng(31);
+  double worst = 0;
+  for (int k = 0; k < 40; ++k) {
+    const std::size_t dof = k % 2 ? 14 : 7;
+    const Path p = random_path(rng, dof, 3 + static_cast<std::size_t>(k % 12));
+    TimingOptions reference;
+    reference.reference_solver = true;
+    const double a = time_parametrize(p, panda_limits(dof / 7)).duration_s;
+    const double b = time_parametrize(p, panda_limits(dof / 7), {}, {}, reference).duration_s;
+    worst = std::max(worst, std::abs(a - b) / b);
+  }
+  EXPECT_LE(worst, 1e-3);
 }
 
 }  // namespace
