@@ -17,6 +17,7 @@
 #include "planners/motion/numeric_ik.hpp"
 #include "planners/motion/planner_registry.hpp"
 #include "planners/pipeline/pipeline.hpp"
+#include "planners/timing/time_parametrization.hpp"
 
 namespace {
 
@@ -26,11 +27,23 @@ using Clock = std::chrono::steady_clock;
 // Issue 14's ratios in one run: with the benchmark argument `fast` = 0, every
 // collision check goes through the checker as it was before the fast check
 // (CollisionWorld::contact); the answers, and so the paths, are the same.
+// A whole run's `fast` = 0 also times paths with Ceres as it was (automatic
+// differentiation, dense QR: use_reference_timing), whose durations differ by
+// rounding (issue 14, item 5).
 struct CheckerChoice {
-  explicit CheckerChoice(benchmark::State& state, int arg) { CollisionWorld::use_reference_checks(state.range(arg) == 0); }
-  ~CheckerChoice() { CollisionWorld::use_reference_checks(false); }
+  explicit CheckerChoice(benchmark::State& state, int arg, bool timing = false) : timing_(timing) {
+    CollisionWorld::use_reference_checks(state.range(arg) == 0);
+    if (timing_) use_reference_timing(state.range(arg) == 0);
+  }
+  ~CheckerChoice() {
+    CollisionWorld::use_reference_checks(false);
+    if (timing_) use_reference_timing(false);
+  }
   CheckerChoice(const CheckerChoice&) = delete;
   CheckerChoice& operator=(const CheckerChoice&) = delete;
+
+ private:
+  bool timing_;
 };
 
 const Scene& scene() {
@@ -252,7 +265,7 @@ namespace {
 // (median and 95th percentile of TAMP time, success rate).
 void BM_WholeRunSearch(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
-  const CheckerChoice checker(state, 1);
+  const CheckerChoice checker(state, 1, true);  // a whole run: the timing solver too
   const InstanceSet set = generate_instances(scene(), n, 10, 2022);
   RunOptions options;
   options.motion = MotionMode::planned;

@@ -3,6 +3,7 @@
 #include <ceres/ceres.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -200,17 +201,20 @@ class Spline final : public TimedPath {
 
 constexpr double kInitialCruise = 1.5;  // the first guess: each piece at 1/1.5 of the velocity bound
 
+std::atomic<bool> reference_timing{false};
+
 std::vector<double> solve_intervals(const Path& p, const PathLimits& limits, std::vector<double> h0,
                                     const TimingOptions& timing) {
+  const bool reference = reference_timing.load(std::memory_order_relaxed);
   const std::size_t n = p.size() - 1;
   std::vector<double> u(n);
   for (std::size_t i = 0; i < n; ++i) u[i] = std::log(std::max(h0[i], 1e-4));
   ceres::Problem problem;
-  problem.AddResidualBlock(make_timing_cost(p, limits, !timing.reference_solver), nullptr, u.data());
+  problem.AddResidualBlock(make_timing_cost(p, limits, !reference), nullptr, u.data());
   ceres::Solver::Options options;
   // The normal equations: J is tall (n + 4 n dof rows, n columns) and J^T J
   // well conditioned (each sqrt(h_i) residual puts h_i / 4 on its diagonal).
-  options.linear_solver_type = timing.reference_solver ? ceres::DENSE_QR : ceres::DENSE_NORMAL_CHOLESKY;
+  options.linear_solver_type = reference ? ceres::DENSE_QR : ceres::DENSE_NORMAL_CHOLESKY;
   options.max_num_iterations = timing.max_iterations;
   options.function_tolerance = 1e-10;
   options.num_threads = 1;
@@ -284,6 +288,8 @@ int first_colliding_segment(const Spline& s, const std::vector<double>& h, const
 }
 
 }  // namespace
+
+void use_reference_timing(bool on) { reference_timing = on; }
 
 PathLimits path_limits(const JointLimits& limits, std::size_t arms) {
   PathLimits out;

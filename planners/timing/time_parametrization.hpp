@@ -53,9 +53,6 @@ struct TimingOptions {
   int max_iterations = 100;         // Ceres
   int pieces = 3;                   // paths shorter than min_knots: each segment split into this many pieces
   int min_knots = 6;                // and then the longest pieces split until there are this many knots
-  bool reference_solver = false;    // benchmarks and tests only: the solver as it was before issue 14
-                                    // (automatic differentiation, dense QR) instead of the analytic
-                                    // Jacobian and the normal equations
 };
 
 struct TimingResult {
@@ -67,6 +64,11 @@ struct TimingResult {
   bool fallback = false;       // the baseline was kept
   int refinements = 0;
 };
+
+/// For benchmarks and tests only: Ceres solves as it did before issue 14
+/// (automatic differentiation, dense QR) instead of with the analytic
+/// Jacobian and the normal equations, so that both are timed in one run.
+void use_reference_timing(bool on);
 
 /// Pieces played one after the other (each from rest to rest).
 std::shared_ptr<const TimedPath> chain(std::vector<std::shared_ptr<const TimedPath>> pieces);

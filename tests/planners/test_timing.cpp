@@ -277,10 +277,10 @@ TEST(Timing, AnalyticSolverTimesLikeTheReferenceOne) {
   for (int k = 0; k < 40; ++k) {
     const std::size_t dof = k % 2 ? 14 : 7;
     const Path p = random_path(rng, dof, 3 + static_cast<std::size_t>(k % 12));
-    TimingOptions reference;
-    reference.reference_solver = true;
     const double a = time_parametrize(p, panda_limits(dof / 7)).duration_s;
-    const double b = time_parametrize(p, panda_limits(dof / 7), {}, {}, reference).duration_s;
+    use_reference_timing(true);
+    const double b = time_parametrize(p, panda_limits(dof / 7)).duration_s;
+    use_reference_timing(false);
     worst = std::max(worst, std::abs(a - b) / b);
   }
   EXPECT_LE(worst, 1e-3);
