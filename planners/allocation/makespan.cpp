@@ -27,13 +27,13 @@ namespace {
 // per action kind (constant s, s per metre, s per radian) at velocity
 // scaling 1, the overlap per arm beyond the first, the velocity exponent.
 constexpr double kDefaults[4][3] = {
-    {0.26499444985995396, 2.8000114615492704, -0.2563304340132567},  // pick
-    {0.28208579062673644, 3.378245314840618, -0.44109767561027585},  // carrying standby
-    {-2.499907231746094, 11.34930986700485, -2.664837270617509},  // place
-    {-2.589254391993906, 11.026552239026257, -2.5403052260061845},  // empty standby
+    {0.2741780585273928, 2.439803118856082, -0.2309615042205872},  // pick
+    {0.31630708273539504, 2.6681277770229395, -0.3740236170087671},  // carrying standby
+    {-3.2299610423392084, 13.312800642451306, -3.0755328824721784},  // place
+    {-1.4182637682575117, 6.767549469692596, -1.432239133992443},  // empty standby
 };
-constexpr double kDefaultExponent = 0.84;  // velocity_scaling^-α
-constexpr double kDefaultOverlap = 0.47016630128653164;  // s per arm beyond the first in a step
+constexpr double kDefaultExponent = 0.83;  // velocity_scaling^-α
+constexpr double kDefaultOverlap = 0.9571778788598962;  // s per arm beyond the first in a step
 constexpr const char* kKindParameter[4] = {"pick", "carry", "place", "empty"};
 
 struct MakespanLabel {
