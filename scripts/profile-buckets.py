@@ -24,7 +24,7 @@ B=[
  ('IK (closed form, q7 sweep)', r'panda_ik|ik_closed_form|IkSolver|closed_form'),
  ('RRTConnect and nearest neighbours (OMPL)', r'ompl::'),
  ('shortcutting', r'shortcut'),
- ('timing (Ceres, the spline cost, QR)', r'ceres|Ceres|TimingCost|knot_|Householder|householder|time_param|spline|Spline|exp_fma|__ieee754_exp|pow_fma'),
+ ('timing (Ceres, the spline cost, QR)', r'ceres|Ceres|TimingCost|TimingResiduals|knot_|gebp_kernel|gemm_pack|llt_inplace|__ieee754_log|Householder|householder|time_param|spline|Spline|exp_fma|__ieee754_exp|pow_fma'),
  ('task planning (T-graph, CGAL, allocation)', r'TGraph|Clutter|CGAL|segment_blocked|Allocator|allocation|Sequencer|mpfr|gmp'),
  ('memory, JSON and the rest', r'.'),
 ]
