@@ -87,8 +87,9 @@ struct Hinge {
 Hinge hinge(double y, double limit) {
   const double z = kSharpness * (std::abs(y) / limit - 1.0);
   const double e = z > 30 ? 0.0 : std::exp(z);
-  const double value = (z > 30 ? z : std::log(1.0 + e)) / kSharpness;
-  const double logistic = z > 30 ? 1.0 : e / (1.0 + e);
+  const double one_plus = 1.0 + e;  // exactly 1 far inside a limit (z < -37): log 0, no call
+  const double value = (z > 30 ? z : one_plus == 1.0 ? 0.0 : std::log(one_plus)) / kSharpness;
+  const double logistic = z > 30 ? 1.0 : e / one_plus;
   return {kPenalty * value, kPenalty * logistic * (y < 0 ? -1.0 : 1.0) / limit};
 }
 
