@@ -100,7 +100,8 @@ Hinge hinge(double y, double limit) {
 // of the hinges are most of the work).  Then the Jacobian: the knot system
 // A(h) v = d(h) (rows for knots 1..n-1) factored once per coordinate, and
 // dv/dh_s = A^-1 (d'(h) - A'(h) v), whose right side has at most two entries
-// (the rows of knots s and s + 1): one more tridiagonal solve per interval.
+// (the rows of knots s and s + 1): one more tridiagonal solve per interval,
+// all n of them together so that the inner loops run across columns.
 class AnalyticTimingCost final : public ceres::CostFunction {
  public:
   AnalyticTimingCost(const Path& p, const PathLimits& limits)
