@@ -221,9 +221,6 @@ std::vector<double> solve_intervals(const Path& p, const PathLimits& limits, std
   options.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
   ceres::Solve(options, &problem, &summary);
-  if (std::getenv("DUET_TIMING_DEBUG"))
-    std::fprintf(stderr, "n %zu iterations %zu cost %.9g -> %.9g %s\n", n, summary.iterations.size(), summary.initial_cost,
-                 summary.final_cost, summary.message.c_str());
   std::vector<double> h(n);
   for (std::size_t i = 0; i < n; ++i) h[i] = std::exp(u[i]);
   return h;

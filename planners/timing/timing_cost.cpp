@@ -3,6 +3,7 @@
 #include <ceres/ceres.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 namespace duet {
@@ -13,29 +14,53 @@ using Path = std::vector<std::vector<double>>;
 constexpr double kPenalty = 30.0;   // weight of a limit's hinge against the duration
 constexpr double kSharpness = 40.0; // of the softplus hinge
 
-// The Thomas algorithm on the knot-velocity system; templated for Ceres' jets.
+// The knot-velocity system of coordinate j, rows for knots 1..n-1 (m = n - 1
+// of them): h_{k+1} v_k + 2 (h_k + h_{k+1}) v_{k+1} + h_k v_{k+2} = d_k.  The
+// Thomas algorithm in two halves, so that the analytic cost can keep the
+// factorization; templated for Ceres' jets.  Forward elimination: the
+// diagonal b, the multipliers w (w[0] unused) and, if d is not null, the
+// right side, in place.
+template <class T>
+void eliminate(const Path& p, const T* h, std::size_t j, std::size_t m, T* b, T* w, T* d) {
+  for (std::size_t k = 0; k < m; ++k) {
+    const T h0 = h[k], h1 = h[k + 1];
+    b[k] = T(2) * (h0 + h1);
+    if (d) d[k] = T(3) * (h1 * T(p[k + 1][j] - p[k][j]) / h0 + h0 * T(p[k + 2][j] - p[k + 1][j]) / h1);
+  }
+  for (std::size_t k = 1; k < m; ++k) {
+    w[k] = h[k + 1] / b[k - 1];
+    b[k] = b[k] - w[k] * h[k - 1];
+    if (d) d[k] = d[k] - w[k] * d[k - 1];
+  }
+}
+
+// Back substitution into v_1..v_m (v has m + 2 entries, its ends untouched).
+template <class T>
+void back_substitute(const T* h, const T* b, const T* d, std::size_t m, T* v) {
+  v[m] = d[m - 1] / b[m - 1];
+  for (std::size_t k = m - 1; k-- > 0;) v[k + 1] = (d[k] - h[k] * v[k + 2]) / b[k];
+}
+
 template <class T>
 void solve_knot_velocities(const Path& p, const T* h, std::size_t j, std::vector<T>& v) {
   const std::size_t n = p.size() - 1;  // segments
   v.assign(n + 1, T(0));
   if (n < 2) return;
   const std::size_t m = n - 1;  // unknowns v_1 .. v_{n-1}
-  std::vector<T> a(m), b(m), c(m), d(m);
-  for (std::size_t k = 0; k < m; ++k) {
-    const std::size_t i = k + 1;
-    const T h0 = h[i - 1], h1 = h[i];
-    a[k] = h1;
-    b[k] = T(2) * (h0 + h1);
-    c[k] = h0;
-    d[k] = T(3) * (h1 * T(p[i][j] - p[i - 1][j]) / h0 + h0 * T(p[i + 1][j] - p[i][j]) / h1);
-  }
-  for (std::size_t k = 1; k < m; ++k) {
-    const T w = a[k] / b[k - 1];
-    b[k] = b[k] - w * c[k - 1];
-    d[k] = d[k] - w * d[k - 1];
-  }
-  v[m] = d[m - 1] / b[m - 1];
-  for (std::size_t k = m - 1; k-- > 0;) v[k + 1] = (d[k] - c[k] * v[k + 2]) / b[k];
+  std::vector<T> b(m), w(m), d(m);
+  eliminate(p, h, j, m, b.data(), w.data(), d.data());
+  back_substitute(h, b.data(), d.data(), m, v.data());
+}
+
+// The four limited quantities of a segment (dq, interval h, end velocities
+// v0, v1): the velocity at its middle (it stands in for the interior
+// extremum, smoothly), at its end, and the acceleration at both ends.
+template <class T>
+std::array<T, 4> segment_quantities(const T& dq, const T& h, const T& v0, const T& v1) {
+  const T a2 = (T(3) * dq / h - T(2) * v0 - v1) / h;
+  const T a3 = (v0 + v1 - T(2) * dq / h) / (h * h);
+  const T mid = v0 + (h / T(2)) * (T(2) * a2 + T(3) * a3 * h / T(2));
+  return {mid, v1, T(2) * a2, T(2) * a2 + T(6) * a3 * h};
 }
 
 // The residuals, for doubles (the analytic cost's values) and jets (the
@@ -63,16 +88,9 @@ struct TimingResiduals {
       solve_knot_velocities(*p, h.data(), j, v);
       const double vl = limits->velocity[j], al = limits->acceleration[j];
       for (std::size_t i = 0; i < n; ++i) {
-        const T dq = T((*p)[i + 1][j] - (*p)[i][j]);
-        const T a2 = (T(3) * dq / h[i] - T(2) * v[i] - v[i + 1]) / h[i];
-        const T a3 = (v[i] + v[i + 1] - T(2) * dq / h[i]) / (h[i] * h[i]);
-        const T acc0 = T(2) * a2, acc1 = T(2) * a2 + T(6) * a3 * h[i];
-        // Velocity at the segment's middle stands in for the interior extremum (smooth).
-        const T mid = v[i] + (h[i] / T(2)) * (T(2) * a2 + T(3) * a3 * h[i] / T(2));
-        r[k++] = T(kPenalty) * hinge(abs(mid) / T(vl) - T(1));
-        r[k++] = T(kPenalty) * hinge(abs(v[i + 1]) / T(vl) - T(1));
-        r[k++] = T(kPenalty) * hinge(abs(acc0) / T(al) - T(1));
-        r[k++] = T(kPenalty) * hinge(abs(acc1) / T(al) - T(1));
+        const std::array<T, 4> y = segment_quantities(T((*p)[i + 1][j] - (*p)[i][j]), h[i], v[i], v[i + 1]);
+        const double limit[4] = {vl, vl, al, al};
+        for (std::size_t e = 0; e < 4; ++e) r[k++] = T(kPenalty) * hinge(abs(y[e]) / T(limit[e]) - T(1));
       }
     }
     return true;
@@ -133,17 +151,7 @@ class AnalyticTimingCost final : public ceres::CostFunction {
 
   // Forward elimination of coordinate j's knot system (b_, w_; d_ too when `rhs`).
   void factor(std::size_t j, bool rhs) const {
-    const std::vector<double>& h = h_;
-    const std::size_t m = b_.size();
-    for (std::size_t k = 0; k < m; ++k) {
-      b_[k] = 2 * (h[k] + h[k + 1]);
-      if (rhs) d_[k] = 3 * (h[k + 1] * delta(k, j) / h[k] + h[k] * delta(k + 1, j) / h[k + 1]);
-    }
-    for (std::size_t k = 1; k < m; ++k) {
-      w_[k] = h[k + 1] / b_[k - 1];  // row k: h_{k+1} v_k + b_k v_{k+1} + h_k v_{k+2} = d_k
-      b_[k] = b_[k] - w_[k] * h[k - 1];
-      if (rhs) d_[k] = d_[k] - w_[k] * d_[k - 1];
-    }
+    eliminate(p_, h_.data(), j, b_.size(), b_.data(), w_.data(), rhs ? d_.data() : nullptr);
   }
 
   // The quantities limited on segment i of coordinate j, as y(h_i, v_i, v_{i+1}).
@@ -153,17 +161,14 @@ class AnalyticTimingCost final : public ceres::CostFunction {
   void quantities(std::size_t i, std::size_t j, Quantity q[4]) const {
     const double dq = delta(i, j), hi = h_[i], v0 = v_[j * (n_ + 1) + i], v1 = v_[j * (n_ + 1) + i + 1];
     // The same values as TimingResiduals ...
-    const double a2 = (3 * dq / hi - 2 * v0 - v1) / hi;
-    const double a3 = (v0 + v1 - 2 * dq / hi) / (hi * hi);
-    const double acc0 = 2 * a2, acc1 = 2 * a2 + 6 * a3 * hi;
-    const double mid = v0 + (hi / 2) * (2 * a2 + 3 * a3 * hi / 2);
+    const std::array<double, 4> y = segment_quantities(dq, hi, v0, v1);
     // ... whose partials follow from mid = 1.5 dq / h - (v_i + v_{i+1}) / 4,
     // acc0 = 6 dq / h^2 - (4 v_i + 2 v_{i+1}) / h, acc1 = -6 dq / h^2 + (2 v_i + 4 v_{i+1}) / h.
     const double h2 = hi * hi, h3 = h2 * hi;
-    q[0] = {mid, -1.5 * dq / h2, -0.25, -0.25};
-    q[1] = {v1, 0.0, 0.0, 1.0};
-    q[2] = {acc0, -12 * dq / h3 + (4 * v0 + 2 * v1) / h2, -4 / hi, -2 / hi};
-    q[3] = {acc1, 12 * dq / h3 - (2 * v0 + 4 * v1) / h2, 2 / hi, 4 / hi};
+    q[0] = {y[0], -1.5 * dq / h2, -0.25, -0.25};
+    q[1] = {y[1], 0.0, 0.0, 1.0};
+    q[2] = {y[2], -12 * dq / h3 + (4 * v0 + 2 * v1) / h2, -4 / hi, -2 / hi};
+    q[3] = {y[3], 12 * dq / h3 - (2 * v0 + 4 * v1) / h2, 2 / hi, 4 / hi};
   }
 
   void values(const double* u) const {
@@ -178,8 +183,7 @@ class AnalyticTimingCost final : public ceres::CostFunction {
       std::fill(v, v + n + 1, 0.0);
       if (m > 0) {
         factor(j, true);
-        v[m] = d_[m - 1] / b_[m - 1];
-        for (std::size_t k = m - 1; k-- > 0;) v[k + 1] = (d_[k] - h_[k] * v[k + 2]) / b_[k];
+        back_substitute(h_.data(), b_.data(), d_.data(), m, v);
       }
       const double vl = limits_.velocity[j], al = limits_.acceleration[j];
       const double limit[4] = {vl, vl, al, al};
