@@ -24,6 +24,44 @@ Eigen::Isometry3d base_in_world(const RobotSetup& robot) {
   return t;
 }
 
+void world_link_frames(const Eigen::Isometry3d& base, const double* q, std::array<Eigen::Isometry3d, 11>& out) {
+  out[0] = base;
+  for (std::size_t i = 0; i < 7; ++i) {
+    const DhRow& row = kDh[i];
+    const Eigen::Isometry3d& prev = out[i];
+    const auto p = prev.linear();
+    // The columns of prev * RotX(alpha): x stays; y and z turn by alpha.
+    Eigen::Vector3d y, z;
+    if (row.alpha == 0.0) {
+      y = p.col(1);
+      z = p.col(2);
+    } else if (row.alpha > 0.0) {  // +pi/2
+      y = p.col(2);
+      z = -p.col(1);
+    } else {  // -pi/2
+      y = -p.col(2);
+      z = p.col(1);
+    }
+    const Eigen::Vector3d x = p.col(0);
+    // Then TransX(a) RotZ(q) TransZ(d).
+    const double c = std::cos(q[i]), s = std::sin(q[i]);
+    Eigen::Isometry3d& next = out[i + 1];
+    next.linear().col(0) = c * x + s * y;
+    next.linear().col(1) = c * y - s * x;
+    next.linear().col(2) = z;
+    next.translation() = prev.translation() + row.a * x + row.d * z;
+    next.makeAffine();
+  }
+  out[8] = out[7];
+  out[8].translation() += out[7].linear().col(2) * kFlangeD;
+  const double ch = std::cos(kHandYaw), sh = std::sin(kHandYaw);
+  out[9] = out[8];
+  out[9].linear().col(0) = out[8].linear().col(0) * ch + out[8].linear().col(1) * sh;
+  out[9].linear().col(1) = out[8].linear().col(1) * ch - out[8].linear().col(0) * sh;
+  out[10] = out[9];
+  out[10].translation() += out[9].linear().col(2) * kTcpZ;
+}
+
 const std::vector<Capsule>& capsules() {
   // shared/reference/panda.md, "Collision capsules" (franka_ros self-collision model).
   static const std::vector<Capsule> list = [] {

@@ -89,6 +89,12 @@ std::array<Transform<T>, 11> link_frames(const T* q) {
   return f;
 }
 
+/// The same frames in the world, for the collision checks (issue 14): the
+/// chain starts at the base and uses that every Panda twist alpha is 0 or
+/// +-pi/2 (a column permutation, not a product with cos(pi/2) ~ 6e-17).
+/// Equal to base * link_frames(q) up to rounding (~1e-16 m); doubles only.
+void world_link_frames(const Eigen::Isometry3d& base, const double* q, std::array<Eigen::Isometry3d, 11>& out);
+
 /// The tool centre point's pose in the base frame.
 template <class T>
 Transform<T> tcp_pose(const T* q) {

@@ -631,8 +631,9 @@ CollisionWorld::Impl::ArmState& CollisionWorld::Impl::place(int robot, const Joi
   st.carries = st.tilted = false;
   st.carried = nullptr;
   st.self = st.env = -1;
-  const auto frames = panda::link_frames(q.data());
-  for (std::size_t l = 0; l < frames.size(); ++l) st.world[l] = bases[robot] * frames[l];
+  // The world frames directly (not base x link_frames), as contact() has
+  // them: the same bits, so the same answers even where FCL's are noisy.
+  panda::world_link_frames(bases[robot], q.data(), st.world);
   const std::vector<Piece>& pieces = arms[robot];
   for (std::size_t i = 0; i < pieces.size(); ++i) {
     const Piece& p = pieces[i];
@@ -656,7 +657,7 @@ CollisionWorld::Impl::ArmState& CollisionWorld::Impl::place(int robot, const Joi
   const int object = carried[robot];
   if (object >= 0) {
     Object3* obj = carried_geometry[static_cast<std::size_t>(object)].get();
-    const Eigen::Isometry3d pose = bases[robot] * frames[10] * grasp[robot];
+    const Eigen::Isometry3d pose = st.world[10] * grasp[robot];
     st.tilted = pose.linear()(2, 2) < min_upright_cos;
     obj->setTransform(pose);
     st.carries = true;
@@ -711,7 +712,7 @@ bool CollisionWorld::Impl::self_touch(int robot, ArmState& st, const Query& quer
 }
 
 bool CollisionWorld::Impl::env_touch(int robot, ArmState& st, const Query& query) const {
-  std::array<const Obstacle*, 64> near{};
+  std::array<const Obstacle*, 64> near;  // the first count are set
   std::size_t count = 0;
   bool all = true;
   for (const Obstacle& o : obstacles)
@@ -760,9 +761,10 @@ Contact CollisionWorld::contact(std::span<const ArmPose> arms, std::span<const E
   // Place every piece of every arm (and its carried object) in the world.
   std::vector<Object3*> carried;
   for (const ArmPose& arm : arms) {
-    const auto frames = panda::link_frames(arm.q.data());
+    std::array<Eigen::Isometry3d, 11> frames;  // in the world, as the fast check has them
+    panda::world_link_frames(w.bases[arm.robot], arm.q.data(), frames);
     for (const Piece& p : w.arms[arm.robot]) {
-      const Eigen::Isometry3d link = w.bases[arm.robot] * frames[static_cast<std::size_t>(p.link)];
+      const Eigen::Isometry3d& link = frames[static_cast<std::size_t>(p.link)];
       const Eigen::Isometry3d pose = link * p.local;
       p.env->setTransform(pose);
       p.env->computeAABB();
@@ -777,7 +779,7 @@ Contact CollisionWorld::contact(std::span<const ArmPose> arms, std::span<const E
     const int object = w.carried[arm.robot];
     if (object >= 0) {
       Object3* obj = w.carried_geometry[static_cast<std::size_t>(object)].get();
-      const Eigen::Isometry3d pose = w.bases[arm.robot] * frames[10] * w.grasp[arm.robot];
+      const Eigen::Isometry3d pose = frames[10] * w.grasp[arm.robot];
       // Upright within the bound: the cylinder's axis (its z) against the world's vertical.
       if (pose.linear()(2, 2) < w.min_upright_cos) return tilted(object, arm.robot, pose.linear()(2, 2));
       obj->setTransform(pose);

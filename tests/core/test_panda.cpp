@@ -40,6 +40,33 @@ TEST(PandaFk, FramesAreRigidAndReachIsBounded) {
   }
 }
 
+// The collision checks' chain (from the base, twists as column permutations)
+// is the reference chain moved into the world, up to rounding.
+TEST(PandaFk, WorldFramesAreTheBaseTimesTheLinkFrames) {
+  RandomStream rng(11);
+  double worst = 0.0;
+  for (int k = 0; k < 500; ++k) {
+    double q[7];
+    for (int i = 0; i < 7; ++i) {
+      const auto u = static_cast<std::size_t>(i);
+      q[i] = kLower[u] - 0.2 + rng.uniform01() * (kUpper[u] - kLower[u] + 0.4);
+    }
+    RobotSetup robot;
+    robot.base = {rng.uniform01() * 2 - 1, rng.uniform01() * 2 - 1, rng.uniform01()};
+    robot.base_yaw = rng.uniform01() * 6 - 3;
+    const Eigen::Isometry3d base = base_in_world(robot);
+    std::array<Eigen::Isometry3d, 11> world;
+    world_link_frames(base, q, world);
+    const auto frames = link_frames(q);
+    for (std::size_t l = 0; l < frames.size(); ++l) {
+      const Eigen::Isometry3d expected = base * frames[l];
+      worst = std::max(worst, (world[l].matrix() - expected.matrix()).cwiseAbs().maxCoeff());
+      EXPECT_EQ(world[l].matrix().row(3), Eigen::RowVector4d(0, 0, 0, 1));
+    }
+  }
+  EXPECT_LT(worst, 1e-14);
+}
+
 TEST(PandaFk, JetsGiveTheSameValuesAndFiniteDifferenceDerivatives) {
   using Jet = ceres::Jet<double, 7>;
   const double q[7] = {0.3, -0.5, 0.2, -2.0, 0.1, 1.8, 0.4};
