@@ -1,5 +1,7 @@
 #include "core/panda.hpp"
 
+#include "core/trig.hpp"
+
 namespace duet::panda {
 namespace {
 
@@ -44,7 +46,8 @@ void world_link_frames(const Eigen::Isometry3d& base, const double* q, std::arra
     }
     const Eigen::Vector3d x = p.col(0);
     // Then TransX(a) RotZ(q) TransZ(d).
-    const double c = std::cos(q[i]), s = std::sin(q[i]);
+    double s = 0.0, c = 0.0;
+    sin_cos(q[i], s, c);
     Eigen::Isometry3d& next = out[i + 1];
     next.linear().col(0) = c * x + s * y;
     next.linear().col(1) = c * y - s * x;

@@ -207,6 +207,7 @@ fcl::AABBd cube(const Eigen::Isometry3d& t, const fcl::CollisionGeometryd& g) {
 }
 
 constexpr std::size_t kPieces = 16;  // arm pieces the fast check holds, at most
+constexpr std::size_t kSelfCapsulePairs = 64;  // and capsule pairs it checks for self-collision
 
 // An axis-aligned box with FCL's AABB::overlap (closed intervals), here so
 // that it inlines.
@@ -269,15 +270,6 @@ struct Obstacle {
   Bound bound;        // otherwise (an object)
 };
 
-// Whether spheres bounding two capsules (`reach`: segment half-length plus
-// radius) are apart by more than any rounding: then the closed-form test says
-// apart too, and needs not run.
-bool spheres_apart(const Eigen::Vector3d& a0, const Eigen::Vector3d& a1, double reach_a, const Eigen::Vector3d& b0,
-                   const Eigen::Vector3d& b1, double reach_b) {
-  const double reach = reach_a + reach_b + 1e-9;
-  return ((a0 + a1) - (b0 + b1)).squaredNorm() / 4 > reach * reach;
-}
-
 }  // namespace
 
 struct CollisionWorld::Impl {
@@ -296,6 +288,16 @@ struct CollisionWorld::Impl {
   PerRobot<std::vector<Piece>> arms;
   PerRobot<Eigen::Isometry3d> bases;
   std::vector<std::pair<int, int>> self_pairs;     // piece indices checked for self-collision
+  // The fast check's split of self_pairs: capsule pairs with the reach of
+  // spheres about them (their half lengths plus radii, and 1e-9 for rounding:
+  // spheres that far apart make the closed form say apart too), and the
+  // pairs with a finger box.
+  struct SpherePair {
+    std::uint8_t i, j;
+    double reach2x4;  // (2 reach)^2: compared with |(a_i + b_i) - (a_j + b_j)|^2, no division
+  };
+  std::vector<SpherePair> self_capsules;
+  std::vector<std::pair<int, int>> self_boxes;
   std::vector<Tag> shelf_tags;
   double min_upright_cos = -2.0;  // cos of carried_tilt_max_deg; below -1: no bound
   std::vector<Obstacle> obstacles;  // what env holds, in the fast check's form
@@ -312,6 +314,7 @@ struct CollisionWorld::Impl {
     std::array<char, kPieces> posed{};       // its FCL objects hold this pose
     Box arm_box;                             // of the pieces and the carried object
     std::array<Bound, kPieces> bound;        // of each piece's inflated geometry
+    std::array<double, kPieces> mx, my, mz;  // a capsule's wa + wb: twice its centre
     bool carries = false, tilted = false;
     Object3* carried = nullptr;              // its FCL object, at its pose
     Box carried_box;
@@ -471,6 +474,18 @@ CollisionWorld::CollisionWorld(const Scene& scene, const Instance& instance, Col
     for (std::size_t j = i + 1; j < first.size(); ++j)
       if (panda::self_collision_pair(first[i].link, first[j].link))
         w.self_pairs.push_back({static_cast<int>(i), static_cast<int>(j)});
+  for (const auto& [i, j] : w.self_pairs) {
+    const Piece& pi = first[static_cast<std::size_t>(i)];
+    const Piece& pj = first[static_cast<std::size_t>(j)];
+    if (pi.capsule && pj.capsule) {
+      const double reach = pi.reach + pj.reach + 1e-9;
+      w.self_capsules.push_back({static_cast<std::uint8_t>(i), static_cast<std::uint8_t>(j), 4 * (reach * reach)});
+    } else {
+      w.self_boxes.push_back({i, j});
+    }
+  }
+  if (w.self_capsules.size() > kSelfCapsulePairs)
+    throw std::logic_error("CollisionWorld: more self-collision pairs than the fast check holds");
 }
 
 CollisionWorld::~CollisionWorld() = default;
@@ -648,6 +663,10 @@ CollisionWorld::Impl::ArmState& CollisionWorld::Impl::place(int robot, const Joi
       p.wa = link * p.a;
       p.wb = link * p.b;
       st.bound[i] = {p.wa, p.wb, p.radius_env};
+      const Eigen::Vector3d m = p.wa + p.wb;
+      st.mx[i] = m.x();
+      st.my[i] = m.y();
+      st.mz[i] = m.z();
     } else {
       st.bound[i] = {centre, centre, p.bound_env};
     }
@@ -683,16 +702,28 @@ const Object3* CollisionWorld::Impl::posed(int robot, ArmState& st, std::size_t 
 
 bool CollisionWorld::Impl::self_touch(int robot, ArmState& st, const Query& query) const {
   const auto& pieces = arms[robot];
-  for (const auto& [i, j] : self_pairs) {
+  // Capsule pairs: spheres about them first, every pair in one pass without
+  // branches (on the centres place() keeps), then the closed form where the
+  // spheres do not show them apart.
+  std::array<std::uint8_t, kSelfCapsulePairs> near;
+  std::size_t count = 0;
+  for (const SpherePair& pair : self_capsules) {
+    const double dx = st.mx[pair.i] - st.mx[pair.j], dy = st.my[pair.i] - st.my[pair.j],
+                 dz = st.mz[pair.i] - st.mz[pair.j];
+    near[count] = static_cast<std::uint8_t>(&pair - self_capsules.data());
+    count += dx * dx + dy * dy + dz * dz <= pair.reach2x4;
+  }
+  for (std::size_t n = 0; n < count; ++n) {
+    const SpherePair& pair = self_capsules[near[n]];
+    const Piece& pi = pieces[pair.i];
+    const Piece& pj = pieces[pair.j];
+    if (capsules_touch(pi, pi.radius, pj, pj.radius)) return true;
+  }
+  // A capsule (inflated, as contact() has it) against a finger box (raw).
+  for (const auto& [i, j] : self_boxes) {
     const auto ui = static_cast<std::size_t>(i), uj = static_cast<std::size_t>(j);
     const Piece& pi = pieces[ui];
     const Piece& pj = pieces[uj];
-    if (pi.capsule && pj.capsule) {
-      if (!spheres_apart(pi.wa, pi.wb, pi.reach, pj.wa, pj.wb, pj.reach) && capsules_touch(pi, pi.radius, pj, pj.radius))
-        return true;
-      continue;
-    }
-    // A capsule (inflated, as contact() has it) against a finger box (raw).
     const auto box_of = [&](const Piece& p, std::size_t k) {
       if (p.capsule) return st.box[k];
       const Eigen::Vector3d centre = st.world[static_cast<std::size_t>(p.link)] * p.local.translation();
