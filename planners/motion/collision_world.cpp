@@ -207,7 +207,6 @@ fcl::AABBd cube(const Eigen::Isometry3d& t, const fcl::CollisionGeometryd& g) {
 }
 
 constexpr std::size_t kPieces = 16;  // arm pieces the fast check holds, at most
-constexpr std::size_t kSelfCapsulePairs = 64;  // and capsule pairs it checks for self-collision
 
 // An axis-aligned box with FCL's AABB::overlap (closed intervals), here so
 // that it inlines.
@@ -292,11 +291,14 @@ struct CollisionWorld::Impl {
   // spheres about them (their half lengths plus radii, and 1e-9 for rounding:
   // spheres that far apart make the closed form say apart too), and the
   // pairs with a finger box.
-  struct SpherePair {
-    std::uint8_t i, j;
-    double reach2x4;  // (2 reach)^2: compared with |(a_i + b_i) - (a_j + b_j)|^2, no division
+  // Each capsule's partners are one run of pieces [from, to), so that the
+  // spheres of a run are tested in one loop that the compiler vectorizes.
+  struct SelfRun {
+    std::size_t i, from, to;
   };
-  std::vector<SpherePair> self_capsules;
+  std::vector<SelfRun> self_runs;
+  // (2 reach)^2 of pieces i and j, compared with |(a_i + b_i) - (a_j + b_j)|^2.
+  std::array<std::array<double, kPieces>, kPieces> self_reach2x4{};
   std::vector<std::pair<int, int>> self_boxes;
   std::vector<Tag> shelf_tags;
   double min_upright_cos = -2.0;  // cos of carried_tilt_max_deg; below -1: no bound
@@ -464,6 +466,10 @@ CollisionWorld::CollisionWorld(const Scene& scene, const Instance& instance, Col
       p.raw->setUserData(&p.tag);
       p.cube_env = p.env->collisionGeometry()->aabb_radius;
       p.cube_raw = p.raw->collisionGeometry()->aabb_radius;
+      // place() centres a capsule's cube on its segment's midpoint: the cube
+      // must hold the capsule with room for rounding.
+      if (p.capsule && p.cube_env < (p.b - p.a).norm() / 2 + p.radius_env + 1e-3)
+        throw std::logic_error("CollisionWorld: a capsule's box does not hold it with room to spare");
     }
   // Self-collision pairs: bodies at least three links apart.  As in MoveIt's
   // Panda SRDF, nearer pairs are not checked: the coarse capsules of links one
@@ -477,15 +483,19 @@ CollisionWorld::CollisionWorld(const Scene& scene, const Instance& instance, Col
   for (const auto& [i, j] : w.self_pairs) {
     const Piece& pi = first[static_cast<std::size_t>(i)];
     const Piece& pj = first[static_cast<std::size_t>(j)];
+    const auto ui = static_cast<std::size_t>(i), uj = static_cast<std::size_t>(j);
     if (pi.capsule && pj.capsule) {
       const double reach = pi.reach + pj.reach + 1e-9;
-      w.self_capsules.push_back({static_cast<std::uint8_t>(i), static_cast<std::uint8_t>(j), 4 * (reach * reach)});
+      w.self_reach2x4[ui][uj] = 4 * (reach * reach);
+      if (!w.self_runs.empty() && w.self_runs.back().i == ui && w.self_runs.back().to == uj) {
+        ++w.self_runs.back().to;
+      } else {
+        w.self_runs.push_back({ui, uj, uj + 1});
+      }
     } else {
       w.self_boxes.push_back({i, j});
     }
   }
-  if (w.self_capsules.size() > kSelfCapsulePairs)
-    throw std::logic_error("CollisionWorld: more self-collision pairs than the fast check holds");
 }
 
 CollisionWorld::~CollisionWorld() = default;
@@ -656,9 +666,10 @@ CollisionWorld::Impl::ArmState& CollisionWorld::Impl::place(int robot, const Joi
     // FCL's box of the piece at pose link * p.local: the cube about that
     // pose's origin (at an identity rotation, which no arm piece meets in
     // practice, FCL's box is the tighter local one: then this cube passes a
-    // pair more to the narrow phase, never one fewer).
-    const Eigen::Vector3d centre = link * p.local.translation();
-    st.box[i] = Box::about(centre, p.cube_env);
+    // pair more to the narrow phase, never one fewer).  A capsule's centre is
+    // its segment's midpoint, equal to link * p.local.translation() but for
+    // rounding; the cube holds the capsule with centimetres to spare, so a
+    // rounding's shift decides no pair.
     if (p.capsule) {
       p.wa = link * p.a;
       p.wb = link * p.b;
@@ -667,7 +678,10 @@ CollisionWorld::Impl::ArmState& CollisionWorld::Impl::place(int robot, const Joi
       st.mx[i] = m.x();
       st.my[i] = m.y();
       st.mz[i] = m.z();
+      st.box[i] = Box::about(m * 0.5, p.cube_env);
     } else {
+      const Eigen::Vector3d centre = link * p.local.translation();
+      st.box[i] = Box::about(centre, p.cube_env);
       st.bound[i] = {centre, centre, p.bound_env};
     }
     if (i == 0) st.arm_box = st.box[i];
@@ -702,22 +716,24 @@ const Object3* CollisionWorld::Impl::posed(int robot, ArmState& st, std::size_t 
 
 bool CollisionWorld::Impl::self_touch(int robot, ArmState& st, const Query& query) const {
   const auto& pieces = arms[robot];
-  // Capsule pairs: spheres about them first, every pair in one pass without
-  // branches (on the centres place() keeps), then the closed form where the
-  // spheres do not show them apart.
-  std::array<std::uint8_t, kSelfCapsulePairs> near;
-  std::size_t count = 0;
-  for (const SpherePair& pair : self_capsules) {
-    const double dx = st.mx[pair.i] - st.mx[pair.j], dy = st.my[pair.i] - st.my[pair.j],
-                 dz = st.mz[pair.i] - st.mz[pair.j];
-    near[count] = static_cast<std::uint8_t>(&pair - self_capsules.data());
-    count += dx * dx + dy * dy + dz * dz <= pair.reach2x4;
-  }
-  for (std::size_t n = 0; n < count; ++n) {
-    const SpherePair& pair = self_capsules[near[n]];
-    const Piece& pi = pieces[pair.i];
-    const Piece& pj = pieces[pair.j];
-    if (capsules_touch(pi, pi.radius, pj, pj.radius)) return true;
+  // Capsule pairs: spheres about them first, a run of partners in one loop
+  // without branches (on the centres place() keeps), then the closed form
+  // where the spheres do not show a pair apart (rare: 1 in 30 placements).
+  for (const SelfRun& run : self_runs) {
+    const double x = st.mx[run.i], y = st.my[run.i], z = st.mz[run.i];
+    const double* reach2x4 = self_reach2x4[run.i].data();
+    bool near = false;
+    for (std::size_t j = run.from; j < run.to; ++j) {
+      const double dx = st.mx[j] - x, dy = st.my[j] - y, dz = st.mz[j] - z;
+      near |= dx * dx + dy * dy + dz * dz <= reach2x4[j];
+    }
+    if (!near) continue;
+    const Piece& pi = pieces[run.i];
+    for (std::size_t j = run.from; j < run.to; ++j) {
+      const double dx = st.mx[j] - x, dy = st.my[j] - y, dz = st.mz[j] - z;
+      if (dx * dx + dy * dy + dz * dz <= reach2x4[j] && capsules_touch(pi, pi.radius, pieces[j], pieces[j].radius))
+        return true;
+    }
   }
   // A capsule (inflated, as contact() has it) against a finger box (raw).
   for (const auto& [i, j] : self_boxes) {

@@ -310,12 +310,11 @@ class StepPlanner {
     GoalSearch out;
     const std::vector<IkSolution> solutions = ik_.solutions(robot, poses, current);
     out.solutions = static_cast<int>(solutions.size());
+    // The fast check first (the same answers as contact()); what blocked the
+    // solutions is only kept when none is accepted, so only then is each
+    // contact asked for its diagnostic.
     for (const IkSolution& s : solutions) {
-      const Contact c = world_.contact(with(placed, robot, s.q), exempt);
-      if (c) {
-        out.count(c);
-        continue;
-      }
+      if (!world_.valid(with(placed, robot, s.q), exempt)) continue;
       if (lowered) {
         const auto above = straight_move(robot, s.q, kLiftHeight, placed, exempt);
         if (!above) continue;
@@ -325,6 +324,8 @@ class StepPlanner {
       out.pose = s.pose;
       return out;
     }
+    for (const IkSolution& s : solutions)
+      if (const Contact c = world_.contact(with(placed, robot, s.q), exempt)) out.count(c);
     return out;
   }
 
