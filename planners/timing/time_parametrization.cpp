@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
-#include <cstdio>
 #include <cstdlib>
 #include <limits>
 
@@ -373,7 +372,6 @@ TimingResult time_parametrize(const Path& waypoints, const PathLimits& limits, c
     // and accelerations by s^2 without changing the curve.
     const auto [rv, ra] = Spline(points, h).worst_ratios(limits);
     const double scale = std::max({1.0, rv, std::sqrt(ra)}) * (1.0 + 1e-9);
-    if (std::getenv("DUET_TIMING_DEBUG")) std::fprintf(stderr, "scale %.3f (rv %.3f ra %.3f)\n", scale, rv, ra);
     for (double& x : h) x *= scale;
     auto spline = std::make_shared<Spline>(points, h);
     int bad = spline->first_out_of_limits(limits.lower, limits.upper);
