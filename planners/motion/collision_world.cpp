@@ -299,7 +299,14 @@ struct CollisionWorld::Impl {
   std::vector<SelfRun> self_runs;
   // (2 reach)^2 of pieces i and j, compared with |(a_i + b_i) - (a_j + b_j)|^2.
   std::array<std::array<double, kPieces>, kPieces> self_reach2x4{};
-  std::vector<std::pair<int, int>> self_boxes;
+  // A capsule and a finger box, with the square of the reach of spheres about
+  // them (the capsule inflated, the box raw, as contact() tests them) and kApart.
+  struct BoxPair {
+    std::size_t capsule, box;
+    double reach2;
+    bool capsule_first;  // FCL is asked in the pair's order, as contact() asks it
+  };
+  std::vector<BoxPair> self_boxes;
   std::vector<Tag> shelf_tags;
   double min_upright_cos = -2.0;  // cos of carried_tilt_max_deg; below -1: no bound
   std::vector<Obstacle> obstacles;  // what env holds, in the fast check's form
@@ -493,7 +500,12 @@ CollisionWorld::CollisionWorld(const Scene& scene, const Instance& instance, Col
         w.self_runs.push_back({ui, uj, uj + 1});
       }
     } else {
-      w.self_boxes.push_back({i, j});
+      const bool capsule_first = pi.capsule;
+      const Piece& c = capsule_first ? pi : pj;
+      const Piece& b = capsule_first ? pj : pi;
+      if (!c.capsule || b.capsule) throw std::logic_error("CollisionWorld: a self-collision pair of two boxes");
+      const double reach = (c.b - c.a).norm() / 2 + c.radius_env + b.bound_raw + kApart;
+      w.self_boxes.push_back({capsule_first ? ui : uj, capsule_first ? uj : ui, reach * reach, capsule_first});
     }
   }
 }
@@ -735,25 +747,22 @@ bool CollisionWorld::Impl::self_touch(int robot, ArmState& st, const Query& quer
         return true;
     }
   }
-  // A capsule (inflated, as contact() has it) against a finger box (raw).
-  for (const auto& [i, j] : self_boxes) {
-    const auto ui = static_cast<std::size_t>(i), uj = static_cast<std::size_t>(j);
-    const Piece& pi = pieces[ui];
-    const Piece& pj = pieces[uj];
-    const auto box_of = [&](const Piece& p, std::size_t k) {
-      if (p.capsule) return st.box[k];
-      const Eigen::Vector3d centre = st.world[static_cast<std::size_t>(p.link)] * p.local.translation();
-      return Box::about(centre, p.cube_raw);
-    };
-    if (!overlap(box_of(pi, ui), box_of(pj, uj))) continue;
-    const auto bound_of = [&](const Piece& p, std::size_t k) {
-      return p.capsule ? st.bound[k] : Bound{st.bound[k].a, st.bound[k].a, p.bound_raw};
-    };
-    if (apart(bound_of(pi, ui), bound_of(pj, uj))) continue;
-    posed(robot, st, ui);
-    posed(robot, st, uj);
-    if (narrow_touch(pi.capsule ? pi.env.get() : pi.raw.get(), pj.capsule ? pj.env.get() : pj.raw.get(), query.request))
-      return true;
+  // A capsule (inflated, as contact() has it) against a finger box (raw):
+  // spheres about both first, then FCL's boxes, the bounds and FCL.  Spheres
+  // apart by kApart hold the bounds apart by as much, so the answer is the same.
+  for (const BoxPair& pair : self_boxes) {
+    const Eigen::Vector3d centre(st.mx[pair.capsule] * 0.5, st.my[pair.capsule] * 0.5, st.mz[pair.capsule] * 0.5);
+    const Eigen::Vector3d& box_centre = st.bound[pair.box].a;  // place() keeps a box's centre there
+    if ((centre - box_centre).squaredNorm() > pair.reach2) continue;
+    const Piece& pc = pieces[pair.capsule];
+    const Piece& pb = pieces[pair.box];
+    if (!overlap(st.box[pair.capsule], Box::about(box_centre, pb.cube_raw))) continue;
+    if (apart(st.bound[pair.capsule], Bound{box_centre, box_centre, pb.bound_raw})) continue;
+    posed(robot, st, pair.capsule);
+    posed(robot, st, pair.box);
+    const bool touch = pair.capsule_first ? narrow_touch(pc.env.get(), pb.raw.get(), query.request)
+                                          : narrow_touch(pb.raw.get(), pc.env.get(), query.request);
+    if (touch) return true;
   }
   return false;
 }
