@@ -680,7 +680,7 @@ CollisionWorld::Impl::ArmState& CollisionWorld::Impl::place(int robot, const Joi
     // practice, FCL's box is the tighter local one: then this cube passes a
     // pair more to the narrow phase, never one fewer).  A capsule's centre is
     // its segment's midpoint, equal to link * p.local.translation() but for
-    // rounding; the cube holds the capsule with centimetres to spare, so a
+    // rounding; the cube holds the capsule with 6 mm or more to spare, so a
     // rounding's shift decides no pair.
     if (p.capsule) {
       p.wa = link * p.a;
