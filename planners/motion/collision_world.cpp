@@ -287,12 +287,10 @@ struct CollisionWorld::Impl {
   PerRobot<std::vector<Piece>> arms;
   PerRobot<Eigen::Isometry3d> bases;
   std::vector<std::pair<int, int>> self_pairs;     // piece indices checked for self-collision
-  // The fast check's split of self_pairs: capsule pairs with the reach of
-  // spheres about them (their half lengths plus radii, and 1e-9 for rounding:
-  // spheres that far apart make the closed form say apart too), and the
-  // pairs with a finger box.
-  // Each capsule's partners are one run of pieces [from, to), so that the
-  // spheres of a run are tested in one loop that the compiler vectorizes.
+  // The fast check's split of self_pairs.  Capsule pairs: each capsule's
+  // partners are one run of pieces [from, to), whose spheres (half length
+  // plus radius, and 1e-9 for rounding: spheres that far apart make the
+  // closed form say apart too) are tested in one loop without branches.
   struct SelfRun {
     std::size_t i, from, to;
   };
