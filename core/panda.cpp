@@ -55,14 +55,7 @@ void world_link_frames(const Eigen::Isometry3d& base, const double* q, std::arra
     next.translation() = prev.translation() + row.a * x + row.d * z;
     next.makeAffine();
   }
-  out[8] = out[7];
-  out[8].translation() += out[7].linear().col(2) * kFlangeD;
-  const double ch = std::cos(kHandYaw), sh = std::sin(kHandYaw);
-  out[9] = out[8];
-  out[9].linear().col(0) = out[8].linear().col(0) * ch + out[8].linear().col(1) * sh;
-  out[9].linear().col(1) = out[8].linear().col(1) * ch - out[8].linear().col(0) * sh;
-  out[10] = out[9];
-  out[10].translation() += out[9].linear().col(2) * kTcpZ;
+  tool_frames(out);
 }
 
 const std::vector<Capsule>& capsules() {

@@ -55,6 +55,20 @@ bool within_limits(const JointVector& q);
 template <class T>
 using Transform = Eigen::Transform<T, 3, Eigen::Isometry>;
 
+/// Frames 8..10 (flange, hand, tool centre point) from frame 7, in place:
+/// shared by link_frames and world_link_frames.
+template <class T>
+void tool_frames(std::array<Transform<T>, 11>& f) {
+  f[8] = f[7];
+  f[8].translation() = f[7].translation() + f[7].linear().col(2) * T(kFlangeD);
+  const double ch = std::cos(kHandYaw), sh = std::sin(kHandYaw);
+  f[9] = f[8];
+  f[9].linear().col(0) = f[8].linear().col(0) * T(ch) + f[8].linear().col(1) * T(sh);
+  f[9].linear().col(1) = f[8].linear().col(1) * T(ch) - f[8].linear().col(0) * T(sh);
+  f[10] = f[9];
+  f[10].translation() = f[9].translation() + f[9].linear().col(2) * T(kTcpZ);
+}
+
 /// Frames of one arm in its base frame: [0] = link0 (identity), [1..7] = DH
 /// frames 1..7, [8] = flange, [9] = hand, [10] = tool centre point.
 /// Written out (no angle-axis algebra) so that Ceres' jets stay cheap.
@@ -78,14 +92,7 @@ std::array<Transform<T>, 11> link_frames(const T* q) {
     next.translation() = prev.translation() + prev.linear() * p;
     next.makeAffine();
   }
-  f[8] = f[7];
-  f[8].translation() = f[7].translation() + f[7].linear().col(2) * T(kFlangeD);
-  const double ch = std::cos(kHandYaw), sh = std::sin(kHandYaw);
-  f[9] = f[8];
-  f[9].linear().col(0) = f[8].linear().col(0) * T(ch) + f[8].linear().col(1) * T(sh);
-  f[9].linear().col(1) = f[8].linear().col(1) * T(ch) - f[8].linear().col(0) * T(sh);
-  f[10] = f[9];
-  f[10].translation() = f[9].translation() + f[9].linear().col(2) * T(kTcpZ);
+  tool_frames(f);
   return f;
 }
 
