@@ -50,7 +50,10 @@ using StateCheck = std::function<bool(const double* q)>;
 struct TimingOptions {
   int max_refinements = 4;          // collision refinements of the spline before falling back
   double check_resolution_m = 0.01; // dense collision re-check spacing (robot displacement)
-  int max_iterations = 100;         // Ceres
+  // Ceres. A safeguard only: every solve stops on its function tolerance
+  // (on the paper protocol the longest takes 238 iterations). A cap that
+  // cuts solves short makes their result depend on rounding (docs/decisions.md).
+  int max_iterations = 1000;
   int pieces = 3;                   // paths shorter than min_knots: each segment split into this many pieces
   int min_knots = 6;                // and then the longest pieces split until there are this many knots
 };

@@ -7,8 +7,12 @@
 
 #include <ceres/ceres.h>
 
+#include <nlohmann/json.hpp>
+
 #include <cmath>
+#include <fstream>
 #include <memory>
+#include <string>
 
 #include "core/panda.hpp"
 #include "core/random.hpp"
@@ -270,20 +274,45 @@ TEST(Timing, AnalyticJacobianIsTheAutomaticOne) {
 
 TEST(Timing, AnalyticSolverTimesLikeTheReferenceOne) {
   // The analytic Jacobian and the normal equations change the solver's
-  // steps by rounding only, so Levenberg-Marquardt ends where it ended:
-  // durations within 0.1 % (issue 14, item 5).
+  // steps by rounding only. Levenberg-Marquardt runs to its tolerance, so it
+  // ends where the reference solver ends: durations within 1e-6, far inside
+  // issue 14's 0.1 %. Two-arm paths of 9 to 17 intervals are the ones a
+  // 100-iteration cap used to cut short, sending the two elsewhere.
   RandomStream rng(31);
   double worst = 0;
   for (int k = 0; k < 40; ++k) {
     const std::size_t dof = k % 2 ? 14 : 7;
-    const Path p = random_path(rng, dof, 3 + static_cast<std::size_t>(k % 12));
+    const std::size_t points = dof == 14 ? 10 + static_cast<std::size_t>(k % 9) : 3 + static_cast<std::size_t>(k % 12);
+    const Path p = k % 4 < 2 ? random_path(rng, dof, points) : gentle_path(rng, dof, points);
     const double a = time_parametrize(p, panda_limits(dof / 7)).duration_s;
     use_reference_timing(true);
     const double b = time_parametrize(p, panda_limits(dof / 7)).duration_s;
     use_reference_timing(false);
     worst = std::max(worst, std::abs(a - b) / b);
   }
-  EXPECT_LE(worst, 1e-3);
+  EXPECT_LE(worst, 1e-6);
+}
+
+TEST(Timing, LongSolvesEndWhereTheReferenceSolverEnds) {
+  // Real paths from the paper protocol on which Levenberg-Marquardt takes
+  // 126 to 188 iterations. Cut at 100, the two solvers stopped at different
+  // points of the same slow descent (durations up to 1.3 % apart here); run
+  // to their tolerance, they agree to rounding.
+  std::ifstream in(std::string(DUET_SOURCE_DIR) + "/tests/planners/data/timing_long_solves.json");
+  const auto fixture = nlohmann::json::parse(in);
+  ASSERT_EQ(fixture["paths"].size(), 8u);
+  double worst = 0;
+  for (const auto& entry : fixture["paths"]) {
+    const Path p = entry["points"].get<Path>();
+    const PathLimits l = panda_limits(p.front().size() / 7);
+    const TimingResult a = time_parametrize(p, l);
+    use_reference_timing(true);
+    const TimingResult b = time_parametrize(p, l);
+    use_reference_timing(false);
+    ASSERT_FALSE(a.fallback);
+    worst = std::max(worst, std::abs(a.duration_s - b.duration_s) / b.duration_s);
+  }
+  EXPECT_LE(worst, 1e-6);
 }
 
 }  // namespace
