@@ -41,7 +41,7 @@ install(DIRECTORY ./ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/duet/experiments FI
 
 if(DUET_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
-  add_executable(duet_bench bench/bench_task_level.cpp bench/bench_motion.cpp bench/bench_timing.cpp)
+  add_executable(duet_bench bench/bench_main.cpp bench/bench_task_level.cpp bench/bench_motion.cpp bench/bench_timing.cpp)
   target_link_libraries(duet_bench PRIVATE duet_planners benchmark::benchmark)
   target_compile_options(duet_bench PRIVATE ${DUET_WARNINGS})
 endif()

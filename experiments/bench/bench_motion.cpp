@@ -28,8 +28,8 @@ using Clock = std::chrono::steady_clock;
 // collision check goes through the checker as it was before the fast check
 // (CollisionWorld::contact); the answers, and so the paths, are the same.
 // A whole run's `fast` = 0 also times paths with Ceres as it was (automatic
-// differentiation, dense QR: use_reference_timing), whose durations differ by
-// rounding (issue 14, item 5).
+// differentiation, dense QR: use_reference_timing), whose durations agree with
+// the current solver's to rounding (issue 14, item 5; docs/decisions.md).
 struct CheckerChoice {
   explicit CheckerChoice(benchmark::State& state, int arg, bool timing = false) : timing_(timing) {
     CollisionWorld::use_reference_checks(state.range(arg) == 0);

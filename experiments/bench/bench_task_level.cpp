@@ -73,4 +73,3 @@ BENCHMARK_CAPTURE(BM_TaskLevelRun, random, "random")->Unit(benchmark::kMicroseco
 
 }  // namespace
 
-BENCHMARK_MAIN();

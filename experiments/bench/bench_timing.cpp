@@ -1,5 +1,5 @@
 // Timing benchmarks against DESIGN §11: Ceres time parametrization of 7- and
-// 14-DOF paths of 5, 10 and 20 waypoints (target: <= 5 ms for 10 waypoints
+// 14-DOF paths of 5, 10 and 20 waypoints (target: <= 1 ms for 10 waypoints
 // at 7 DOF), with the ratios of the result to the stop-and-go baseline and
 // to the velocity-only lower bound as counters (mean, and the worst).
 // `analytic:0` is the solver as it was before issue 14 (automatic
