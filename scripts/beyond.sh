@@ -8,7 +8,8 @@
 # Raw runs go to $DUET_BEYOND_WORK (default build/beyond-work); what is
 # committed goes to paper_results/beyond.  Needs the Release build of
 # ./scripts/reproduce.sh (build/experiments/duet).  Wall times on this
-# 2-core machine (7cf022a): fit 5 min, k300 6 min, regimes 22 min, three 3 min.
+# 2-core machine: fit 5 min (7cf022a); k300 2.5 min, regimes 9.5 min, three
+# 1.5 min (17c374a).
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 duet="$root/build/experiments/duet"
