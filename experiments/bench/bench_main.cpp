@@ -72,7 +72,10 @@ class RatioReporter : public benchmark::ConsoleReporter {
     ConsoleReporter::ReportRuns(runs);
     for (const Run& run : runs) {
       if (run.error_occurred || run.run_type != Run::RT_Iteration) continue;
-      const auto key = split(run.benchmark_name());
+      // The function and its arguments only: not "iterations:1" and the like.
+      const std::string name = run.run_name.args.empty() ? run.run_name.function_name
+                                                          : run.run_name.function_name + "/" + run.run_name.args;
+      const auto key = split(name);
       if (!key) continue;
       auto& slot = pairs_[key->first];
       (key->second == 0 ? slot.first : slot.second) = measures(run);
