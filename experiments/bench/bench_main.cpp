@@ -8,7 +8,6 @@
 #include <cstdio>
 #include <map>
 #include <optional>
-#include <set>
 #include <string>
 #include <utility>
 #include <vector>
@@ -51,10 +50,12 @@ std::optional<std::pair<std::string, int>> split(const std::string& name) {
   return std::nullopt;
 }
 
+using Measures = std::vector<std::pair<std::string, double>>;
+
 // The measures of one run: the summary counters a benchmark reports, or its
 // time per iteration (in the benchmark's unit) when it reports none.
-std::vector<std::pair<std::string, double>> measures(const benchmark::BenchmarkReporter::Run& run) {
-  std::vector<std::pair<std::string, double>> out;
+Measures measures(const benchmark::BenchmarkReporter::Run& run) {
+  Measures out;
   for (const char* key : {"median_ms", "p95_ms", "median_s", "p95_s"}) {
     const auto it = run.counters.find(key);
     if (it != run.counters.end()) out.emplace_back(key, it->second.value);
@@ -77,10 +78,10 @@ class RatioReporter : public benchmark::ConsoleReporter {
                                                           : run.run_name.function_name + "/" + run.run_name.args;
       const auto key = split(name);
       if (!key) continue;
-      auto& slot = pairs_[key->first];
-      (key->second == 0 ? slot.first : slot.second) = measures(run);
-      units_[key->first] = benchmark::GetTimeUnitString(run.time_unit);
-      if (seen_.insert(key->first).second) order_.push_back(key->first);
+      if (!pairs_.contains(key->first)) order_.push_back(key->first);
+      Pair& pair = pairs_[key->first];
+      (key->second == 0 ? pair.before : pair.now) = measures(run);
+      pair.unit = benchmark::GetTimeUnitString(run.time_unit);
     }
   }
 
@@ -88,17 +89,17 @@ class RatioReporter : public benchmark::ConsoleReporter {
     ConsoleReporter::Finalize();
     bool header = false;
     for (const std::string& name : order_) {
-      const auto& [old_run, new_run] = pairs_[name];
-      if (old_run.empty() || new_run.empty()) continue;
+      const Pair& pair = pairs_[name];
+      if (pair.before.empty() || pair.now.empty()) continue;
       if (!header) {
         std::printf("\nIssue 14: before (switch 0) and now (switch 1), in this run\n");
         std::printf("%-46s %-12s %12s %12s %7s  %s\n", "benchmark", "measure", "before", "now", "ratio", "target (DESIGN §11)");
         header = true;
       }
-      for (std::size_t m = 0; m < old_run.size() && m < new_run.size(); ++m) {
-        const std::string& measure = old_run[m].first;
-        const double before = old_run[m].second, now = new_run[m].second;
-        const std::string label = measure == "time" ? "time_" + units_[name] : measure;
+      for (std::size_t m = 0; m < pair.before.size() && m < pair.now.size(); ++m) {
+        const std::string& measure = pair.before[m].first;
+        const double before = pair.before[m].second, now = pair.now[m].second;
+        const std::string label = measure == "time" ? "time_" + pair.unit : measure;
         std::string target = "-";
         for (const Target& t : kTargets)
           if (name == t.benchmark && measure == t.measure) {
@@ -114,11 +115,12 @@ class RatioReporter : public benchmark::ConsoleReporter {
   }
 
  private:
-  std::map<std::string, std::pair<std::vector<std::pair<std::string, double>>, std::vector<std::pair<std::string, double>>>>
-      pairs_;
-  std::map<std::string, std::string> units_;
-  std::vector<std::string> order_;  // first seen first
-  std::set<std::string> seen_;
+  struct Pair {
+    Measures before, now;  // switch 0, switch 1
+    std::string unit;      // of "time"
+  };
+  std::map<std::string, Pair> pairs_;  // by name, the switch as `*`
+  std::vector<std::string> order_;     // the names, first run first
 };
 
 }  // namespace

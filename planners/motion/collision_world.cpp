@@ -41,7 +41,7 @@ struct Piece {
   mutable Eigen::Vector3d wa, wb;  // segment in the world, set by each check
   double cube_env = 0.0, cube_raw = 0.0;  // FCL's aabb_radius of env and raw (see cube())
   double bound_env = 0.0, bound_raw = 0.0; // a box's half diagonal, inflated and raw (its Bound about its centre)
-  double reach = 0.0;                      // a capsule's half length plus its raw radius
+  double reach = 0.0, reach_env = 0.0;     // a capsule's half length plus its raw / inflated radius
   std::unique_ptr<Object3> env; // inflated, for the environment and the other arm
   std::unique_ptr<Object3> raw; // uninflated, for self-collision
   Tag tag;
@@ -442,6 +442,7 @@ CollisionWorld::CollisionWorld(const Scene& scene, const Instance& instance, Col
       p.radius = c.radius;
       p.radius_env = c.radius + margin;
       p.reach = length / 2 + c.radius;
+      p.reach_env = length / 2 + p.radius_env;
       p.tag = Tag{hand ? Kind::hand : Kind::link, r.id, -1};
       p.env = std::make_unique<Object3>(std::make_shared<fcl::Capsuled>(c.radius + margin, length));
       p.raw = std::make_unique<Object3>(std::make_shared<fcl::Capsuled>(c.radius, length));
@@ -473,7 +474,7 @@ CollisionWorld::CollisionWorld(const Scene& scene, const Instance& instance, Col
       p.cube_raw = p.raw->collisionGeometry()->aabb_radius;
       // place() centres a capsule's cube on its segment's midpoint: the cube
       // must hold the capsule with room for rounding.
-      if (p.capsule && p.cube_env < (p.b - p.a).norm() / 2 + p.radius_env + 1e-3)
+      if (p.capsule && p.cube_env < p.reach_env + 1e-3)
         throw std::logic_error("CollisionWorld: a capsule's box does not hold it with room to spare");
     }
   // Self-collision pairs: bodies at least three links apart.  As in MoveIt's
@@ -502,7 +503,7 @@ CollisionWorld::CollisionWorld(const Scene& scene, const Instance& instance, Col
       const Piece& c = capsule_first ? pi : pj;
       const Piece& b = capsule_first ? pj : pi;
       if (!c.capsule || b.capsule) throw std::logic_error("CollisionWorld: a self-collision pair of two boxes");
-      const double reach = (c.b - c.a).norm() / 2 + c.radius_env + b.bound_raw + kApart;
+      const double reach = c.reach_env + b.bound_raw + kApart;
       w.self_boxes.push_back({capsule_first ? ui : uj, capsule_first ? uj : ui, reach * reach, capsule_first});
     }
   }
