@@ -279,6 +279,7 @@ json scene_to_json(const Scene& s) {
   };
   // Written only when set, so that scenes from before the key keep their bytes.
   if (s.carried_tilt_max_deg) out["carried_tilt_max_deg"] = *s.carried_tilt_max_deg;
+  if (s.coordination != Coordination::composite) out["coordination"] = std::string(coordination_name(s.coordination));
   return out;
 }
 
@@ -373,6 +374,13 @@ Scene scene_from_json(const JsonCursor& c) {
     const JsonCursor t = c.at("carried_tilt_max_deg");
     s.carried_tilt_max_deg = t.positive();
     if (*s.carried_tilt_max_deg > 180.0) t.fail("must be at most 180 (degrees)");
+  }
+  // Absent in files before it: shared steps planned as one composite path (DESIGN §8).
+  if (c.has("coordination")) {
+    const JsonCursor k = c.at("coordination");
+    const auto mode = coordination_from_name(k.string());
+    if (!mode) k.fail("unknown coordination (known: composite, coordinated)");
+    s.coordination = *mode;
   }
   validate_scene(s, c.file(), c.pointer());
   return s;

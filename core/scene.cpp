@@ -220,15 +220,26 @@ Scene upright(Scene s) {
   s.carried_tilt_max_deg = kCarriedTiltMaxDeg;
   return s;
 }
+
+// Shared steps coordinated in time (DESIGN §8); the presets before it,
+// paper-v3 and three-v2, plan them as one composite path.
+Scene coordinated(Scene s) {
+  s.coordination = Coordination::coordinated;
+  return s;
+}
 }  // namespace
 
-std::vector<std::string> scene_preset_names() { return {"paper", "paper-v2", "paper-v1", "three", "three-v1"}; }
+std::vector<std::string> scene_preset_names() {
+  return {"paper", "paper-v3", "paper-v2", "paper-v1", "three", "three-v2", "three-v1"};
+}
 
 std::optional<Scene> scene_preset(std::string_view name) {
-  if (name == "paper") return upright(paper_scene());
+  if (name == "paper") return coordinated(upright(paper_scene()));
+  if (name == "paper-v3") return renamed(upright(paper_scene()), "paper-v3");
   if (name == "paper-v2") return renamed(paper_scene(), "paper-v2");
   if (name == "paper-v1") return paper_v1_scene();
-  if (name == "three") return upright(three_scene());
+  if (name == "three") return coordinated(upright(three_scene()));
+  if (name == "three-v2") return renamed(upright(three_scene()), "three-v2");
   if (name == "three-v1") return renamed(three_scene(), "three-v1");
   return std::nullopt;
 }

@@ -102,6 +102,28 @@ struct JointLimits {
   friend bool operator==(const JointLimits&, const JointLimits&) = default;
 };
 
+/// How a step in which several arms move is planned (DESIGN §8, docs/decisions.md
+/// "Shared steps are coordinated"), spelled "composite" and "coordinated" in scene files:
+/// - composite: all moving arms as one joint path (7 DOF per arm), timed with
+///   one path parameter (the presets before coordination: paper-v3, three-v2);
+/// - coordinated: each arm planned alone in its own 7 DOF in a priority order
+///   (arms carrying an object first, then by robot id), each timed alone, then
+///   the lower-priority arms' starts delayed by the least amount that keeps
+///   the timed trajectories apart.
+enum class Coordination { composite, coordinated };
+inline constexpr std::array<std::pair<Coordination, std::string_view>, 2> kCoordinationNames{
+    {{Coordination::composite, "composite"}, {Coordination::coordinated, "coordinated"}}};
+inline std::string_view coordination_name(Coordination c) {
+  for (const auto& [k, name] : kCoordinationNames)
+    if (k == c) return name;
+  return "?";
+}
+inline std::optional<Coordination> coordination_from_name(std::string_view name) {
+  for (const auto& [k, n] : kCoordinationNames)
+    if (n == name) return k;
+  return std::nullopt;
+}
+
 struct GripperTimes {
   double close_s = 0.5;
   double open_s = 0.5;
@@ -146,6 +168,8 @@ struct Scene {
   /// "Carried upright").  Unset: no bound and one standby configuration per
   /// robot, as the presets before it (paper-v2, three-v1) had.
   std::optional<double> carried_tilt_max_deg;
+  /// Shared steps (DESIGN §8).  Absent in scene files before it: composite.
+  Coordination coordination = Coordination::composite;
   friend bool operator==(const Scene&, const Scene&) = default;
 
   int robot_count() const { return static_cast<int>(robots.size()); }

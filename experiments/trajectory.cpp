@@ -27,6 +27,14 @@ json trajectory_to_json(const RunRecord& r, const Scene& scene, const Instance& 
     }
     steps.push_back({{"step", s}, {"actions", actions}, {"moving", moving}, {"objects_present", m.present},
                      {"carrying", carrying}, {"duration_s", m.duration_s}, {"samples", m.samples}});
+    // Coordinated scenes: each moving arm's own duration and start delay (DESIGN §8).
+    if (r.coordinated && s < r.step_arms.size()) {
+      json arms = json::array();
+      for (const ArmTiming& a : r.step_arms[s].arms)
+        arms.push_back({{"robot", a.robot}, {"duration_s", a.duration_s}, {"delay_s", a.delay_s}});
+      steps.back()["arms"] = arms;
+      steps.back()["sequential"] = r.step_arms[s].sequential;
+    }
   }
   const json inst = instance_to_json(instance);
   std::string layout = "[t (s, from the step's start)";

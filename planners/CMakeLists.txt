@@ -11,7 +11,7 @@ set(DUET_PLANNERS_SOURCES
     sequencing/mmas.cpp sequencing/duration_model.cpp
     outcome.cpp
     pipeline/run_record.cpp pipeline/pipeline.cpp pipeline/task_executor.cpp pipeline/motion_executor.cpp
-    motion/collision_world.cpp motion/ik.cpp motion/numeric_ik.cpp motion/grasps.cpp motion/motion_planner.cpp motion/reachability.cpp motion/layout.cpp
+    motion/collision_world.cpp motion/coordination.cpp motion/ik.cpp motion/numeric_ik.cpp motion/grasps.cpp motion/motion_planner.cpp motion/reachability.cpp motion/layout.cpp
     timing/time_parametrization.cpp timing/timing_cost.cpp)
 add_library(duet_planners ${DUET_PLANNERS_SOURCES})
 add_library(duet::planners ALIAS duet_planners)

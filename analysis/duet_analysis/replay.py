@@ -6,10 +6,11 @@
 Every run's joint trajectory is replayed through this package's own kinematic and collision model
 (panda_model.py, written from shared/reference/panda.md, sharing nothing with the C++ planner), and
 the physical truths of DESIGN §8 are checked at every sample: joint position, velocity and
-acceleration limits, continuity and rest, grasps, upright places on free slots, collisions, and the
-makespan. One line per violation, then a summary; exit 0 when everything holds, 1 when something is
-violated, 2 for bad input (one line, nothing written). analysis/README.md, "Replay", has the
-definitions, tolerances and the collision model's error bound.
+acceleration limits, continuity and rest, grasps, upright places on free slots, collisions, the
+makespan, and in coordinated scenes each arm's delay and end. One line per violation, then a
+summary; exit 0 when everything holds, 1 when something is violated, 2 for bad input (one line,
+nothing written). analysis/README.md, "Replay", has the definitions, tolerances and the collision
+model's error bound.
 """
 
 from __future__ import annotations
@@ -27,7 +28,8 @@ import numpy as np
 
 from . import panda_model as pm
 from .report import _rounded, write_file_atomic
-from .results import INSTANCES_FORMAT, InputError, _Cursor, _found, json_object, load_results_file, read_json
+from .results import (COORDINATIONS, INSTANCES_FORMAT, InputError, _Cursor, _found, json_object, load_results_file,
+                      read_json)
 
 FORMATS = ("duet.trajectory/1", "duet.trajectory/2")
 SUMMARY_FORMAT = "duet.replay/1"
@@ -45,14 +47,17 @@ SLOT_MATCH = 0.05  # m: a place within this of a slot's centre (x, y) uses that 
 SUPPORT_ALLOWANCE = 0.02  # m: a carried object may touch the surface it rests on while this close to it
 COLLISION_TOL = 1e-3  # m of penetration (--tolerance)
 MAKESPAN_TOL = 1e-9  # s
+COORDINATION_HOLD_TOL = 1e-9  # rad: a delayed arm before its delay, an arm after its end, an arm not in `arms`
+COORDINATION_END_TOL = 1e-6  # s: a step's last sample against max over its arms of delay_s + duration_s
 NEAR = 0.02  # m: pairs closer than this get an exact distance (deepest penetration, clearance)
 SUPPORT_RADIUS = 0.01  # m: min_clearance counts the support once the object is this far (sideways) from where it stood
 
 KINDS = ("position_limit", "velocity_limit", "acceleration_limit", "continuity", "grasp", "upright_place",
-         "carried_tilt", "slot_reuse", "collision", "makespan")
+         "carried_tilt", "slot_reuse", "collision", "makespan", "coordination")
 CATEGORIES = ("arm-shelf", "arm-table", "arm-object", "arm-arm", "self", "carried-shelf", "carried-table",
-              "carried-object", "carried-arm", "carried-self")
-CLEARANCE_CATEGORIES = ("carried-shelf", "carried-table", "carried-object", "carried-arm", "carried-self")
+              "carried-object", "carried-arm", "carried-self", "carried-carried")
+CLEARANCE_CATEGORIES = ("carried-shelf", "carried-table", "carried-object", "carried-arm", "carried-self",
+                        "carried-carried")
 
 
 # --- the inputs -------------------------------------------------------------------------------
@@ -82,6 +87,7 @@ class Scene:
     close_s: float
     open_s: float
     carried_tilt_max: Optional[float] = None  # rad; None: the scene sets no bound (files before it)
+    coordination: str = "composite"  # "coordinated": shared steps' arms timed apart, steps with `arms`
 
 
 @dataclass
@@ -102,6 +108,19 @@ class Action:
 
 
 @dataclass
+class Arm:
+    """One moving arm of a step of a coordinated scene (the step's `arms`)."""
+
+    robot: int
+    duration: float  # its own timed motion, s
+    delay: float  # its start's delay from the step's start, s
+
+    @property
+    def end(self) -> float:
+        return self.delay + self.duration
+
+
+@dataclass
 class Step:
     index: int
     actions: List[Action]
@@ -110,6 +129,8 @@ class Step:
     carrying: Dict[int, Optional[int]]
     duration: float
     samples: np.ndarray  # (n, 1 + 7 M)
+    arms: Optional[List[Arm]] = None  # coordinated scenes: each moving arm's duration and delay
+    sequential: Optional[bool] = None
 
 
 @dataclass
@@ -171,9 +192,14 @@ def parse_scene(c: _Cursor) -> Scene:
     tilt = None
     if isinstance(c.value, dict) and "carried_tilt_max_deg" in c.value:
         tilt = math.radians(_number(c.at("carried_tilt_max_deg"), 0.0, 180.0, positive=True))
+    coordination = "composite"  # absent in scenes before it
+    if c.has("coordination"):
+        coordination = c.at("coordination").string()
+        if coordination not in COORDINATIONS:
+            c.at("coordination").fail(f'expected one of {", ".join(COORDINATIONS)}, found "{coordination}"')
     return Scene(width, depth, height, wall, robots, _number(c.at("grasp_height"), 0.0),
                  vel * vs, acc * as_, vs, as_, _number(gripper.at("close_s"), 0.0), _number(gripper.at("open_s"), 0.0),
-                 tilt)
+                 tilt, coordination)
 
 
 def parse_objects(c: _Cursor) -> Dict[int, Obj]:
@@ -244,6 +270,26 @@ def _samples(c: _Cursor, width: int) -> np.ndarray:
     return arr
 
 
+def _arms(sc: _Cursor, moving: List[int]) -> Tuple[Optional[List[Arm]], Optional[bool]]:
+    """A step's `arms` and `sequential` (coordinated scenes; both or neither): each arm of `moving`
+    once, in robot order, with its duration_s and delay_s (finite, >= 0)."""
+    if not sc.has("arms") and not sc.has("sequential"):
+        return None, None
+    if not sc.has("arms") or not sc.has("sequential"):
+        sc.fail(f'missing key "{"sequential" if sc.has("arms") else "arms"}" (a coordinated step has both '
+                f'"arms" and "sequential")')
+    arms: List[Arm] = []
+    ac = sc.at("arms")
+    for a in ac.items():
+        robot = a.at("robot").integer(1)
+        if arms and robot <= arms[-1].robot:
+            a.at("robot").fail(f"expected the arms in robot order, each once: robot {robot} after robot {arms[-1].robot}")
+        arms.append(Arm(robot, _number(a.at("duration_s"), 0.0), _number(a.at("delay_s"), 0.0)))
+    if [a.robot for a in arms] != sorted(moving):
+        ac.fail(f"lists robots {[a.robot for a in arms]}, but the step's moving robots are {sorted(moving)}")
+    return arms, sc.at("sequential").boolean()
+
+
 def load_trajectory(path: str, instance_sets: Sequence[InstanceSet]) -> Trajectory:
     top = json_object(read_json(path), path)
     fmt_c = top.at("format")
@@ -312,7 +358,13 @@ def load_trajectory(path: str, instance_sets: Sequence[InstanceSet]) -> Trajecto
                 carrying_map[rid] = o
         duration = _number(sc.at("duration_s"), 0.0)
         samples = _samples(sc.at("samples"), width)
-        steps.append(Step(k, actions, moving, present, carrying_map, duration, samples))
+        arms, sequential = _arms(sc, moving)
+        if scene.coordination == "coordinated" and arms is None:
+            sc.fail('missing key "arms" (the scene\'s coordination is "coordinated": every step has its arms)')
+        if scene.coordination == "composite" and arms is not None:
+            sc.at("arms").fail('is written only in coordinated scenes, but the scene is composite (its '
+                               '"coordination" is absent or "composite")')
+        steps.append(Step(k, actions, moving, present, carrying_map, duration, samples, arms, sequential))
     makespan = None
     if top.has("makespan_s") and top.value["makespan_s"] is not None:
         makespan = _number(top.at("makespan_s"), 0.0)
@@ -591,7 +643,7 @@ class RunChecker:
                     j = int(np.argmax(np.abs(q[0] - ref)))
                     self.add("continuity", k, t[0], f"robot {rid}: {what} (q{j + 1}: {q[0, j]:.9g} vs {ref[j]:.9g})",
                              err, "rad")
-                if rid not in step.moving:
+                if rid not in step.moving and step.arms is None:  # with `arms`: the coordination check
                     hold = float(np.max(np.abs(q - q[0])))
                     self.rep.note("continuity", "still robot moves (rad)", hold - CONTINUITY_TOL, hold, CONTINUITY_TOL,
                                   "rad", self.where(k, None, f"robot {rid}"))
@@ -777,6 +829,82 @@ class RunChecker:
             if err > MAKESPAN_TOL:
                 self.add("makespan", None, None, f"makespan_s {mine:.12g} differs from the results record's {theirs:.12g} "
                          f"({rec.file}:{rec.line})", err, "s")
+
+    # -- 8: coordinated steps --
+
+    def coordination(self, records: Optional[Dict[Tuple[str, str], Any]]) -> None:
+        """Steps with `arms` (coordinated scenes): each listed arm holds its start configuration (the
+        step's first sample) at every sample up to its delay_s and its goal (the step's last sample) from
+        delay_s + duration_s on; the robots not listed hold still; the step's last sample is at
+        max(delay_s + duration_s). With --results, the arms are the record's step_arms. `timed: false`
+        files keep only the check of the robots not listed (their times mean nothing)."""
+        tol = COORDINATION_HOLD_TOL
+        for k, step in enumerate(self.tr.steps):
+            if step.arms is None:
+                continue
+            a, b = self.bounds[k]
+            t = self.t[a:b]
+            listed = {arm.robot: arm for arm in step.arms}
+            for rid in self.ids:
+                q = self.q[rid][a:b]
+                from_start = np.max(np.abs(q - q[0]), axis=1)
+                arm = listed.get(rid)
+                if arm is None:
+                    i = int(np.argmax(from_start))
+                    self.rep.note("coordination", "robot not in arms moves (rad)", from_start[i] - tol, from_start[i],
+                                  tol, "rad", self.where(k, t[i], f"robot {rid}"))
+                    if from_start[i] > tol:
+                        self.add("coordination", k, t[i], f"robot {rid} is not in arms but moves", from_start[i], "rad",
+                                 samples=int((from_start > tol).sum()))
+                    continue
+                if not self.tr.timed:
+                    continue
+                for quantity, mask, dev, what in (
+                        ("delayed arm moves before its delay (rad)", t <= arm.delay, from_start,
+                         f"robot {rid} moves before its delay_s {arm.delay:.6g} s (from its start configuration)"),
+                        ("arm moves after its end (rad)", t >= arm.end, np.max(np.abs(q - q[-1]), axis=1),
+                         f"robot {rid} moves after its end, delay_s + duration_s = {arm.end:.6g} s (from its goal)")):
+                    if not mask.any():
+                        continue
+                    d = np.where(mask, dev, -np.inf)
+                    i = int(np.argmax(d))
+                    self.rep.note("coordination", quantity, d[i] - tol, d[i], tol, "rad", self.where(k, t[i], f"robot {rid}"))
+                    if d[i] > tol:
+                        self.add("coordination", k, t[i], what, d[i], "rad", samples=int((d > tol).sum()))
+            if not self.tr.timed:
+                continue
+            end = max(arm.end for arm in step.arms)
+            err = abs(float(t[-1]) - end)
+            self.rep.note("coordination", "last sample − max(delay + duration) (s)", err - COORDINATION_END_TOL, err,
+                          COORDINATION_END_TOL, "s", self.where(k))
+            if err > COORDINATION_END_TOL:
+                self.add("coordination", k, t[-1], f"the step's motion ends at t = {t[-1]:.9g} s, not at "
+                         f"max(delay_s + duration_s) = {end:.9g} s", err, "s")
+        rec = records.get((self.tr.instance, self.tr.method)) if records is not None else None
+        if rec is None:
+            return
+        mine = [None if s.arms is None else (tuple((x.robot, x.duration, x.delay) for x in s.arms), s.sequential)
+                for s in self.tr.steps]
+        theirs = getattr(rec, "step_arms", None)
+        if theirs is None:  # composite scenes, and unsuccessful runs (the record keeps none)
+            return
+        theirs = [(tuple((x.robot, x.duration_s, x.delay_s) for x in e.arms), e.sequential) for e in theirs]
+        if len(theirs) != len(mine):
+            self.add("coordination", None, None, f"the results record ({rec.file}:{rec.line}) has {len(theirs)} "
+                     f"step_arms entries for {len(mine)} steps", 0.0, "")
+            return
+
+        def text(e) -> str:
+            arms = ", ".join(f"robot {r} {d!r} s from {w!r} s" for r, d, w in e[0])
+            return f"[{arms}]{', sequential' if e[1] else ''}"
+
+        for k, (m, r) in enumerate(zip(mine, theirs)):
+            if m is None:
+                self.add("coordination", k, None, f"the step has no arms, but the results record's step_arms/{k} is "
+                         f"{text(r)} ({rec.file}:{rec.line})", 0.0, "")
+            elif m != r:
+                self.add("coordination", k, None, f"the step's arms {text(m)} differ from the results record's "
+                         f"step_arms/{k} {text(r)} ({rec.file}:{rec.line})", 0.0, "")
 
     # -- 6: collisions --
 
@@ -970,20 +1098,22 @@ class RunChecker:
             self._report_pairs(k, category, sd[:, cols], t, lambda x, cols=cols: f"{what} and the {self.slab_names[cols[x]]}",
                                exempt=self.support_exempt[rid][a:b][:, cols],
                                clear_exempt=self.support_exempt_clear[rid][a:b][:, cols])
-        # vs still objects and the other carried objects
-        others = [(names[o], np.broadcast_to(sbase[o], (s, 3)), np.broadcast_to(saxis[o], (s, 3)),
-                   np.full(s, sr[o]), np.full(s, sh[o])) for o in range(len(names))]
-        others += [(f"object {c[0]} (carried by robot {r2})",) + c[1:] for r2, c in carried.items() if r2 != rid]
-        if others:
+        # vs still objects; vs the objects the arms of higher ids carry (each such pair once)
+        still = [(names[o], np.broadcast_to(sbase[o], (s, 3)), np.broadcast_to(saxis[o], (s, 3)),
+                  np.full(s, sr[o]), np.full(s, sh[o])) for o in range(len(names))]
+        moving = [(f"object {c[0]} (carried by robot {r2})",) + c[1:] for r2, c in carried.items() if r2 > rid]
+        for category, others in (("carried-object", still), ("carried-carried", moving)):
+            if not others:
+                continue
             ob = np.stack([o[1] for o in others], axis=1)  # (S, O, 3)
             oa = np.stack([o[2] for o in others], axis=1)
             orad = np.stack([o[3] for o in others], axis=1)
             oh = np.stack([o[4] for o in others], axis=1)
             omid = ob + oa * (oh / 2)[..., None]
             lb = np.linalg.norm(omid - cmid[:, None], axis=-1) - bound[:, None] - np.sqrt(orad ** 2 + (oh / 2) ** 2)
-            sd = self._exact(lb, lambda idx: pm.cylinder_cylinder(
+            sd = self._exact(lb, lambda idx, ob=ob, oa=oa, orad=orad, oh=oh: pm.cylinder_cylinder(
                 base[idx[0]], axis[idx[0]], r[idx[0]], h[idx[0]], ob[idx], oa[idx], orad[idx], oh[idx]))
-            self._report_pairs(k, "carried-object", sd, t, lambda x: f"{what} and {others[x][0]}")
+            self._report_pairs(k, category, sd, t, lambda x, others=others: f"{what} and {others[x][0]}")
         # vs the arms' pieces: the other arms whole, its own arm but the hand and fingers
         for rid2 in self.ids:
             p0, p1 = self.caps[rid2][0][a:b], self.caps[rid2][1][a:b]
@@ -1010,6 +1140,7 @@ class RunChecker:
         else:
             self.places = []
         self.makespan(records)
+        self.coordination(records)
         return self.found
 
 
@@ -1049,6 +1180,7 @@ def summary_dict(report: Report) -> Dict[str, Any]:
                        "grasp_m": GRASP_POS_TOL, "angle_rad": ANGLE_TOL, "slot_m": SLOT_TOL,
                        "slot_match_m": SLOT_MATCH, "support_allowance_m": SUPPORT_ALLOWANCE,
                        "collision_m": report.tolerance, "makespan_s": MAKESPAN_TOL, "near_m": NEAR,
+                       "coordination_rad": COORDINATION_HOLD_TOL, "coordination_end_s": COORDINATION_END_TOL,
                        "support_radius_m": SUPPORT_RADIUS},
         "model": {"capsules": "panda.md's franka_ros capsules, raw radii",
                   "fingers": "two capsules per finger box (inside it; at most "

@@ -23,15 +23,24 @@ RESULTS_FORMAT = SCHEMA["format"]
 PAPER_FORMAT = "duet.paper_table/1"
 INSTANCES_FORMAT = "duet.instances/1"
 # Every key a run record may carry -> when: "always", "motion" (planned with motion), "makespan"
-# (a successful motion run).
+# (a successful motion run), "coordinated" (a successful motion run of a scene whose "coordination"
+# is "coordinated").
 RECORD_KEYS: Dict[str, str] = {key: when for key, when in SCHEMA["record_keys"]}
+RECORD_WHENS: Tuple[str, ...] = ("always", "motion", "makespan", "coordinated")
+# How a scene plans the steps in which several arms move (its "coordination" key; absent: composite).
+COORDINATIONS: Tuple[str, ...] = ("composite", "coordinated")
+# The gripper's actuation when the header carries no scene.gripper (the presets' times).
+DEFAULT_GRIPPER_S = 0.5
+# step_arms' invariant: step_durations_s[i] = max(delay_s + duration_s) + gripper, to rounding.
+STEP_ARMS_TOL = 1e-9  # relative, or absolute in seconds, whichever is larger
+DELAY_GRID_S = 0.001  # delay_s is a multiple of it
 # What the record's "failure" begins with (experiments' name table, planners/outcome.cpp).
 FAILURES: Tuple[str, ...] = tuple(SCHEMA["failures"])
 # The record keys this reader uses (the rest is allowed and ignored).
 RECORD_FIELDS_READ = ("instance", "method", "objects", "success", "failure", "relocated", "switches",
                       "switching_rate", "replans", "tamp_time_s", "tamp_time_per_task_s", "makespan_s",
                       "makespan_trapezoid_s", "task_planning_time_s", "motion_planning_time_s",
-                      "timing_time_s", "replan_log", "replan_causes")
+                      "timing_time_s", "replan_log", "replan_causes", "step_durations_s", "step_arms", "steps")
 
 # The breakdown of tamp_time_s that newer results carry (Fig. 7b's stacked bars).
 BREAKDOWN_FIELDS = ("task_planning_time_s", "motion_planning_time_s", "timing_time_s")
@@ -94,6 +103,34 @@ class ReplanEntry:
 
 
 @dataclass(frozen=True)
+class ArmTiming:
+    """One moving arm of an executed step of a coordinated scene: its own timed motion (lifts and
+    lowerings included, the gripper not) and its start's delay from the step's start."""
+
+    robot: int
+    duration_s: float
+    delay_s: float
+
+    @property
+    def end_s(self) -> float:
+        return self.delay_s + self.duration_s
+
+
+@dataclass(frozen=True)
+class StepArms:
+    """`step_arms[i]`: the moving arms of executed step i in robot order, and whether the sequential
+    schedule was used (no shorter delay kept the arms apart)."""
+
+    arms: Tuple[ArmTiming, ...]
+    sequential: bool
+
+    @property
+    def motion_s(self) -> float:
+        """The step's motion: max over its arms of delay + duration."""
+        return max(a.end_s for a in self.arms)
+
+
+@dataclass(frozen=True)
 class Run:
     """One run record (one method on one instance), reduced to what the tables need."""
 
@@ -114,6 +151,8 @@ class Run:
     replan_log: Optional[Tuple[ReplanEntry, ...]] = None  # None: the record has none (older files, task level)
     file: str = field(compare=False, default="")
     line: int = field(compare=False, default=0)
+    step_durations_s: Optional[Tuple[float, ...]] = None  # None: the record has none (task level, failures)
+    step_arms: Optional[Tuple[StepArms, ...]] = None  # None: no step_arms (composite scenes, older files)
 
     @property
     def key(self) -> Tuple[int, str, str]:
@@ -127,6 +166,7 @@ class ResultsFile:
     methods: List[Method]
     motion: str
     runs: List[Run]
+    coordination: str = "composite"  # the header scene's "coordination" (absent: composite)
 
     def header_text(self, key: str) -> str:
         value = self.header.get(key)
@@ -164,6 +204,19 @@ class Dataset:
 
     def has_breakdown(self) -> bool:
         return bool(self.runs) and all(r.breakdown is not None for r in self.runs)
+
+
+def record_keys_when(motion: bool, makespan: bool, coordinated: bool) -> set:
+    """The record keys a run carries by the schema's rules: with motion or not, successful with a
+    makespan or not, in a coordinated scene or not."""
+    when = {"always"}
+    if motion:
+        when.add("motion")
+        if makespan:
+            when.add("makespan")
+            if coordinated:
+                when.add("coordinated")
+    return {k for k, w in RECORD_KEYS.items() if w in when}
 
 
 # --- JSON helpers -----------------------------------------------------------------------------
@@ -297,8 +350,39 @@ def _parse_header(record: Any, path: str) -> Tuple[Dict[str, Any], List[Method],
     return header.value, methods, motion
 
 
+@dataclass(frozen=True)
+class _SceneTiming:
+    """What the run records' step_arms are checked against: the header scene's coordination (None:
+    the header has no scene, as in hand-made files) and its gripper times."""
+
+    coordination: Optional[str]
+    close_s: float = DEFAULT_GRIPPER_S
+    open_s: float = DEFAULT_GRIPPER_S
+
+
+def _scene_timing(header_value: Dict[str, Any], path: str) -> _SceneTiming:
+    header = _Cursor(header_value, path, 1, "/header")
+    if not header.has("scene"):
+        return _SceneTiming(None)
+    scene = header.at("scene")
+    if not isinstance(scene.value, dict):
+        scene.fail(f"expected an object, found {_found(scene.value)}")
+    coordination = "composite"  # absent in scenes before it
+    if scene.has("coordination"):
+        c = scene.at("coordination")
+        coordination = c.string()
+        if coordination not in COORDINATIONS:
+            c.fail(f'expected one of {", ".join(COORDINATIONS)}, found "{coordination}"')
+    close_s = open_s = DEFAULT_GRIPPER_S
+    if scene.has("gripper"):
+        gripper = scene.at("gripper")
+        close_s = gripper.at("close_s").number() if gripper.has("close_s") else close_s
+        open_s = gripper.at("open_s").number() if gripper.has("open_s") else open_s
+    return _SceneTiming(coordination, close_s, open_s)
+
+
 def _parse_run(record: Any, path: str, line_no: int, methods: Sequence[Method],
-               header_objects: Optional[int]) -> Run:
+               header_objects: Optional[int], scene: _SceneTiming = _SceneTiming(None)) -> Run:
     c = _Cursor(record, path, line_no)
     if not isinstance(record, dict):
         c.fail(f"expected a run record (an object), found {_found(record)}")
@@ -334,8 +418,96 @@ def _parse_run(record: Any, path: str, line_no: int, methods: Sequence[Method],
     parts = [c.optional_number(k) for k in BREAKDOWN_FIELDS]
     breakdown = tuple(parts) if all(p is not None for p in parts) else None
     replan_log = _parse_replan_log(c, replans) if c.has("replan_log") else None
+    durations = None
+    if c.has("step_durations_s") and c.value["step_durations_s"] is not None:
+        durations = tuple(_finite(d) for d in c.at("step_durations_s").items())
+    step_arms = _parse_step_arms(c, durations, scene, makespan is not None)
     return Run(objects, instance, method, success, failure_c.value, relocated, switches, rate,
-               replans, tamp, per_task, makespan, trapezoid, breakdown, replan_log, path, line_no)
+               replans, tamp, per_task, makespan, trapezoid, breakdown, replan_log, path, line_no,
+               step_durations_s=durations, step_arms=step_arms)
+
+
+def _finite(c: _Cursor, lo: float = 0.0) -> float:
+    v = c.number(lo)
+    if not math.isfinite(v):
+        c.fail(f"expected a finite number, found {json.dumps(c.value)}")
+    return v
+
+
+def _step_gripper(step: _Cursor, scene: _SceneTiming) -> float:
+    """A step's gripper actuation (as the executor adds it): the longest of its picks' close_s and
+    its places' open_s, 0 without either."""
+    gripper = 0.0
+    for a in step.items():
+        name = a.at("action").string()
+        if name == "pick":
+            gripper = max(gripper, scene.close_s)
+        elif name == "place":
+            gripper = max(gripper, scene.open_s)
+    return gripper
+
+
+def _parse_step_arms(c: _Cursor, durations: Optional[Tuple[float, ...]], scene: _SceneTiming,
+                     has_makespan: bool) -> Optional[Tuple[StepArms, ...]]:
+    """step_arms (coordinated scenes, beside step_durations_s): one entry per step duration, the
+    moving arms of each in robot order (those of the step's actions), delays on the 1 ms grid with the
+    first-priority arm's 0, and step_durations_s[i] = max(delay_s + duration_s) + the step's gripper
+    time. When the header has a scene, its coordination says whether the key must be there."""
+    if not c.has("step_arms"):
+        if scene.coordination == "coordinated" and has_makespan and durations is not None:
+            c.fail('missing key "step_arms" (a successful motion run of a coordinated scene carries it '
+                   'beside step_durations_s)')
+        return None
+    sa = c.at("step_arms")
+    if scene.coordination == "composite":
+        sa.fail('is written only in coordinated scenes, but the header\'s scene is composite (its '
+                '"coordination" is absent or "composite")')
+    if durations is None:
+        sa.fail('expected beside "step_durations_s" (one entry per step duration), which is missing')
+    entries = sa.items()
+    if len(entries) != len(durations):
+        sa.fail(f"has {len(entries)} entries, but step_durations_s has {len(durations)} (one entry per step)")
+    steps = c.at("steps").items() if c.has("steps") else []
+    if len(steps) != len(durations):
+        (c.at("steps") if c.has("steps") else c).fail(
+            f"has {len(steps)} steps, but step_durations_s has {len(durations)}: step_arms' invariant needs "
+            f"each step's actions (its gripper time)")
+    out: List[StepArms] = []
+    for i, e in enumerate(entries):
+        if not isinstance(e.value, dict):
+            e.fail(f"expected an object, found {_found(e.value)}")
+        arms: List[ArmTiming] = []
+        arms_c = e.at("arms")
+        for a in arms_c.items():
+            if not isinstance(a.value, dict):
+                a.fail(f"expected an object, found {_found(a.value)}")
+            robot = a.at("robot").integer(1)
+            if arms and robot <= arms[-1].robot:
+                a.at("robot").fail(f"expected the arms in robot order, each once: robot {robot} after robot "
+                                   f"{arms[-1].robot}")
+            duration = _finite(a.at("duration_s"))
+            delay_c = a.at("delay_s")
+            delay = _finite(delay_c)
+            ticks = delay / DELAY_GRID_S
+            if abs(ticks - round(ticks)) * DELAY_GRID_S > 1e-9:
+                delay_c.fail(f"expected a multiple of {DELAY_GRID_S:g} s, found {json.dumps(delay_c.value)}")
+            arms.append(ArmTiming(robot, duration, delay))
+        if not arms:
+            arms_c.fail("expected at least one moving arm")
+        step_robots = sorted(a.at("robot").integer(1) for a in steps[i].items())
+        if [a.robot for a in arms] != step_robots:
+            arms_c.fail(f"lists robots {[a.robot for a in arms]}, but step {i}'s actions move {step_robots}")
+        if min(a.delay_s for a in arms) != 0.0:
+            arms_c.fail("expected delay_s 0 for the first-priority arm, found no arm starting at once")
+        entry = StepArms(tuple(arms), e.at("sequential").boolean())
+        gripper = _step_gripper(steps[i], scene)
+        expected = entry.motion_s + gripper
+        if abs(durations[i] - expected) > STEP_ARMS_TOL * max(1.0, abs(durations[i])):
+            c.at("step_durations_s").items()[i].fail(
+                f"is {durations[i]!r}, but step_arms/{i} gives max(delay_s + duration_s) + gripper = "
+                f"{entry.motion_s!r} + {gripper:g} = {expected!r}")
+        out.append(entry)
+    return tuple(out)
 
 
 def _parse_replan_log(c: _Cursor, replans: int) -> Tuple[ReplanEntry, ...]:
@@ -457,15 +629,16 @@ def load_results_file(path: str) -> ResultsFile:
     header, methods, motion = _parse_header(
         _parse_line(lines[0], path, 1, unterminated and len(lines) == 1), path)
     header_objects = _generator_objects(header)
+    scene = _scene_timing(header, path)
     runs = []
     for i, text_line in enumerate(lines[1:], start=2):
         if not text_line.strip():
             continue  # blank lines carry nothing
         record = _parse_line(text_line, path, i, unterminated and i == len(lines))
-        runs.append(_parse_run(record, path, i, methods, header_objects))
+        runs.append(_parse_run(record, path, i, methods, header_objects, scene))
     if not runs:
         raise InputError(path, "no run records after the header", 1)
-    return ResultsFile(path, header, methods, motion, runs)
+    return ResultsFile(path, header, methods, motion, runs, scene.coordination or "composite")
 
 
 def load_results(paths: Sequence[str]) -> Dataset:

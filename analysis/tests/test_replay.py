@@ -12,11 +12,11 @@ import subprocess
 import numpy as np
 import pytest
 
-from conftest import ANALYSIS, FIXTURES, header, run, write_jsonl
+from conftest import ANALYSIS, FIXTURES, duet_binary, header, run, write_jsonl
 from duet_analysis import panda_model as pm
 from duet_analysis.replay import (KINDS, Report, RunChecker, check, load_instances, load_trajectory,
                                   summary_dict)
-from duet_analysis.results import InputError
+from duet_analysis.results import InputError, load_results_file
 
 REPLAY = os.path.join(ANALYSIS, "replay.py")
 INSTANCES = os.path.join(FIXTURES, "instances-n12-s2022.json")
@@ -572,3 +572,237 @@ def test_loader_errors_are_input_errors():
     with pytest.raises(InputError) as e:
         load_instances(GREEDY)
     assert "/format" in str(e.value)
+
+
+# --- two carried objects; coordinated steps --------------------------------------------------
+
+
+def two_carriers(dx):
+    """The clean run with a second carrier: robot 1's base dx to the right of robot 2's (same yaw,
+    standby and slots shifted), following robot 2's joints exactly and picking, carrying and placing
+    a copy of object 2 set dx to its right. Both carry their objects in steps 1 and 2, the two
+    cylinders parallel and dx apart (centre to centre)."""
+    doc = as_v2(clean_doc())
+    robots = {r["id"]: r for r in doc["scene"]["robots"]}
+    r1, r2 = robots[1], robots[2]
+    r1["base"] = [r2["base"][0] + dx, r2["base"][1], r2["base"][2]]
+    r1["base_yaw"] = r2["base_yaw"]
+    r1["standby"] = list(r2["standby"])
+    r1["place_slots"] = [[x + dx, y, z] for x, y, z in r2["place_slots"]]
+    obj2 = next(o for o in doc["objects"] if o["id"] == 2)
+    twin = max(o["id"] for o in doc["objects"]) + 1
+    doc["objects"].append(dict(obj2, id=twin, x=obj2["x"] + dx))
+    for step in doc["steps"]:
+        for row in step["samples"]:
+            row[1:8] = row[8:15]
+        step["actions"] = [dict(a, robot=1, object=twin) for a in step["actions"]] + step["actions"]
+        step["moving"] = [1, 2]
+        step["carrying"]["1"] = twin if step["carrying"]["2"] == 2 else None
+        if 2 in step["objects_present"]:
+            step["objects_present"].append(twin)
+    return doc, twin, obj2["r"]
+
+
+def axes_apart(tmp_path, doc, dx):
+    """The least distance between the two carried cylinders' axes over steps 1 and 2: the offset dx
+    along the world's x, less its part along the (old fixture's slightly tilted) axis."""
+    checker = RunChecker(load_trajectory(write(tmp_path, doc), []), Report(1e-3))
+    checker.run(None)
+    a, b = checker.bounds[1][0], checker.bounds[2][1]
+    axis = checker.carried[2]["axis"][a:b]
+    return float(np.min(dx * np.sqrt(1.0 - axis[:, 0] ** 2)))
+
+
+def test_two_carried_objects_that_overlap_are_carried_carried(tmp_path):
+    dx = 0.04
+    doc, twin, r = two_carriers(dx)
+    report = replay(tmp_path, doc)
+    pair = [v for v in report.violations if v.category == "carried-carried"]
+    assert pair, [v.line() for v in report.violations]
+    assert {v.step for v in pair} == {1, 2}  # both carry in steps 1 and 2, once per step and pair
+    assert all(v.what.startswith(f"carried-carried: object {twin} (carried by robot 1) and object 2 (carried by "
+                                 f"robot 2) penetrate") for v in pair)
+    # parallel cylinders whose axes are d apart (d ≤ dx, as they tilt): 2r − d deep
+    d = axes_apart(tmp_path, doc, dx)
+    assert d <= dx and max(v.amount for v in pair) == pytest.approx(2 * r - d, abs=1e-6)
+    # no longer a carried-object pair, and reported from one side only
+    assert not any("carried by" in v.what.split(" and ", 1)[1] for v in report.violations
+                   if v.category == "carried-object")
+    s = summary_dict(report)
+    assert s["collision"]["carried-carried"]["violations"] == len(pair)
+    assert s["collision"]["carried-carried"]["deepest_m"] == pytest.approx(2 * r - d, abs=1e-6)
+    assert s["min_clearance"]["carried-carried"]["m"] == pytest.approx(d - 2 * r, abs=1e-6)
+
+
+def test_two_carried_objects_apart_give_their_clearance(tmp_path):
+    _, _, r = two_carriers(0.0)
+    dx = 2 * r + 0.01
+    doc, twin, _ = two_carriers(dx)
+    report = replay(tmp_path, doc)
+    assert not any(v.category == "carried-carried" for v in report.violations)
+    assert "arm-arm" in {v.category for v in report.violations}  # the arms 8 cm apart do collide
+    clearance, where = report.clearance["carried-carried"]
+    assert clearance == pytest.approx(axes_apart(tmp_path, doc, dx) - 2 * r, abs=1e-6)
+    assert 0 < clearance <= 0.01
+    assert f"object {twin} (carried by robot 1) and object 2 (carried by robot 2)" in where
+
+
+def coordinated(doc):
+    """The run as a coordinated scene writes it: each step's arms (here one, at once) and sequential."""
+    doc = as_v2(doc)
+    doc["scene"]["coordination"] = "coordinated"
+    for step in doc["steps"]:
+        motion = step["samples"][-1][0]
+        step["arms"] = [{"robot": rid, "duration_s": motion, "delay_s": 0.0} for rid in sorted(step["moving"])]
+        step["sequential"] = False
+    return doc
+
+
+def test_coordinated_steps_of_the_clean_run_pass(tmp_path):
+    doc = coordinated(clean_doc())
+    report = replay(tmp_path, doc)
+    assert report.violations == []
+    traj = load_trajectory(write(tmp_path, doc), [])
+    assert traj.steps[1].arms[0].robot == 2 and traj.steps[1].sequential is False
+    assert summary_dict(report)["violations"]["coordination"] == 0
+
+
+def test_a_delayed_arm_that_moves_before_its_delay(tmp_path):
+    doc = coordinated(clean_doc())
+    step = doc["steps"][1]
+    motion = step["samples"][-1][0]
+    # robot 2 said to start 50 ms late (and so to end with the step), but it starts at once
+    step["arms"][0].update(delay_s=0.05, duration_s=motion - 0.05)
+    report = replay(tmp_path, doc)
+    assert kinds(report) == ["coordination"]
+    (v,) = report.violations
+    assert v.step == 1 and v.what.startswith("robot 2 moves before its delay_s 0.05 s")
+    assert 0 < v.t <= 0.05 and v.samples == sum(1 for row in step["samples"] if 0 < row[0] <= 0.05)
+    assert v.amount == pytest.approx(max(max(abs(a - b) for a, b in zip(row[8:15], step["samples"][0][8:15]))
+                                         for row in step["samples"] if row[0] <= 0.05))
+    # one sample off its start before the delay is enough
+    doc = coordinated(clean_doc())
+    step = doc["steps"][1]
+    step["arms"][0].update(delay_s=0.0, duration_s=motion)
+    assert replay(tmp_path, doc).violations == []
+
+
+def test_an_arm_that_moves_after_its_end_and_a_step_that_ends_late(tmp_path):
+    doc = coordinated(clean_doc())
+    motion = doc["steps"][1]["samples"][-1][0]
+    doc["steps"][1]["arms"][0]["duration_s"] = motion - 0.05
+    doc["steps"][2]["arms"][0]["duration_s"] += 0.01
+    report = replay(tmp_path, doc)
+    assert kinds(report) == ["coordination"]
+    after = [v for v in report.violations if "after its end" in v.what]
+    assert len(after) == 1 and after[0].step == 1 and after[0].t >= motion - 0.05
+    late = [v for v in report.violations if "the step's motion ends at" in v.what]
+    assert [v.step for v in late] == [1, 2]  # step 1's one arm now ends 50 ms before its last sample
+    assert late[0].amount == pytest.approx(0.05) and late[1].amount == pytest.approx(0.01)
+
+
+def test_a_robot_not_in_arms_that_moves_is_a_coordination_violation(tmp_path):
+    doc = coordinated(clean_doc())
+    for row in doc["steps"][0]["samples"][10:]:
+        row[1] += 1e-6  # robot 1 is in neither moving nor arms
+    report = replay(tmp_path, doc)
+    coord = [v for v in report.violations if v.kind == "coordination"]
+    assert len(coord) == 1 and coord[0].step == 0 and coord[0].what == "robot 1 is not in arms but moves"
+    assert coord[0].amount == pytest.approx(1e-6) and coord[0].samples == len(doc["steps"][0]["samples"]) - 10
+    # the continuity check keeps the join to step 1, not the still robot (reported once, above)
+    cont = [v for v in report.violations if v.kind == "continuity"]
+    assert [(v.step, "differs from the previous step's last" in v.what) for v in cont] == [(1, True)]
+
+
+def test_arms_against_the_results_record(tmp_path):
+    doc = coordinated(clean_doc())
+    traj = write(tmp_path, doc)
+    steps = [[{"action": a["action"], "object": a["object"], "robot": a["robot"]} for a in s["actions"]]
+             for s in doc["steps"]]
+    arms = [{"arms": s["arms"], "sequential": s["sequential"]} for s in doc["steps"]]
+    rec = run(instance=doc["instance"], method="greedy", objects=12, makespan=doc["makespan_s"], steps=steps,
+              step_durations_s=[s["duration_s"] for s in doc["steps"]], step_arms=arms)
+    good = write_jsonl(tmp_path / "good.jsonl", [header(objects=12), rec])
+    proc = cli([traj, "--results", good])
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    rec["step_arms"][2]["sequential"] = True
+    bad = write_jsonl(tmp_path / "bad.jsonl", [header(objects=12), rec])
+    proc = cli([traj, "--results", bad])
+    assert proc.returncode == 1
+    assert "step 2: coordination: the step's arms" in proc.stdout and "results record's step_arms/2" in proc.stdout
+
+
+def test_bad_input_arms(tmp_path):
+    doc = coordinated(clean_doc())
+    doc["steps"][1]["arms"].insert(0, {"robot": 1, "duration_s": 1.0, "delay_s": 0.0})
+    _bad(tmp_path, [write(tmp_path, doc)], "/steps/1/arms: lists robots [1, 2], but the step's moving robots are [2]")
+    doc = coordinated(clean_doc())
+    del doc["steps"][2]["sequential"]
+    _bad(tmp_path, [write(tmp_path, doc)], '/steps/2: missing key "sequential"')
+    doc = coordinated(clean_doc())
+    doc["steps"][0]["arms"][0]["delay_s"] = -0.01
+    _bad(tmp_path, [write(tmp_path, doc)], "/steps/0/arms/0/delay_s: expected a number >= 0")
+
+
+@pytest.fixture(scope="module")
+def coordinated_run_files(tmp_path_factory):
+    """A real coordinated run (the paper preset, 2 instances of 16 objects, SEARCH and GREEDY) made with
+    the duet binary, with its trajectory files."""
+    duet = duet_binary()
+    if duet is None:
+        pytest.skip("no duet binary (set DUET_BINARY or build build/experiments/duet)")
+    folder = tmp_path_factory.mktemp("coordinated-run")
+    inst, results, traj = folder / "i.json", folder / "r.jsonl", folder / "traj"
+    subprocess.run([duet, "generate", "--scene", "paper", "--objects", "16", "--count", "2", "--seed", "5",
+                    "--out", str(inst)], check=True, capture_output=True, timeout=120)
+    subprocess.run([duet, "run", "--instances", str(inst), "--methods", "search,greedy", "--no-progress",
+                    "--trajectories", str(traj), "--out", str(results)], check=True, capture_output=True, timeout=300)
+    return str(results), sorted(str(p) for p in traj.iterdir())
+
+
+def test_a_real_coordinated_run_replays_without_violations(coordinated_run_files):
+    results, paths = coordinated_run_files
+    assert paths
+    trajectories = [load_trajectory(p, []) for p in paths]
+    assert all(s.arms is not None for tr in trajectories for s in tr.steps)  # a coordinated scene
+    records = {(r.instance, r.method): r for r in load_results_file(results).runs}
+    report = check(trajectories, records)
+    assert report.violations == [], [v.line() for v in report.violations]
+    assert summary_dict(report)["violations"]["coordination"] == 0
+
+
+def test_a_real_delayed_arm_moved_before_its_delay(coordinated_run_files, tmp_path):
+    _, paths = coordinated_run_files
+    found = None
+    for p in paths:
+        doc = read_doc(p)
+        for k, step in enumerate(doc["steps"]):
+            for arm in step.get("arms", []):
+                if arm["delay_s"] > 0 and sum(1 for row in step["samples"] if 0 < row[0] < arm["delay_s"]):
+                    found = found or (doc, k, arm)
+    if found is None:
+        pytest.skip("no step of this run has a delayed arm (the planner found no conflict to wait for)")
+    doc, k, arm = found
+    step = doc["steps"][k]
+    ids = [r["id"] for r in doc["scene"]["robots"]]
+    col = 1 + 7 * ids.index(arm["robot"])
+    i = next(i for i, row in enumerate(step["samples"]) if 0 < row[0] < arm["delay_s"])
+    assert replay(tmp_path, doc).violations == []
+    step["samples"][i][col] += 1e-6  # q1 of the delayed arm, before its delay
+    report = replay(tmp_path, doc)
+    assert kinds(report) == ["coordination"], [v.line() for v in report.violations]
+    (v,) = report.violations
+    assert v.step == k and v.t == pytest.approx(step["samples"][i][0])
+    assert v.what.startswith(f"robot {arm['robot']} moves before its delay_s") and v.amount == pytest.approx(1e-6)
+
+
+def test_bad_input_arms_against_the_scenes_coordination(tmp_path):
+    doc = coordinated(clean_doc())
+    del doc["steps"][3]["arms"], doc["steps"][3]["sequential"]
+    _bad(tmp_path, [write(tmp_path, doc)], '/steps/3: missing key "arms" (the scene\'s coordination is "coordinated"')
+    doc = coordinated(clean_doc())
+    del doc["scene"]["coordination"]
+    _bad(tmp_path, [write(tmp_path, doc)], "/steps/0/arms: is written only in coordinated scenes")
+    doc = coordinated(clean_doc())
+    doc["scene"]["coordination"] = "parallel"
+    _bad(tmp_path, [write(tmp_path, doc)], '/scene/coordination: expected one of composite, coordinated, found "parallel"')

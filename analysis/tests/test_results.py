@@ -172,3 +172,140 @@ def test_internal_error_runs_are_bad_input(tmp_path):
     ok = write_jsonl(tmp_path / "ok.jsonl", [header(), run(instance="a", success=False, failure="no plan"),
                                              run(instance="b", success=False, failure="no internal error here")])
     assert [r.failure for r in load_results([ok]).runs] == ["no plan", "no internal error here"]
+
+
+# --- step_arms: coordinated scenes -------------------------------------------------------------
+
+# Two arms' own durations and delays from a real coordinated run (duet run on the paper preset,
+# n16-s5-0001, SEARCH and GREEDY, steps 2 and 3).
+COORDINATED_STEPS = [
+    [{"action": "pick", "object": 3, "robot": 1}],
+    [{"action": "place", "object": 3, "robot": 1}, {"action": "pick", "object": 1, "robot": 2}],
+    [{"action": "standby", "carrying": False, "object": 3, "robot": 1},
+     {"action": "standby", "carrying": True, "object": 1, "robot": 2}],
+]
+COORDINATED_ARMS = [
+    {"arms": [{"robot": 1, "duration_s": 0.8054853613160669, "delay_s": 0.0}], "sequential": False},
+    {"arms": [{"robot": 1, "duration_s": 1.1104926037953444, "delay_s": 0.0},
+              {"robot": 2, "duration_s": 0.9158579610698911, "delay_s": 0.02}], "sequential": False},
+    {"arms": [{"robot": 1, "duration_s": 0.9663980641621122, "delay_s": 0.04},
+              {"robot": 2, "duration_s": 1.03032615123138, "delay_s": 0.0}], "sequential": True},
+]
+
+
+def coordinated_header(gripper=(0.5, 0.5), coordination="coordinated"):
+    h = header()
+    h["header"]["scene"] = {"name": "paper", "gripper": {"close_s": gripper[0], "open_s": gripper[1]}}
+    if coordination is not None:
+        h["header"]["scene"]["coordination"] = coordination
+    return h
+
+
+def coordinated_run(gripper=(0.5, 0.5), **extra):
+    """A successful motion run of a coordinated scene whose step_arms hold their invariant."""
+    arms = json.loads(json.dumps(COORDINATED_ARMS))
+    durations = []
+    for step, entry in zip(COORDINATED_STEPS, arms):
+        grip = max([gripper[0] if a["action"] == "pick" else gripper[1] if a["action"] == "place" else 0.0
+                    for a in step])
+        durations.append(max(a["delay_s"] + a["duration_s"] for a in entry["arms"]) + grip)
+    rec = run(makespan=sum(durations), steps=json.loads(json.dumps(COORDINATED_STEPS)), step_durations_s=durations,
+              step_arms=arms)
+    rec.update(extra)
+    return rec
+
+
+def test_step_arms_are_read_with_their_invariant(tmp_path):
+    from duet_analysis.results import ArmTiming
+    p = write_jsonl(tmp_path / "r.jsonl", [coordinated_header(), coordinated_run()])
+    data = load_results([p])
+    assert data.files[0].coordination == "coordinated"
+    (r,) = data.runs
+    assert len(r.step_arms) == len(r.step_durations_s) == 3
+    assert r.step_arms[1].arms == (ArmTiming(1, 1.1104926037953444, 0.0), ArmTiming(2, 0.9158579610698911, 0.02))
+    assert r.step_arms[1].motion_s == 1.1104926037953444
+    assert r.step_arms[2].motion_s == 1.03032615123138 and r.step_arms[2].sequential
+    assert r.step_durations_s[0] == pytest.approx(0.8054853613160669 + 0.5)
+    # the header's gripper times, not 0.5 s
+    p = write_jsonl(tmp_path / "g.jsonl", [coordinated_header((0.7, 0.3)), coordinated_run((0.7, 0.3))])
+    assert load_results([p]).runs[0].step_durations_s[1] == pytest.approx(1.1104926037953444 + 0.7)
+    # a header without a scene (hand-made): the presets' 0.5 s
+    p = write_jsonl(tmp_path / "h.jsonl", [header(), coordinated_run()])
+    assert load_results([p]).runs[0].step_arms is not None
+
+
+def test_files_without_step_arms_load_as_before(tmp_path):
+    p = write_jsonl(tmp_path / "r.jsonl", [coordinated_header(coordination=None), run(step_durations_s=[4.0, 6.0])])
+    data = load_results([p])
+    assert data.files[0].coordination == "composite"
+    assert data.runs[0].step_arms is None and data.runs[0].step_durations_s == (4.0, 6.0)
+    assert all(r.step_arms is None for r in load_results(MOTION).runs)
+
+
+def _set(path, value):
+    def edit(rec):
+        *head, last = path
+        target = rec
+        for k in head:
+            target = target[k]
+        target[last] = value(target[last]) if callable(value) else value
+    return edit
+
+
+@pytest.mark.parametrize("edit,pointer,message", [
+    # the invariant: step_durations_s[i] = max(delay_s + duration_s) + gripper
+    (_set(["step_durations_s", 1], lambda d: d + 0.01), "/step_durations_s/1", "max(delay_s + duration_s) + gripper"),
+    (_set(["step_arms", 1, "arms", 1, "delay_s"], 0.25), "/step_durations_s/1", "= 1.1658579610698911 + 0.5"),
+    (_set(["step_arms", 0, "arms", 0, "duration_s"], lambda d: d + 2e-9), "/step_durations_s/0", "+ 0.5 ="),
+    (_set(["step_durations_s", 2], lambda d: d + 0.5), "/step_durations_s/2", "+ 0 ="),  # standbys: no gripper
+    # the shape
+    (_set(["step_arms"], lambda s: s[:2]), "/step_arms", "has 2 entries, but step_durations_s has 3"),
+    (_set(["step_arms", 1, "arms", 0, "robot"], 0), "/step_arms/1/arms/0/robot", "expected an integer >= 1"),
+    (_set(["step_arms", 1, "arms", 0, "robot"], 1.0), "/step_arms/1/arms/0/robot", "expected an integer"),
+    (_set(["step_arms", 1, "arms", 1, "robot"], 1), "/step_arms/1/arms/1/robot", "in robot order, each once"),
+    (_set(["step_arms", 1, "arms", 1, "robot"], 3), "/step_arms/1/arms", "but step 1's actions move [1, 2]"),
+    (_set(["step_arms", 1, "arms", 1, "duration_s"], -0.1), "/step_arms/1/arms/1/duration_s", "expected a number >= 0"),
+    (_set(["step_arms", 1, "arms", 1, "delay_s"], "0"), "/step_arms/1/arms/1/delay_s", "expected a number"),
+    (_set(["step_arms", 1, "arms", 1, "delay_s"], 0.0205), "/step_arms/1/arms/1/delay_s", "a multiple of 0.001 s"),
+    (_set(["step_arms", 2, "arms", 1, "delay_s"], 0.01), "/step_arms/2/arms", "expected delay_s 0"),
+    (_set(["step_arms", 0, "arms"], []), "/step_arms/0/arms", "at least one moving arm"),
+    (_set(["step_arms", 0, "sequential"], "no"), "/step_arms/0/sequential", "expected true or false"),
+    (_set(["step_arms", 0], lambda e: {"arms": e["arms"]}), "/step_arms/0", 'missing key "sequential"'),
+    (_set(["steps"], lambda s: s[:2]), "/steps", "has 2 steps, but step_durations_s has 3"),
+])
+def test_bad_step_arms_are_refused(tmp_path, edit, pointer, message):
+    rec = coordinated_run()
+    edit(rec)
+    text, p = _error(tmp_path, [coordinated_header(), coordinated_run(instance="a"), rec])
+    assert text.startswith(f"{p}:3: {pointer}: "), text
+    assert message in text, text
+
+
+def test_a_broken_invariant_within_rounding_is_accepted_beyond_it_refused(tmp_path):
+    rec = coordinated_run()
+    rec["step_durations_s"][1] += 5e-10  # rounding
+    load_results([write_jsonl(tmp_path / "ok.jsonl", [coordinated_header(), rec])])
+    rec["step_durations_s"][1] += 2e-9
+    text, _ = _error(tmp_path, [coordinated_header(), rec])
+    assert "/step_durations_s/1: is " in text
+
+
+def test_gripper_times_come_from_the_header_scene(tmp_path):
+    text, _ = _error(tmp_path, [coordinated_header((0.7, 0.3)), coordinated_run()])
+    assert "/step_durations_s/0" in text and "+ 0.7 =" in text
+
+
+def test_step_arms_follow_the_header_scenes_coordination(tmp_path):
+    text, p = _error(tmp_path, [coordinated_header(coordination="composite"), coordinated_run()])
+    assert text.startswith(f"{p}:2: /step_arms: ") and "the header's scene is composite" in text
+    text, p = _error(tmp_path, [coordinated_header(coordination=None), coordinated_run()])
+    assert text.startswith(f"{p}:2: /step_arms: ")
+    bare = coordinated_run()
+    del bare["step_arms"]
+    text, p = _error(tmp_path, [coordinated_header(), bare])
+    assert text == f'{p}:2: (document): missing key "step_arms" (a successful motion run of a coordinated scene ' \
+                   f'carries it beside step_durations_s)'
+    # failed runs and task-level runs of a coordinated scene have none
+    load_results([write_jsonl(tmp_path / "f.jsonl", [coordinated_header(), run(success=False)])])
+    text, p = _error(tmp_path, [coordinated_header(coordination="parallel"), coordinated_run()])
+    assert text.startswith(f"{p}:1: /header/scene/coordination: ") and "composite, coordinated" in text

@@ -1,8 +1,10 @@
-// duet_bench's main: Google Benchmark's console output, then issue 14's table
-// of old against new from the same run. A benchmark with the argument
-// `fast` (or `analytic`) ran twice, with the implementation from before issue
-// 14 (0) and with the current one (1); each pair gives one row per measure
-// with the ratio old / new and, where DESIGN §11 sets one, the target.
+// duet_bench's main: Google Benchmark's console output, then a table of old
+// against new from the same run. A benchmark with the argument `fast` (or
+// `analytic`) ran twice, with the implementation from before the fast check
+// and the analytic timing (0) and with the current one (1); `coordinated`, a
+// shared step planned as one composite path (0) and coordinated (1). Each
+// pair gives one row per measure with the ratio old / new and, where DESIGN
+// §11 sets one, the target.
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
@@ -31,13 +33,15 @@ const Target kTargets[] = {
     {"BM_RRTConnectOneArm/fast:*", "p95_ms", 10.0},
     {"BM_MotionTwoArms/rrtconnect/fast:*", "median_ms", 2.0},
     {"BM_MotionTwoArms/rrtconnect/fast:*", "p95_ms", 20.0},
-    {"BM_WholeRunSearch/objects:20/fast:*", "median_s", 0.05},
+    {"BM_SharedStep/coordinated:*", "median_ms", 1.0},
+    {"BM_SharedStep/coordinated:*", "p95_ms", 5.0},
+    {"BM_WholeRunSearch/objects:20/fast:*", "median_s", 0.02},
     {"BM_CeresTiming/dof:7/waypoints:10/analytic:*", "time", 1.0},  // ms
 };
 
 // The name with its switch as `*`, and which side it is; nothing if it has no switch.
 std::optional<std::pair<std::string, int>> split(const std::string& name) {
-  for (const char* key : {"fast:", "analytic:"}) {
+  for (const char* key : {"fast:", "analytic:", "coordinated:"}) {
     const std::size_t at = name.find(key);
     if (at == std::string::npos) continue;
     const std::size_t value = at + std::char_traits<char>::length(key);
@@ -92,7 +96,7 @@ class RatioReporter : public benchmark::ConsoleReporter {
       const Pair& pair = pairs_[name];
       if (pair.before.empty() || pair.now.empty()) continue;
       if (!header) {
-        std::printf("\nIssue 14: before (switch 0) and now (switch 1), in this run\n");
+        std::printf("\nBefore (switch 0) and now (switch 1), in this run\n");
         std::printf("%-46s %-12s %12s %12s %7s  %s\n", "benchmark", "measure", "before", "now", "ratio", "target (DESIGN §11)");
         header = true;
       }

@@ -11,6 +11,7 @@
 #include "core/random.hpp"
 #include "core/sampler.hpp"
 #include "core/tgraph.hpp"
+#include "planners/motion/coordination.hpp"
 #include "planners/motion/grasps.hpp"
 #include "planners/motion/ik.hpp"
 #include "planners/motion/motion_planner.hpp"
@@ -209,13 +210,17 @@ void BM_RRTConnectOneArm(benchmark::State& state) {
 }
 BENCHMARK(BM_RRTConnectOneArm)->ArgName("fast")->Arg(0)->Arg(1)->Iterations(1)->Unit(benchmark::kMillisecond);
 
-void BM_MotionTwoArms(benchmark::State& state, const std::string& planner_name) {
-  // Robot 1 goes to its grasp while robot 2 goes to a place-like pose above its slot table.
-  const CheckerChoice checker(state, 0);
-  std::vector<double> ms;
-  int solved = 0, total = 0;
-  const IkSolver ik(scene());
-  for (auto _ : state) {
+// Robot 1 goes to its grasp while robot 2 goes to a place-like pose above
+// its slot table: robot 1's picks with robot 2's pose clear of its grasp.
+struct TwoArmProblem {
+  const Pick* pick;
+  JointVector place;
+};
+
+const std::vector<TwoArmProblem>& two_arm_problems() {
+  static const std::vector<TwoArmProblem> list = [] {
+    std::vector<TwoArmProblem> out;
+    const IkSolver ik(scene());
     for (const Pick& p : picks()) {
       if (p.robot != 1) continue;
       const CollisionWorld world(scene(), p.instance);
@@ -224,10 +229,26 @@ void BM_MotionTwoArms(benchmark::State& state, const std::string& planner_name) 
         const ArmPose arms[] = {{1, p.grasp}, {2, q}};
         return world.valid(arms, 1, p.object);
       };
-      std::optional<JointVector> q2;
       for (const auto& pose : place)
-        if ((q2 = ik.solve(2, pose, scene().robot(2).standby, check))) break;
-      if (!q2) continue;
+        if (const auto q2 = ik.solve(2, pose, scene().robot(2).standby, check)) {
+          out.push_back({&p, *q2});
+          break;
+        }
+    }
+    return out;
+  }();
+  return list;
+}
+
+void BM_MotionTwoArms(benchmark::State& state, const std::string& planner_name) {
+  const CheckerChoice checker(state, 0);
+  std::vector<double> ms;
+  int solved = 0, total = 0;
+  for (auto _ : state) {
+    for (const TwoArmProblem& problem : two_arm_problems()) {
+      const Pick& p = *problem.pick;
+      const JointVector* q2 = &problem.place;
+      const CollisionWorld world(scene(), p.instance);
       const auto planner = make_motion_planner(planner_name, world, {}, {});
       MotionQuery q;
       q.robots = {1, 2};
@@ -256,6 +277,91 @@ const bool two_arm_benchmarks = [] {
         ->Unit(benchmark::kMillisecond);
   return true;
 }();
+
+// A shared step (DESIGN §8, §11) on the queries of BM_MotionTwoArms, planned
+// and timed both ways: `coordinated` = 0, one 14-DOF RRTConnect path timed
+// with one path parameter (the composite planner); 1, each arm planned alone
+// in its own 7 DOF (robot 1 first, robot 2 seeing it at its goal), timed
+// alone, and robot 2's start delayed until the timed arms keep apart.  The
+// time is everything a step costs in the pipeline but IK; `step_s` is the
+// mean duration of the solved steps' motion.
+struct TimedPlan {
+  bool ok = false;
+  std::shared_ptr<const TimedPath> trajectory;
+};
+
+TimedPlan plan_and_time(const MotionPlanner& planner, const MotionQuery& q) {
+  const MotionResult r = planner.plan(q);
+  if (!r.success) return {};
+  const std::size_t arms = q.robots.size();
+  const auto displacement = [arms](const double* dq) {
+    double d = 0.0;
+    for (std::size_t k = 0; k < arms; ++k) d = std::max(d, displacement_bound(dq + kJoints * k));
+    return d;
+  };
+  TimingOptions options;
+  options.check_resolution_m = planner.options().resolution_m;
+  const TimingResult t = time_parametrize(r.path.waypoints, path_limits(scene().limits, arms), planner.state_check(q),
+                                          displacement, options);
+  return {true, t.trajectory};
+}
+
+void BM_SharedStep(benchmark::State& state) {
+  const bool coordinated = state.range(0) == 1;
+  std::vector<double> ms, steps;
+  int solved = 0, total = 0;
+  for (auto _ : state) {
+    for (const TwoArmProblem& problem : two_arm_problems()) {
+      const Pick& p = *problem.pick;
+      const JointVector* q2 = &problem.place;
+      const CollisionWorld world(scene(), p.instance);
+      const auto planner = make_motion_planner(world);
+      const JointVector s1 = scene().robot(1).standby, s2 = scene().robot(2).standby;
+      const auto t0 = Clock::now();
+      double step = 0.0;
+      bool ok = false;
+      if (coordinated) {
+        MotionQuery a;
+        a.robots = {1};
+        a.start = {s1};
+        a.goal = {p.grasp};
+        a.fixed = {ArmPose{2, s2}};
+        a.exempt = {Exemption{1, p.object}};
+        a.seed = 2;
+        MotionQuery b = a;
+        b.robots = {2};
+        b.start = {s2};
+        b.goal = {*q2};
+        b.fixed = {ArmPose{1, p.grasp}};
+        b.seed = 3;
+        const TimedPlan first = plan_and_time(*planner, a);
+        const TimedPlan second = first.ok ? plan_and_time(*planner, b) : TimedPlan{};
+        if ((ok = second.ok)) {
+          const std::vector<TimedArm> arms{{1, first.trajectory}, {2, second.trajectory}};
+          step = coordinate(arms, [&](std::span<const ArmPose> x) { return world.arms_apart(x); }).duration_s;
+        }
+      } else {
+        MotionQuery q;
+        q.robots = {1, 2};
+        q.start = {s1, s2};
+        q.goal = {p.grasp, *q2};
+        q.exempt = {Exemption{1, p.object}};
+        q.seed = 2;
+        const TimedPlan both = plan_and_time(*planner, q);
+        if ((ok = both.ok)) step = both.trajectory->duration();
+      }
+      ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+      solved += ok;
+      ++total;
+      if (ok) steps.push_back(step);
+    }
+  }
+  report(state, ms, solved, total);
+  double sum = 0.0;
+  for (double d : steps) sum += d;
+  state.counters["step_s"] = steps.empty() ? 0.0 : sum / static_cast<double>(steps.size());
+}
+BENCHMARK(BM_SharedStep)->ArgName("coordinated")->Arg(0)->Arg(1)->Iterations(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -587,8 +587,21 @@ void CollisionWorld::use_reference_checks(bool on) { reference_checks = on; }
 // needs it, what depends on one arm alone is kept while its configuration
 // repeats (an arm that does not move in a query), and no diagnostic is built.
 bool CollisionWorld::valid(std::span<const ArmPose> arms, std::span<const Exemption> exempt) const {
+  return fast_check(arms, exempt, false);
+}
+
+bool CollisionWorld::arms_apart(std::span<const ArmPose> arms) const { return fast_check(arms, {}, true); }
+
+Contact CollisionWorld::contact(std::span<const ArmPose> arms, std::span<const Exemption> exempt) const {
+  return reference_check(arms, exempt, false);
+}
+
+Contact CollisionWorld::contact_between(std::span<const ArmPose> arms) const { return reference_check(arms, {}, true); }
+
+bool CollisionWorld::fast_check(std::span<const ArmPose> arms, std::span<const Exemption> exempt, bool between) const {
   constexpr std::size_t kArms = 8;
-  if (reference_checks.load(std::memory_order_relaxed) || arms.size() > kArms) return !contact(arms, exempt);
+  if (reference_checks.load(std::memory_order_relaxed) || arms.size() > kArms)
+    return !reference_check(arms, exempt, between);
   const Impl& w = *impl_;
   Query query;
   query.exempt = exempt;
@@ -596,10 +609,10 @@ bool CollisionWorld::valid(std::span<const ArmPose> arms, std::span<const Exempt
   std::array<Impl::ArmState*, kArms> state{};
   for (std::size_t k = 0; k < arms.size(); ++k) {
     state[k] = &w.place(arms[k].robot, arms[k].q);
-    if (state[k]->tilted) return false;
+    if (state[k]->tilted && !between) return false;
   }
   // Self-collision: raw capsules of non-adjacent links.
-  for (std::size_t k = 0; k < arms.size(); ++k) {
+  for (std::size_t k = 0; k < arms.size() && !between; ++k) {
     Impl::ArmState& st = *state[k];
     if (st.self < 0) st.self = w.self_touch(arms[k].robot, st, query) ? 1 : 0;
     if (st.self) return false;
@@ -627,7 +640,7 @@ bool CollisionWorld::valid(std::span<const ArmPose> arms, std::span<const Exempt
       }
     }
   // The environment: what each arm and its carried object touch.
-  for (std::size_t k = 0; k < arms.size(); ++k) {
+  for (std::size_t k = 0; k < arms.size() && !between; ++k) {
     Impl::ArmState& st = *state[k];
     if (st.env < 0 || !std::equal(exempt.begin(), exempt.end(), st.env_exempt.begin(), st.env_exempt.end(),
                                   [](const Exemption& a, const Exemption& b) {
@@ -645,6 +658,7 @@ bool CollisionWorld::valid(std::span<const ArmPose> arms, std::span<const Exempt
     const Object3* obj = carrier.carried;
     const Tag& tag = *static_cast<const Tag*>(obj->getUserData());
     for (std::size_t k = 0; k < arms.size(); ++k) {
+      if (between && k == c) continue;
       Impl::ArmState& st = *state[k];
       if (!overlap(st.arm_box, carrier.carried_box)) continue;
       const auto& pieces = w.arms[arms[k].robot];
@@ -654,6 +668,15 @@ bool CollisionWorld::valid(std::span<const ArmPose> arms, std::span<const Exempt
           return false;
     }
   }
+  // Carried objects against each other (two arms each carrying, DESIGN §8).
+  for (std::size_t c = 0; c < arms.size(); ++c)
+    for (std::size_t d = c + 1; d < arms.size(); ++d) {
+      const Impl::ArmState& x = *state[c];
+      const Impl::ArmState& y = *state[d];
+      if (x.carries && y.carries && overlap(x.carried_box, y.carried_box) && !apart(x.carried_bound, y.carried_bound) &&
+          narrow(x.carried, y.carried))
+        return false;
+    }
   return true;
 }
 
@@ -805,7 +828,8 @@ bool CollisionWorld::Impl::env_touch(int robot, ArmState& st, const Query& query
   return false;
 }
 
-Contact CollisionWorld::contact(std::span<const ArmPose> arms, std::span<const Exemption> exempt) const {
+Contact CollisionWorld::reference_check(std::span<const ArmPose> arms, std::span<const Exemption> exempt,
+                                        bool between) const {
   const Impl& w = *impl_;
   // This check moves the FCL objects and the pieces' segments: the fast
   // check's placements are stale after it.
@@ -836,7 +860,7 @@ Contact CollisionWorld::contact(std::span<const ArmPose> arms, std::span<const E
       Object3* obj = w.carried_geometry[static_cast<std::size_t>(object)].get();
       const Eigen::Isometry3d pose = frames[10] * w.grasp[arm.robot];
       // Upright within the bound: the cylinder's axis (its z) against the world's vertical.
-      if (pose.linear()(2, 2) < w.min_upright_cos) return tilted(object, arm.robot, pose.linear()(2, 2));
+      if (!between && pose.linear()(2, 2) < w.min_upright_cos) return tilted(object, arm.robot, pose.linear()(2, 2));
       obj->setTransform(pose);
       obj->computeAABB();
       carried.push_back(obj);
@@ -844,6 +868,7 @@ Contact CollisionWorld::contact(std::span<const ArmPose> arms, std::span<const E
   }
   // Self-collision: raw capsules of non-adjacent links.
   for (const ArmPose& arm : arms) {
+    if (between) break;
     const auto& pieces = w.arms[arm.robot];
     for (const auto& [i, j] : w.self_pairs) {
       const Piece& pi = pieces[static_cast<std::size_t>(i)];
@@ -877,9 +902,12 @@ Contact CollisionWorld::contact(std::span<const ArmPose> arms, std::span<const E
   // Everything against the environment, and carried objects against the arms.
   for (const ArmPose& arm : arms)
     for (const Piece& p : w.arms[arm.robot]) {
-      w.env->collide(p.env.get(), &query, collide_callback);
-      if (query.hit) return make_contact(p.tag, p.link, query.a == &p.tag ? *query.b : *query.a, 0, robot);
+      if (!between) {
+        w.env->collide(p.env.get(), &query, collide_callback);
+        if (query.hit) return make_contact(p.tag, p.link, query.a == &p.tag ? *query.b : *query.a, 0, robot);
+      }
       for (Object3* obj : carried) {
+        if (between && static_cast<const Tag*>(obj->getUserData())->robot == arm.robot) continue;
         if (!p.env->getAABB().overlap(obj->getAABB())) continue;
         if (allowed_contact(p.tag, *static_cast<const Tag*>(obj->getUserData()), query)) continue;
         fcl::CollisionResultd result;
@@ -888,9 +916,19 @@ Contact CollisionWorld::contact(std::span<const ArmPose> arms, std::span<const E
       }
     }
   for (Object3* obj : carried) {
+    if (between) break;
     w.env->collide(obj, &query, collide_callback);
     if (query.hit) return make_contact(*query.a, 0, *query.b, 0, robot);
   }
+  // Carried objects against each other.
+  for (std::size_t c = 0; c < carried.size(); ++c)
+    for (std::size_t d = c + 1; d < carried.size(); ++d) {
+      if (!carried[c]->getAABB().overlap(carried[d]->getAABB())) continue;
+      fcl::CollisionResultd result;
+      if (fcl::collide(carried[c], carried[d], query.request, result) > 0)
+        return make_contact(*static_cast<const Tag*>(carried[c]->getUserData()), 0,
+                            *static_cast<const Tag*>(carried[d]->getUserData()), 0, robot);
+    }
   return Contact{};
 }
 

@@ -100,6 +100,15 @@ class CollisionWorld {
     return first_contact(arms, std::span(&e, 1));
   }
 
+  /// Whether the arms and what they carry keep apart from one another:
+  /// arm–arm, arm–carried object (another arm's) and carried–carried only,
+  /// no self-collision, environment or tilt.  The time coordination of a
+  /// shared step (DESIGN §8) asks this: each arm's own motion was checked
+  /// against everything else when it was planned and timed.
+  bool arms_apart(std::span<const ArmPose> arms) const;
+  /// The same through the reference check, with what touched.
+  Contact contact_between(std::span<const ArmPose> arms) const;
+
   /// The cosine between the axis of the object `robot` carries and the
   /// vertical, with the arm at q (1 if it carries none).
   double carried_upright_cos(int robot, const JointVector& q) const;
@@ -115,6 +124,9 @@ class CollisionWorld {
   static void use_reference_checks(bool on);
 
  private:
+  // `between`: only the pairs of two different arms (arms_apart(), contact_between()).
+  bool fast_check(std::span<const ArmPose> arms, std::span<const Exemption> exempt, bool between) const;
+  Contact reference_check(std::span<const ArmPose> arms, std::span<const Exemption> exempt, bool between) const;
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

@@ -36,6 +36,7 @@ struct Execution {
   int verification_failures = 0;        // paths that failed the dense re-check (RunOptions::verify_motions)
   double timing_time_s = 0.0;           // wall time spent in time parametrization
   std::optional<StepMotion> motion;     // with RunOptions::keep_motions
+  StepTiming arms;                      // each moving arm's own duration and delay (coordinated scenes)
 };
 
 class Executor {

@@ -1,5 +1,6 @@
 #include "planners/pipeline/motion_executor.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <optional>
@@ -10,6 +11,7 @@
 #include "core/tgraph.hpp"
 #include "planners/allocation/registry.hpp"
 #include "planners/motion/collision_world.hpp"
+#include "planners/motion/coordination.hpp"
 #include "planners/motion/grasps.hpp"
 #include "planners/motion/ik.hpp"
 #include "planners/motion/numeric_ik.hpp"
@@ -74,136 +76,223 @@ class StepPlanner {
     for (const RobotSetup& r : scene.robots) arms_.push_back(ArmState{r.standby, 0, false});
   }
 
-  // Plans and executes step `s` of the schedule.
+  // Plans and executes step `s` of the schedule: a step in which several arms
+  // move as the scene's coordination says (DESIGN §8), a step of one arm as one query.
   Execution execute(const Step& step, int s, const AllocationState& state) {
-    MotionQuery query;
+    const StepFrame f = frame(step);
+    if (f.pick && options_.feasible && !options_.feasible(*f.pick, injected_++))
+      return pick_failure(f, s, ReplanCause::injected);
+    if (scene_.coordination == Coordination::coordinated && step.size() > 1) return execute_coordinated(step, s, state, f);
+    return execute_composite(step, s, state, f);
+  }
+
+ private:
+  // What every step shares: its pick, the arms that stay where they are, and
+  // the hand contacts allowed.
+  struct StepFrame {
     std::optional<Task> pick;
     int pick_task = -1;
-    std::vector<JointVector> goals;
-    std::vector<std::pair<int, std::size_t>> placed;  // (robot, slot index) of place actions
+    std::vector<int> robots;          // the moving ones, in action order
+    std::vector<JointVector> start;   // theirs
+    std::vector<ArmPose> fixed;       // the others
+    std::vector<Exemption> exempt;    // the pick's target, the object a robot has just released
+    std::vector<Exemption> at_goals;  // and the moving arms' carried objects resting on their support
+  };
+
+  StepFrame frame(const Step& step) const {
+    StepFrame f;
     for (const Action& a : step) {
-      query.robots.push_back(a.robot);
-      query.start.push_back(arms_[a.robot].q);
+      f.robots.push_back(a.robot);
+      f.start.push_back(arms_[a.robot].q);
       if (a.kind == ActionKind::pick) {
-        pick = Task{a.object, a.robot};
-        pick_task = a.task;
+        f.pick = Task{a.object, a.robot};
+        f.pick_task = a.task;
       }
     }
-    for (const RobotSetup& r : scene_.robots) {
-      bool moving = false;
-      for (int m : query.robots) moving = moving || m == r.id;
-      if (!moving) query.fixed.push_back(ArmPose{r.id, arms_[r.id].q});
-    }
-    Execution out;  // what the step did
-    const auto pick_failure = [&](ReplanCause cause) {
-      out.kind = Execution::Kind::replan;
-      out.task_index = pick_task;
-      const Object& o = instance_.objects[static_cast<std::size_t>(pick->object)];
-      out.replan = ReplanEntry{s, pick->robot, pick->object, o.x, o.y, o.r, cause, 0, {}, {}};
-      return out;
-    };
-    if (pick && options_.feasible && !options_.feasible(*pick, injected_++)) return pick_failure(ReplanCause::injected);
+    for (const RobotSetup& r : scene_.robots)
+      if (std::find(f.robots.begin(), f.robots.end(), r.id) == f.robots.end()) f.fixed.push_back(ArmPose{r.id, arms_[r.id].q});
     // Allowed hand contacts: the pick's target, and the object a robot has
     // just released (the retreat of a standby after a place).
-    if (pick) query.exempt.push_back(Exemption{pick->robot, pick->object});
+    if (f.pick) f.exempt.push_back(Exemption{f.pick->robot, f.pick->object});
     for (const Action& a : step)
-      if (a.kind == ActionKind::standby_empty) query.exempt.push_back(Exemption{a.robot, a.object});
-    // Goals, one action at a time, each checked against the arms already
-    // placed.  A carrying standby starts with a straight lift off the floor,
-    // a place ends with a straight lowering onto the slot (DESIGN §8); at
-    // its goal a placed object rests on its table, which it may touch.
-    std::vector<ArmPose> placed_arms = query.fixed;
-    std::vector<Exemption> at_goals = query.exempt;
-    for (int robot : query.robots) at_goals.push_back(Exemption{robot, Exemption::kSupport});
-    std::vector<JointVector> lifted = query.start, lowered_from;  // per moving robot
-    bool lifts = false, lowers = false;
+      if (a.kind == ActionKind::standby_empty) f.exempt.push_back(Exemption{a.robot, a.object});
+    // At its goal a placed object rests on its table, which it may touch.
+    f.at_goals = f.exempt;
+    for (int robot : f.robots) f.at_goals.push_back(Exemption{robot, Exemption::kSupport});
+    return f;
+  }
+
+  // The step's pick cannot be planned: a replan (DESIGN §6).
+  Execution pick_failure(const StepFrame& f, int s, ReplanCause cause) const {
+    Execution out;
+    out.kind = Execution::Kind::replan;
+    out.task_index = f.pick_task;
+    const Object& o = instance_.objects[static_cast<std::size_t>(f.pick->object)];
+    out.replan = ReplanEntry{s, f.pick->robot, f.pick->object, o.x, o.y, o.r, cause, 0, {}, {}};
+    return out;
+  }
+
+  double gripper_time(const Step& step) const {
+    double gripper = 0.0;
+    for (const Action& a : step) {
+      if (a.kind == ActionKind::pick) gripper = std::max(gripper, scene_.gripper.close_s);
+      if (a.kind == ActionKind::place) gripper = std::max(gripper, scene_.gripper.open_s);
+    }
+    return gripper;
+  }
+
+  // The goal of one action, found clear of `others`: a pick's grasp; a
+  // carrying standby's standby (and the straight lift off the floor it starts
+  // with, clear of `lift_others`); an empty standby's standby; a place's
+  // configuration on the next free slot where it can be set down straight
+  // from `approach`, kLiftHeight above (DESIGN §8).  Or why there is none.
+  struct ActionGoal {
+    std::optional<JointVector> goal, approach, lifted;
+    int slot = -1;
+    std::optional<Execution> failure;
+  };
+
+  ActionGoal goal_of(const Action& a, int s, const AllocationState& state, const StepFrame& f,
+                     const std::vector<ArmPose>& others, const std::vector<ArmPose>& lift_others) {
+    ActionGoal g;
+    ArmState& arm = arms_[a.robot];
+    const JointVector& current = arm.q;
+    switch (a.kind) {
+      case ActionKind::pick: {
+        const auto from = clutter_.approach_from(a.robot, a.object, state.removed, state.failed_of(a.robot));
+        const Object& o = instance_.objects[static_cast<std::size_t>(a.object)];
+        const auto poses = grasp_candidates(scene_, o, from.value_or(scene_.robot(a.robot).node));
+        const GoalSearch found = search(a.robot, poses, current, others, f.at_goals, false);
+        if (!found.q) {
+          Execution e = pick_failure(f, s, found.solutions == 0 ? ReplanCause::unreachable : ReplanCause::collision);
+          e.replan.solutions = found.solutions;
+          e.replan.collisions = found.collisions;
+          e.replan.objects = found.objects;
+          g.failure = std::move(e);
+          return g;
+        }
+        g.goal = found.q;
+        arm.flipped = flipped(poses[static_cast<std::size_t>(found.pose)]);
+        break;
+      }
+      case ActionKind::standby_carrying: {
+        g.goal = carrying_standby(a.robot, arm.flipped, others, f.at_goals);
+        if (!g.goal) {
+          g.failure = failed(Failure::no_motion, " for step " + std::to_string(s) +
+                                                     " (no upright carrying standby for robot " + std::to_string(a.robot) + ")");
+          return g;
+        }
+        // The object leaves the floor straight up before the arm moves on.
+        std::vector<Exemption> exempt = f.exempt;
+        exempt.push_back(Exemption{a.robot, Exemption::kSupport});
+        g.lifted = straight_move(a.robot, current, kLiftHeight, lift_others, exempt);
+        if (!g.lifted) g.failure = failed(Failure::no_lift, " for robot " + std::to_string(a.robot) + " in step " + std::to_string(s));
+        break;
+      }
+      case ActionKind::standby_empty:
+        g.goal = scene_.robot(a.robot).standby;
+        break;
+      case ActionKind::place: {
+        const auto& slots = scene_.robot(a.robot).place_slots;
+        for (std::size_t slot = arm.next_slot; slot < slots.size() && !g.goal; ++slot) {
+          const auto poses = place_candidates(scene_, a.robot, slots[slot], arm.flipped);
+          const GoalSearch found = search(a.robot, poses, current, others, f.at_goals, true);
+          if (found.q) {
+            g.goal = found.q;
+            g.approach = found.approach;
+            g.slot = static_cast<int>(slot);
+          }
+        }
+        if (!g.goal) g.failure = failed(Failure::no_place_slot, " for robot " + std::to_string(a.robot));
+        break;
+      }
+    }
+    return g;
+  }
+
+  // Counts the segments of a planned path that fail the dense re-check (RunOptions::verify_motions).
+  int verification_failures(const MotionQuery& query, const MotionResult& result) const {
+    int failures = 0;
+    if (options_.verify_motions)
+      for (std::size_t i = 0; i + 1 < result.path.waypoints.size(); ++i)
+        if (!planner_->segment_valid(query, result.path.waypoints[i], result.path.waypoints[i + 1],
+                                     options_.planner.resolution_m / 4))
+          ++failures;
+    return failures;
+  }
+
+  // The arms are at their goals; grasps and releases take effect; the
+  // carrying standby takes its object out of the clutter (DESIGN §7).
+  void finish(const Step& step, const std::vector<JointVector>& goals, const std::vector<std::pair<int, std::size_t>>& placed,
+              Execution& out) {
     for (std::size_t k = 0; k < step.size(); ++k) {
       const Action& a = step[k];
-      ArmState& arm = arms_[a.robot];
-      const JointVector& current = arm.q;
-      std::optional<JointVector> goal, approach;
-      switch (a.kind) {
-        case ActionKind::pick: {
-          const auto from = clutter_.approach_from(a.robot, a.object, state.removed, state.failed_of(a.robot));
-          const Object& o = instance_.objects[static_cast<std::size_t>(a.object)];
-          const auto poses = grasp_candidates(scene_, o, from.value_or(scene_.robot(a.robot).node));
-          const GoalSearch found = search(a.robot, poses, current, placed_arms, at_goals, false);
-          if (!found.q) {
-            pick_failure(found.solutions == 0 ? ReplanCause::unreachable : ReplanCause::collision);
-            out.replan.solutions = found.solutions;
-            out.replan.collisions = found.collisions;
-            out.replan.objects = found.objects;
-            return out;
-          }
-          goal = found.q;
-          arm.flipped = flipped(poses[static_cast<std::size_t>(found.pose)]);
-          break;
-        }
-        case ActionKind::standby_carrying: {
-          goal = carrying_standby(a.robot, arm.flipped, placed_arms, at_goals);
-          if (!goal)
-            return failed(Failure::no_motion, " for step " + std::to_string(s) + " (no upright carrying standby for robot " +
-                                                  std::to_string(a.robot) + ")");
-          // The object leaves the floor straight up before anything else moves.
-          std::vector<Exemption> exempt = query.exempt;
-          exempt.push_back(Exemption{a.robot, Exemption::kSupport});
-          std::vector<ArmPose> others;  // during the lift every other arm is where it starts
-          for (const RobotSetup& o : scene_.robots)
-            if (o.id != a.robot) others.push_back(ArmPose{o.id, arms_[o.id].q});
-          const auto up = straight_move(a.robot, current, kLiftHeight, others, exempt);
-          if (!up) return failed(Failure::no_lift, " for robot " + std::to_string(a.robot) + " in step " + std::to_string(s));
-          lifted[k] = *up;
-          lifts = true;
-          break;
-        }
-        case ActionKind::standby_empty:
-          goal = scene_.robot(a.robot).standby;
-          break;
-        case ActionKind::place: {
-          const auto& slots = scene_.robot(a.robot).place_slots;
-          for (std::size_t slot = arm.next_slot; slot < slots.size() && !goal; ++slot) {
-            const auto poses = place_candidates(scene_, a.robot, slots[slot], arm.flipped);
-            const GoalSearch found = search(a.robot, poses, current, placed_arms, at_goals, true);
-            if (found.q) {
-              goal = found.q;
-              approach = found.approach;
-              placed.push_back({a.robot, slot});
-            }
-          }
-          if (!goal) return failed(Failure::no_place_slot, " for robot " + std::to_string(a.robot));
-          lowers = true;
-          break;
-        }
-      }
-      goals.push_back(*goal);
-      lowered_from.push_back(approach.value_or(*goal));
-      placed_arms.push_back(ArmPose{a.robot, *goal});
+      arms_[a.robot].q = goals[k];
+      if (a.kind == ActionKind::pick) world_.grasp(a.robot, a.object, goals[k]);
+      if (a.kind == ActionKind::place) world_.release(a.robot, goals[k]);
     }
-    // The path: lifts, then RRTConnect between the lifted starts and the
+    for (const auto& [robot, slot] : placed) arms_[robot].next_slot = slot + 1;
+    for (const Action& a : step)
+      if (a.kind == ActionKind::standby_carrying) out.tasks.push_back(Task{a.object, a.robot});
+  }
+
+  // All moving arms as one joint path (7 DOF per arm), timed with one path
+  // parameter: the `composite` scenes' shared steps, and every step of one arm.
+  // The goals are found one action at a time, each clear of the goals before
+  // it; the path runs from the lifted starts to the pre-place goals.
+  Execution execute_composite(const Step& step, int s, const AllocationState& state, const StepFrame& f) {
+    Execution out;  // what the step did
+    std::vector<JointVector> goals;
+    std::vector<std::pair<int, std::size_t>> placed;  // (robot, slot index) of place actions
+    std::vector<ArmPose> placed_arms = f.fixed;
+    std::vector<JointVector> lifted = f.start, lowered_from;  // per moving robot
+    bool lifts = false, lowers = false;
+    std::vector<ArmPose> at_start;  // during a lift every other arm is where it starts
+    for (const RobotSetup& r : scene_.robots) at_start.push_back(ArmPose{r.id, arms_[r.id].q});
+    for (std::size_t k = 0; k < step.size(); ++k) {
+      const Action& a = step[k];
+      std::vector<ArmPose> lift_others;
+      for (const ArmPose& p : at_start)
+        if (p.robot != a.robot) lift_others.push_back(p);
+      ActionGoal g = goal_of(a, s, state, f, placed_arms, lift_others);
+      if (g.failure) return std::move(*g.failure);
+      if (g.lifted) {
+        lifted[k] = *g.lifted;
+        lifts = true;
+      }
+      if (g.slot >= 0) {
+        placed.push_back({a.robot, static_cast<std::size_t>(g.slot)});
+        lowers = true;
+      }
+      goals.push_back(*g.goal);
+      lowered_from.push_back(g.approach.value_or(*g.goal));
+      placed_arms.push_back(ArmPose{a.robot, *g.goal});
+    }
+    // The path: lifts, then the planner between the lifted starts and the
     // pre-place goals, then the lowerings.
-    MotionQuery main = query;
+    MotionQuery main;
+    main.robots = f.robots;
     main.start = lifted;
     main.goal = lowered_from;
+    main.fixed = f.fixed;
+    main.exempt = f.exempt;
     main.seed = derive_seed(seeds_, static_cast<std::uint64_t>(queries_++));
     out.motion_queries = 1;
     MotionResult result = planner_->plan(main);
     if (!result.success) {
-      if (pick) return pick_failure(ReplanCause::no_path);
-      Execution e = failed(Failure::no_motion, " for step " + std::to_string(s) + " (" + std::string(motion_status_name(result.status)) + ")");
+      Execution e = f.pick ? pick_failure(f, s, ReplanCause::no_path)
+                           : failed(Failure::no_motion, " for step " + std::to_string(s) + " (" +
+                                                            std::string(motion_status_name(result.status)) + ")");
       e.motion_queries = 1;
       return e;
     }
-    if (options_.verify_motions)
-      for (std::size_t i = 0; i + 1 < result.path.waypoints.size(); ++i)
-        if (!planner_->segment_valid(main, result.path.waypoints[i], result.path.waypoints[i + 1],
-                                     options_.planner.resolution_m / 4))
-          ++out.verification_failures;
+    out.verification_failures = verification_failures(main, result);
     // The lifts and lowerings of all moving arms together, re-checked with
     // every arm where it is then (each goal was found against earlier ones only).
-    const StackedConfig start_all = stack(query.start), lifted_all = stack(lifted);
+    const StackedConfig start_all = stack(f.start), lifted_all = stack(lifted);
     const StackedConfig approach_all = stack(lowered_from), goal_all = stack(goals);
     MotionQuery support = main;  // a carried object may touch the floor it leaves, the table it is set on
-    support.exempt = at_goals;
+    support.exempt = f.at_goals;
     if ((lifts && !planner_->segment_valid(support, start_all, lifted_all, options_.planner.resolution_m)) ||
         (lowers && !planner_->segment_valid(support, approach_all, goal_all, options_.planner.resolution_m)))
     {
@@ -216,30 +305,119 @@ class StepPlanner {
     const auto timing_start = std::chrono::steady_clock::now();
     const TimingResult timing = time_step(main, result, lifts ? &start_all : nullptr, lowers ? &goal_all : nullptr);
     out.timing_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - timing_start).count();
-    if (lifts) result.path.waypoints.insert(result.path.waypoints.begin(), start_all);
-    if (lowers) result.path.waypoints.push_back(goal_all);
-    double gripper = 0.0;
-    for (const Action& a : step) {
-      if (a.kind == ActionKind::pick) gripper = std::max(gripper, scene_.gripper.close_s);
-      if (a.kind == ActionKind::place) gripper = std::max(gripper, scene_.gripper.open_s);
-    }
+    const double gripper = gripper_time(step);
     out.duration_s = timing.duration_s + gripper;
     out.trapezoid_s = timing.trapezoid_s + gripper;
-    if (options_.keep_motions) out.motion = describe(step, result, timing, gripper, placed);
-    // Execute: the arms are at their goals; grasps and releases take effect.
-    for (std::size_t k = 0; k < step.size(); ++k) {
-      const Action& a = step[k];
-      arms_[a.robot].q = goals[k];
-      if (a.kind == ActionKind::pick) world_.grasp(a.robot, a.object, goals[k]);
-      if (a.kind == ActionKind::place) world_.release(a.robot, goals[k]);
-    }
-    for (const auto& [robot, slot] : placed) arms_[robot].next_slot = slot + 1;
-    // The carrying standby takes the object out of the clutter (DESIGN §7).
-    for (const Action& a : step)
-      if (a.kind == ActionKind::standby_carrying) out.tasks.push_back(Task{a.object, a.robot});
+    for (int robot : f.robots) out.arms.arms.push_back(ArmTiming{robot, timing.duration_s, 0.0});
+    if (options_.keep_motions)
+      out.motion = describe(step, {Moving{result.path.robots, timing.trajectory, 0.0}}, timing.duration_s, gripper, placed);
+    finish(step, goals, placed, out);
     return out;
   }
 
+  // Several arms, coordinated in time (DESIGN §8, `coordinated` scenes): each
+  // arm planned alone in its own 7 DOF, in priority order (the arms carrying
+  // an object first: their actions hold the object and take longer, so the
+  // arm that may wait is the empty one; then by robot id), seeing the arms
+  // before it at their goals and those after it at their starts; each timed
+  // alone; then each later arm's start delayed by the least amount on a 10 ms
+  // grid that keeps the timed trajectories apart (coordination.hpp).  Run one
+  // after the other they are apart by construction: the bound of the search.
+  Execution execute_coordinated(const Step& step, int s, const AllocationState& state, const StepFrame& f) {
+    const auto carries = [](const Action& a) {
+      return a.kind == ActionKind::place || a.kind == ActionKind::standby_carrying;
+    };
+    std::vector<std::size_t> order(step.size());
+    for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) {
+      return std::pair(!carries(step[x]), step[x].robot) < std::pair(!carries(step[y]), step[y].robot);
+    });
+    Execution out;
+    std::vector<std::optional<JointVector>> goals(step.size());
+    std::vector<std::pair<int, std::size_t>> placed;  // (robot, slot index) of place actions
+    std::vector<TimedArm> timed;                      // in priority order
+    double trapezoid = 0.0;
+    for (const std::size_t k : order) {
+      const Action& a = step[k];
+      // The world arm k is planned in: the arms before it at their goals, those after it at their starts.
+      std::vector<ArmPose> others = f.fixed;
+      for (std::size_t i = 0; i < step.size(); ++i)
+        if (i != k) others.push_back(ArmPose{step[i].robot, goals[i] ? *goals[i] : arms_[step[i].robot].q});
+      ActionGoal g = goal_of(a, s, state, f, others, others);
+      if (g.failure) {
+        g.failure->motion_queries = out.motion_queries;
+        return std::move(*g.failure);
+      }
+      if (g.slot >= 0) placed.push_back({a.robot, static_cast<std::size_t>(g.slot)});
+      // The arm's own path: its lift, the planner in its 7 DOF, its lowering.
+      const JointVector& current = arms_[a.robot].q;
+      MotionQuery query;
+      query.robots = {a.robot};
+      query.start = {g.lifted.value_or(current)};
+      query.goal = {g.approach.value_or(*g.goal)};
+      query.fixed = others;
+      query.exempt = f.exempt;
+      // The other moving arms stand still here, with what they carry resting on its support
+      // (on the shelf floor before a carrying standby, on the table after a place).
+      for (const Action& b : step)
+        if (b.robot != a.robot) query.exempt.push_back(Exemption{b.robot, Exemption::kSupport});
+      query.seed = derive_seed(seeds_, static_cast<std::uint64_t>(queries_++));
+      ++out.motion_queries;
+      MotionResult result = planner_->plan(query);
+      if (!result.success) {
+        Execution e = a.kind == ActionKind::pick
+                          ? pick_failure(f, s, ReplanCause::no_path)
+                          : failed(Failure::no_motion, " for step " + std::to_string(s) + " (robot " + std::to_string(a.robot) +
+                                                           ": " + std::string(motion_status_name(result.status)) + ")");
+        e.motion_queries = out.motion_queries;
+        return e;
+      }
+      out.verification_failures += verification_failures(query, result);
+      const std::vector<double> start_q(current.begin(), current.end()), goal_q(g.goal->begin(), g.goal->end());
+      MotionQuery support = query;  // a carried object may touch the floor it leaves, the table it is set on
+      support.exempt = f.at_goals;
+      if ((g.lifted && !planner_->segment_valid(support, start_q, result.path.waypoints.front(), options_.planner.resolution_m)) ||
+          (g.approach && !planner_->segment_valid(support, result.path.waypoints.back(), goal_q, options_.planner.resolution_m))) {
+        Execution e = failed(Failure::no_motion, " for step " + std::to_string(s) + " (lift or lowering blocked)");
+        e.motion_queries = out.motion_queries;
+        e.verification_failures = out.verification_failures;
+        return e;
+      }
+      const auto timing_start = std::chrono::steady_clock::now();
+      const TimingResult timing = time_step(query, result, g.lifted ? &start_q : nullptr, g.approach ? &goal_q : nullptr);
+      out.timing_time_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - timing_start).count();
+      timed.push_back(TimedArm{a.robot, timing.trajectory});
+      trapezoid += timing.trapezoid_s;
+      goals[k] = g.goal;
+    }
+    // The arms together in time.
+    CoordinationOptions coordination;
+    coordination.resolution_m = options_.planner.resolution_m;
+    const CoordinatedSchedule schedule =
+        coordinate(timed, [this](std::span<const ArmPose> arms) { return world_.arms_apart(arms); }, coordination);
+    const double gripper = gripper_time(step);
+    out.duration_s = schedule.duration_s + gripper;
+    // The stop-and-go baseline of a shared step: its arms one after the other
+    // (the schedule that is apart by construction; the delays found are the spline's).
+    out.trapezoid_s = trapezoid + gripper;
+    for (std::size_t i = 0; i < timed.size(); ++i)
+      out.arms.arms.push_back(ArmTiming{timed[i].robot, timed[i].trajectory->duration(), schedule.delay_s[i]});
+    std::sort(out.arms.arms.begin(), out.arms.arms.end(),
+              [](const ArmTiming& x, const ArmTiming& y) { return x.robot < y.robot; });
+    for (char seq : schedule.sequential) out.arms.sequential = out.arms.sequential || seq;
+    if (options_.keep_motions) {
+      std::vector<Moving> moving;
+      for (std::size_t i = 0; i < timed.size(); ++i)
+        moving.push_back(Moving{{timed[i].robot}, timed[i].trajectory, schedule.delay_s[i]});
+      out.motion = describe(step, moving, schedule.duration_s, gripper, placed);
+    }
+    std::vector<JointVector> reached;
+    for (const auto& g : goals) reached.push_back(*g);
+    finish(step, reached, placed, out);
+    return out;
+  }
+
+ public:
   // After a step: objects that left the shelf (placed outside or retrieved).
   void took_out(int object) { present_removed_.insert(object); }
 
@@ -357,7 +535,15 @@ class StepPlanner {
     return t;
   }
 
-  StepMotion describe(const Step& step, const MotionResult& result, const TimingResult& timing, double gripper,
+  // A timed motion of some of the moving robots (in the order of its
+  // coordinates), started `delay` after the step.
+  struct Moving {
+    std::vector<int> robots;
+    std::shared_ptr<const TimedPath> trajectory;
+    double delay = 0.0;
+  };
+
+  StepMotion describe(const Step& step, const std::vector<Moving>& moving, double motion, double gripper,
                       const std::vector<std::pair<int, std::size_t>>& placed) const {
     StepMotion m;
     m.actions = step;
@@ -374,22 +560,24 @@ class StepPlanner {
       if (!out) m.present.push_back(o);
     }
     for (const RobotSetup& r : scene_.robots) m.carrying.push_back(world_.carried_by(r.id));  // in robot order
-    // Samples at most 10 ms apart: [t, every robot's joints]; the moving ones
-    // from the timed trajectory, the others fixed; the gripper's actuation at the end holds still.
-    m.duration_s = timing.duration_s + gripper;
-    const double motion = timing.duration_s;
+    // Samples at most 10 ms apart on one time grid: [t, every robot's joints];
+    // each moving robot on its own timed trajectory from its delay on (at its
+    // start before, at its goal after), the others fixed; the gripper's
+    // actuation at the end holds still.
+    m.duration_s = motion + gripper;
     const int count = std::max(1, static_cast<int>(std::ceil(motion / kSampleStep)));
-    StackedConfig q(kJoints * result.path.robots.size());
+    std::vector<StackedConfig> q;
+    for (const Moving& e : moving) q.emplace_back(kJoints * e.robots.size());
     for (int k = 0; k <= count; ++k) {
       const double t = motion * k / count;
-      timing.trajectory->sample(t, q.data(), nullptr, nullptr);
+      for (std::size_t e = 0; e < moving.size(); ++e)
+        moving[e].trajectory->sample(std::max(t - moving[e].delay, 0.0), q[e].data(), nullptr, nullptr);
       std::vector<double> sample{t};
       for (const RobotSetup& r : scene_.robots) {
-        std::size_t moving = result.path.robots.size();
-        for (std::size_t i = 0; i < result.path.robots.size(); ++i)
-          if (result.path.robots[i] == r.id) moving = i;
-        const std::span<const double> joints =
-            moving < result.path.robots.size() ? arm_span(q, moving) : std::span<const double>(arms_[r.id].q);
+        std::span<const double> joints(arms_[r.id].q);
+        for (std::size_t e = 0; e < moving.size(); ++e)
+          for (std::size_t i = 0; i < moving[e].robots.size(); ++i)
+            if (moving[e].robots[i] == r.id) joints = arm_span(q[e], i);
         sample.insert(sample.end(), joints.begin(), joints.end());
       }
       m.samples.push_back(std::move(sample));

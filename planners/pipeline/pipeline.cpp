@@ -43,6 +43,7 @@ RunRecord run_pipeline(const Scene& scene, const Instance& instance, const std::
   record.objects = instance.object_count();
   record.method = method;
   record.motion = options.motion;
+  record.coordinated = options.motion == MotionMode::planned && scene.coordination == Coordination::coordinated;
 
   const std::uint64_t seed = run_seed(instance, method);
   const Clutter clutter(instance, scene);
@@ -111,6 +112,7 @@ RunRecord run_pipeline(const Scene& scene, const Instance& instance, const std::
         case Execution::Kind::executed:
           if (e.duration_s) {
             record.step_durations_s.push_back(*e.duration_s);
+            record.step_arms.push_back(std::move(e.arms));
             trapezoid += e.trapezoid_s;
           }
           if (e.motion) record.motions.push_back(std::move(*e.motion));

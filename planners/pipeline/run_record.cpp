@@ -25,7 +25,7 @@ const json& record_keys() {
     ["sequence", "always"], ["switches", "always"], ["switching_rate", "always"], ["relocated", "always"],
     ["replans", "always"], ["plan_recomputations", "always"], ["steps", "always"], ["tamp_time_s", "always"],
     ["tamp_time_per_task_s", "always"], ["failure", "always"],
-    ["makespan_s", "makespan"], ["makespan_trapezoid_s", "makespan"], ["step_durations_s", "makespan"],
+    ["makespan_s", "makespan"], ["makespan_trapezoid_s", "makespan"], ["step_durations_s", "makespan"], ["step_arms", "coordinated"],
     ["motion_queries", "motion"], ["replan_causes", "motion"], ["replan_log", "motion"],
     ["task_planning_time_s", "motion"], ["motion_planning_time_s", "motion"], ["timing_time_s", "motion"]
   ])");
@@ -77,6 +77,16 @@ json run_record_to_json(const RunRecord& r) {
     j["makespan_s"] = *r.makespan_s;
     j["makespan_trapezoid_s"] = *r.makespan_trapezoid_s;
     j["step_durations_s"] = r.step_durations_s;
+    if (r.coordinated) {
+      json steps_arms = json::array();
+      for (const StepTiming& st : r.step_arms) {
+        json arms = json::array();
+        for (const ArmTiming& a : st.arms)
+          arms.push_back({{"robot", a.robot}, {"duration_s", a.duration_s}, {"delay_s", a.delay_s}});
+        steps_arms.push_back({{"arms", arms}, {"sequential", st.sequential}});
+      }
+      j["step_arms"] = steps_arms;
+    }
   }
   if (r.motion == MotionMode::planned) {
     j["motion_queries"] = r.motion_queries;
@@ -143,6 +153,22 @@ RunRecord run_record_from_json(const JsonCursor& c) {
     r.makespan_trapezoid_s = c.at("makespan_trapezoid_s").non_negative();
     const JsonCursor d = c.at("step_durations_s");
     for (std::size_t s = 0; s < d.array_size(); ++s) r.step_durations_s.push_back(d.at(s).non_negative());
+    if (c.has("step_arms")) {
+      r.coordinated = true;
+      const JsonCursor sa = c.at("step_arms");
+      if (sa.array_size() != r.step_durations_s.size()) sa.fail("expected one entry per step duration");
+      for (std::size_t s = 0; s < sa.array_size(); ++s) {
+        StepTiming st;
+        const JsonCursor arms = sa.at(s).at("arms");
+        for (std::size_t k = 0; k < arms.array_size(); ++k) {
+          const JsonCursor a = arms.at(k);
+          st.arms.push_back(ArmTiming{static_cast<int>(a.at("robot").integer(1, 1 << 10)), a.at("duration_s").non_negative(),
+                                      a.at("delay_s").non_negative()});
+        }
+        st.sequential = sa.at(s).at("sequential").boolean();
+        r.step_arms.push_back(std::move(st));
+      }
+    }
   }
   if (c.has("motion_queries")) {
     r.motion = MotionMode::planned;

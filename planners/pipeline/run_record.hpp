@@ -26,6 +26,23 @@ struct StepMotion {
   double duration_s = 0.0;                   // the step: motion plus gripper actuation
 };
 
+/// How one arm moved in an executed step (DESIGN §8, coordinated scenes):
+/// its own timed motion and the delay of its start from the step's start.
+struct ArmTiming {
+  int robot = 1;
+  double duration_s = 0.0;  // its trajectory, lifts and lowerings included, without the gripper
+  double delay_s = 0.0;
+  friend bool operator==(const ArmTiming&, const ArmTiming&) = default;
+};
+
+/// The arms of one executed step, in robot order, and whether some arm fell
+/// back to the sequential schedule (no shorter delay kept the arms apart).
+struct StepTiming {
+  std::vector<ArmTiming> arms;
+  bool sequential = false;
+  friend bool operator==(const StepTiming&, const StepTiming&) = default;
+};
+
 /// One replan (DESIGN §6) and why the motion layer refused the pick.
 struct ReplanEntry {
   int step = -1;      // the MMAS step being planned
@@ -57,6 +74,10 @@ struct RunRecord {
   std::optional<double> makespan_s; // absent at task level (--motion none)
   std::optional<double> makespan_trapezoid_s;  // the same schedule with the stop-and-go baseline
   std::vector<double> step_durations_s;        // per executed step: motion plus gripper actuation
+  // Per executed step, each moving arm's own duration and delay: written for
+  // scenes that coordinate shared steps (Scene::coordination), beside step_durations_s.
+  std::vector<StepTiming> step_arms;
+  bool coordinated = false;                    // the scene coordinates shared steps: step_arms is kept
   RunFailure failure;               // none on success
   MotionMode motion = MotionMode::none;
   std::map<ReplanCause, int> replan_causes;  // with motion: replans by ReplanEntry::cause

@@ -135,6 +135,36 @@ json one_object(double x, double y, double r) {
               {"objects", json::array({json{{"id", 0}, {"x", x}, {"y", y}, {"r", r}, {"h", 0.15}}})}};
 }
 
+// Coordinated shared steps (DESIGN §8): "coordination" is absent in scenes
+// before it, which plan them as one composite path, and then not written, so
+// that their files keep their bytes; the default presets coordinate, and
+// differ from the presets before (paper-v3, three-v2) in that and the name only.
+TEST(JsonIo, CoordinationIsOptionalAndNamed) {
+  const Scene now = *scene_preset("paper"), before = *scene_preset("paper-v3");
+  EXPECT_EQ(now.coordination, Coordination::coordinated);
+  EXPECT_EQ(scene_to_json(now).at("coordination"), "coordinated");
+  EXPECT_EQ(scene_from_json(JsonCursor(scene_to_json(now), "s")), now);
+  EXPECT_EQ(before.coordination, Coordination::composite);
+  EXPECT_FALSE(scene_to_json(before).contains("coordination"));
+  EXPECT_EQ(scene_from_json(JsonCursor(scene_to_json(before), "s")), before);
+  Scene same = now;
+  same.coordination = Coordination::composite;
+  same.name = "paper-v3";
+  EXPECT_EQ(same, before);
+  Scene three = *scene_preset("three");
+  EXPECT_EQ(three.coordination, Coordination::coordinated);
+  three.coordination = Coordination::composite;
+  three.name = "three-v2";
+  EXPECT_EQ(three, *scene_preset("three-v2"));
+  json scene = scene_to_json(before);
+  scene["coordination"] = "composite";  // may be written out
+  EXPECT_EQ(scene_from_json(JsonCursor(scene, "s")), before);
+  scene["coordination"] = "decoupled";
+  expect_scene_error(scene, "/coordination", "unknown coordination");
+  scene["coordination"] = 1;
+  expect_scene_error(scene, "/coordination", "string");
+}
+
 // The carried-tilt bound: absent in scenes before it (and then not written,
 // so that their files keep their bytes), a positive angle up to 180 degrees.
 TEST(JsonIo, CarriedTiltBoundIsOptionalAndAnAngle) {
@@ -146,7 +176,7 @@ TEST(JsonIo, CarriedTiltBoundIsOptionalAndAnAngle) {
   EXPECT_FALSE(before.carried_tilt_max_deg.has_value());
   EXPECT_FALSE(scene_to_json(before).contains("carried_tilt_max_deg"));
   EXPECT_EQ(scene_from_json(JsonCursor(scene_to_json(before), "s")), before);
-  Scene same = upright;  // the bound is the only difference between the two presets but the name
+  Scene same = *scene_preset("paper-v3");  // the bound is the only difference between the two presets but the name
   same.carried_tilt_max_deg.reset();
   same.name = "paper-v2";
   EXPECT_EQ(same, before);

@@ -42,9 +42,11 @@ TEST(Protocol, FirstPresetsFrozenSetsAreWhatTheSamplerDraws) {
 // of the draws redrawn as infeasible at every N (DESIGN §4, §14).  The
 // calibrated preset before the carried-tilt bound (issue 11's, now
 // "paper-v2") drew the same instances; its sets, which its files call
-// "paper", are paper_results/paper-v2/instances, byte for byte.
+// "paper", are paper_results/paper-v2/instances, byte for byte; so are the
+// sets of the preset before coordinated shared steps ("paper-v3", which its
+// files call "paper"), paper_results/paper-v3/instances.
 TEST(Protocol, CalibratedPresetsFrozenSetsAreWhatTheSamplerDraws) {
-  const Scene scene = *scene_preset("paper"), before = *scene_preset("paper-v2");
+  const Scene scene = *scene_preset("paper"), before = *scene_preset("paper-v2"), v3 = *scene_preset("paper-v3");
   for (int n : {12, 16, 20}) {
     const std::string name = "/instances-n" + std::to_string(n) + ".json";
     const std::string path = std::string(DUET_SOURCE_DIR) + "/paper_results/instances" + name;
@@ -59,6 +61,11 @@ TEST(Protocol, CalibratedPresetsFrozenSetsAreWhatTheSamplerDraws) {
     EXPECT_EQ(drawn_v2.instances, drawn.instances) << path_v2;
     drawn_v2.scene.name = "paper";
     EXPECT_EQ(dump_pretty(instances_to_json(drawn_v2)), read_text_file(path_v2)) << path_v2;
+    const std::string path_v3 = std::string(DUET_SOURCE_DIR) + "/paper_results/paper-v3/instances" + name;
+    InstanceSet drawn_v3 = generate_instances(v3, n, 30, kProtocolSeed);
+    EXPECT_EQ(drawn_v3.instances, drawn.instances) << path_v3;
+    drawn_v3.scene.name = "paper";
+    EXPECT_EQ(dump_pretty(instances_to_json(drawn_v3)), read_text_file(path_v3)) << path_v3;
   }
 }
 

@@ -87,9 +87,18 @@ TEST(Schema, RecordsCarryExactlyTheSchemasKeys) {
   ASSERT_EQ(r.replan_log.size(), 1u);
   EXPECT_EQ(r.replan_log[0].cause, ReplanCause::injected);
   const json j = run_record_to_json(r);
-  EXPECT_EQ(keys_of(j), keys_when({"always", "motion", "makespan"}));
+  EXPECT_EQ(keys_of(j), keys_when({"always", "motion", "makespan", "coordinated"}));
   EXPECT_EQ(j["replan_causes"], json({{"injected", 1}}));
   EXPECT_EQ(run_record_to_json(run_record_from_json(JsonCursor(j, "fresh", ""))), j);
+  // The scene before coordinated shared steps: no step_arms.
+  const Scene composite = *scene_preset("paper-v3");
+  RunRecord c;
+  for (const Instance& inst : set.instances) {
+    c = run_pipeline(composite, inst, "greedy", options);
+    if (c.success) break;
+  }
+  ASSERT_TRUE(c.success) << c.failure;
+  EXPECT_EQ(keys_of(run_record_to_json(c)), keys_when({"always", "motion", "makespan"}));
 }
 
 TEST(Names, EveryNameRoundTrips) {

@@ -11,6 +11,7 @@
 #include "planners/allocation/registry.hpp"
 #include "planners/motion/planner_registry.hpp"
 #include "planners/pipeline/pipeline.hpp"
+#include "planners/pipeline/run_record.hpp"
 
 namespace duet {
 namespace {
@@ -222,6 +223,103 @@ TEST(MotionRun, MakespanIsTheTrajectoriesDurationPlusTheGripper) {
       EXPECT_NEAR(*r.makespan_s, total, 1e-9 * total) << inst.id << " " << method;
     }
   EXPECT_GT(timed, 0);
+}
+
+bool has_shared_step(const RunRecord& r) {
+  for (const Step& step : r.schedule.steps)
+    if (step.size() > 1) return true;
+  return false;
+}
+
+// Coordinated shared steps (DESIGN §8) change only steps in which several
+// arms move: a run without one is the run of the preset before (paper-v3,
+// composite), field for field, but for the per-arm timings it adds.
+TEST(MotionRun, RunsWithoutASharedStepAreTheCompositePresetsRuns) {
+  const Scene& now = paper();
+  const Scene before = *scene_preset("paper-v3");
+  const InstanceSet set = generate_instances(now, 12, 6, 66);
+  const RunOptions options = with_repeatable_motion();
+  int compared = 0, shared = 0;
+  for (const Instance& inst : set.instances)
+    for (const char* method : {"search", "distance"}) {
+      const RunRecord old = run_pipeline(before, inst, method, options);
+      RunRecord r = run_pipeline(now, inst, method, options);
+      if (has_shared_step(old) || has_shared_step(r)) {
+        ++shared;
+        continue;
+      }
+      ++compared;
+      if (r.success) {
+        ASSERT_EQ(r.step_arms.size(), r.step_durations_s.size());
+        for (std::size_t k = 0; k < r.step_arms.size(); ++k) {
+          ASSERT_EQ(r.step_arms[k].arms.size(), 1u);
+          EXPECT_EQ(r.step_arms[k].arms[0].delay_s, 0.0);
+          EXPECT_FALSE(r.step_arms[k].sequential);
+        }
+      }
+      EXPECT_TRUE(r.coordinated);
+      r.step_arms = old.step_arms;
+      r.coordinated = false;
+      EXPECT_EQ(without_timing(run_record_to_json(r)), without_timing(run_record_to_json(old))) << inst.id << " " << method;
+    }
+  EXPECT_GE(compared, 4);
+  EXPECT_GE(shared, 1) << "no run with a shared step: the comparison excluded nothing";
+}
+
+// Every shared step of coordinated runs: each arm's own duration and delay
+// are recorded; the step lasts the longest delayed motion plus the gripper;
+// the first arm in priority (one that carries an object, else the lowest id)
+// starts at once; and the trajectory samples each arm on one time grid,
+// still before its delay and at its goal after it ends.
+TEST(MotionRun, SharedStepsAreCoordinatedInTime) {
+  const InstanceSet set = generate_instances(paper(), 16, 6, 67);
+  RunOptions options = with_motion();
+  options.keep_motions = true;
+  options.verify_motions = true;
+  int shared = 0;
+  for (const Instance& inst : set.instances)
+    for (const char* method : {"search", "random"}) {
+      const RunRecord r = run_pipeline(paper(), inst, method, options);
+      EXPECT_EQ(r.verification_failures, 0);
+      if (!r.success) continue;
+      ASSERT_EQ(r.step_arms.size(), r.schedule.steps.size());
+      for (std::size_t s = 0; s < r.schedule.steps.size(); ++s) {
+        const Step& step = r.schedule.steps[s];
+        const StepTiming& st = r.step_arms[s];
+        const StepMotion& m = r.motions[s];
+        ASSERT_EQ(st.arms.size(), step.size());
+        double gripper = 0, longest = 0;
+        for (const Action& a : step) {
+          if (a.kind == ActionKind::pick) gripper = std::max(gripper, paper().gripper.close_s);
+          if (a.kind == ActionKind::place) gripper = std::max(gripper, paper().gripper.open_s);
+        }
+        for (const ArmTiming& a : st.arms) longest = std::max(longest, a.delay_s + a.duration_s);
+        EXPECT_NEAR(r.step_durations_s[s], longest + gripper, 1e-9);
+        EXPECT_NEAR(m.samples.back()[0], longest, 1e-9);
+        if (step.size() < 2) continue;
+        ++shared;
+        int first = 0;  // the priority arm
+        for (const Action& a : step)
+          if (a.kind == ActionKind::place || a.kind == ActionKind::standby_carrying) first = first ? first : a.robot;
+        if (!first) first = std::min(step[0].robot, step[1].robot);
+        for (const ArmTiming& a : st.arms) {
+          if (a.robot == first) {
+            EXPECT_EQ(a.delay_s, 0.0);
+          }
+          // Still before its delay, at rest at its goal after its end.
+          const std::size_t col = 1 + kJoints * static_cast<std::size_t>(a.robot - 1);
+          for (const auto& row : m.samples) {
+            for (std::size_t j = 0; j < kJoints; ++j) {
+              const double still = row[0] <= a.delay_s ? m.samples.front()[col + j]
+                                   : row[0] >= a.delay_s + a.duration_s ? m.samples.back()[col + j]
+                                                                        : row[col + j];
+              EXPECT_EQ(row[col + j], still) << "t = " << row[0];
+            }
+          }
+        }
+      }
+    }
+  EXPECT_GE(shared, 3) << "too few shared steps to test";
 }
 
 }  // namespace
