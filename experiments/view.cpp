@@ -199,7 +199,19 @@ json view_data(const json& trajectory, const std::string& file) {
       previous = t;
       samples.push_back(std::move(out));
     }
-    steps.push_back({{"actions", actions}, {"carrying", carrying}, {"duration_s", duration}, {"samples", samples}});
+    // Coordinated scenes: each moving arm's own duration and start delay (DESIGN §8).
+    json arms = json::array();
+    if (s.has("arms")) {
+      const JsonCursor list = s.at("arms");
+      for (std::size_t i = 0; i < list.array_size(); ++i) {
+        const JsonCursor a = list.at(i);
+        const double own = a.at("duration_s").non_negative(), delay = a.at("delay_s").non_negative();
+        if (delay + own > duration + 1e-9) a.fail("ends after the step's duration_s (" + std::to_string(duration) + ")");
+        arms.push_back({{"robot", a.at("robot").integer(1, robots)}, {"duration_s", own}, {"delay_s", delay}});
+      }
+    }
+    steps.push_back({{"actions", actions}, {"carrying", carrying}, {"duration_s", duration}, {"samples", samples},
+                     {"arms", arms}});
   }
 
   json objs = json::array();

@@ -372,7 +372,10 @@
         const span = document.createElement('span');
         span.className = 'act';
         span.style.borderColor = css(robotColour(a.robot));
-        span.textContent = name(a);
+        // Coordinated shared steps: an arm that waits for the other says so, and every arm its own motion time.
+        const own = (s.arms || []).find((x) => x.robot === a.robot);
+        span.textContent = name(a) + (own && own.delay_s > 0 ? ' (starts at +' + own.delay_s.toFixed(2) + ' s)' : '');
+        if (own) span.title = 'moves ' + own.delay_s.toFixed(2) + '\u2013' + (own.delay_s + own.duration_s).toFixed(2) + ' s into the step';
         li.appendChild(span);
       });
       li.addEventListener('click', () => { setPlaying(false); pose(s.start + 1e-9); });

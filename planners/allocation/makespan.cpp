@@ -27,13 +27,13 @@ namespace {
 // per action kind (constant s, s per metre, s per radian) at velocity
 // scaling 1, the overlap per arm beyond the first, the velocity exponent.
 constexpr double kDefaults[4][3] = {
-    {0.2741780585273928, 2.439803118856082, -0.2309615042205872},  // pick
-    {0.31630708273539504, 2.6681277770229395, -0.3740236170087671},  // carrying standby
-    {-3.2299610423392084, 13.312800642451306, -3.0755328824721784},  // place
-    {-1.4182637682575117, 6.767549469692596, -1.432239133992443},  // empty standby
+    {0.27038902487173744, 2.4450795106218313, -0.22445505175646868},  // pick
+    {0.31650774901920264, 2.6521630624690045, -0.3629194446967778},  // carrying standby
+    {-3.0409063898456496, 12.739964513421034, -2.948480765026173},  // place
+    {-1.2886193957266716, 6.334701034857673, -1.3258607759208247},  // empty standby
 };
 constexpr double kDefaultExponent = 0.83;  // velocity_scaling^-α
-constexpr double kDefaultOverlap = 0.9571778788598962;  // s per arm beyond the first in a step
+constexpr double kDefaultOverlap = 0.04461262992630356;  // s per arm beyond the first in a step
 constexpr const char* kKindParameter[4] = {"pick", "carry", "place", "empty"};
 
 struct MakespanLabel {

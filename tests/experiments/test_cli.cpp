@@ -362,6 +362,14 @@ TEST_F(Cli, WorkersDoNotChangeResultsWithMotion) {
   EXPECT_EQ(comparable("r1.jsonl"), comparable("r2.jsonl"));
   ASSERT_EQ(comparable("r1.jsonl").size(), 1u + 3 * 2);
   EXPECT_NE(slurp(path("r1.jsonl")).find("\"makespan_s\""), std::string::npos);  // with motion indeed
+  // and with coordinated shared steps among them: a step whose two arms each have their delay
+  int shared = 0;
+  for (const std::string& line : comparable("r1.jsonl")) {
+    const json record = json::parse(line);
+    if (record.contains("step_arms"))
+      for (const json& step : record["step_arms"]) shared += step["arms"].size() == 2;
+  }
+  EXPECT_GT(shared, 0);
 }
 
 // Resume with motion after a kill: finished runs are kept, the half-written
