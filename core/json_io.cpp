@@ -119,20 +119,11 @@ std::string JsonCursor::string() const {
   return value_->get<std::string>();
 }
 
-std::string read_text_file(const std::string& path) {
-  std::error_code ec;
-  // An ifstream opens a folder and reads nothing: say what it is.
-  if (std::filesystem::is_directory(path, ec)) throw InputError(path, "", "is a folder, not a file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "", "cannot open the file");
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  if (in.bad()) throw InputError(path, "", "cannot be read");
-  return buffer.str();
-}
+std::string read_text_file(const std::string& path) { return read_input_file(path, FileKind::results); }
 
-json read_json_file(const std::string& path) {
-  const std::string text = read_text_file(path);
+json read_json_file(const std::string& path, FileKind kind) {
+  const std::string text = read_input_file(path, kind);
+  check_json_depth(text, path);
   try {
     return json::parse(text);
   } catch (const json::parse_error& e) {
@@ -341,6 +332,8 @@ Scene scene_from_json(const JsonCursor& c) {
   } else if (s.workspace.kind == "reach_grid") {
     s.workspace.origin = read_vec2(ws.at("origin"));
     s.workspace.spacing = ws.at("spacing").positive();
+    // A grid finer than duet calibrate's floor takes hours of IK to recompute (a layout axis does).
+    if (s.workspace.spacing < 0.01 || s.workspace.spacing > 0.5) ws.at("spacing").fail("must be from 0.01 to 0.5 (m)");
     s.workspace.nx = static_cast<int>(ws.at("nx").integer(2, 10000));
     s.workspace.ny = static_cast<int>(ws.at("ny").integer(2, 10000));
     const JsonCursor grids = ws.at("reachable");
@@ -552,7 +545,7 @@ InstanceSet instances_from_json(const JsonCursor& c) {
 }
 
 InstanceSet load_instances(const std::string& path) {
-  const json doc = read_json_file(path);
+  const json doc = read_json_file(path, FileKind::instances);
   return instances_from_json(JsonCursor(doc, path));
 }
 
@@ -565,7 +558,7 @@ Scene load_scene(const std::string& name_or_path) {
     for (const auto& n : scene_preset_names()) known += (known.empty() ? "" : ", ") + n;
     throw InputError(name_or_path, "", "unknown scene: neither a preset (" + known + ") nor a JSON file");
   }
-  const json doc = read_json_file(name_or_path);
+  const json doc = read_json_file(name_or_path, FileKind::scene);
   const JsonCursor c(doc, name_or_path);
   if (c.has("format")) return instances_from_json(c).scene;
   return scene_from_json(c);
@@ -587,6 +580,12 @@ mode_t current_umask() {
 }  // namespace
 
 void write_file_atomic(const std::string& path, const std::string& text) {
+  // The last guard of the output rule (core/file_rules.hpp): rename() would
+  // replace whatever sits at the name, a device node or a FIFO included.
+  struct stat st {};
+  if (::lstat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode))
+    throw InputError(path, "", std::string(S_ISLNK(st.st_mode) ? "is a symbolic link" : "is not a regular file") +
+                                   ": it is never replaced");
   // mkstemp creates a new file (O_CREAT | O_EXCL): it never opens, and so
   // never writes through, whatever already sits at a name, a symlink included.
   std::string tmp = path + ".tmp.XXXXXX";

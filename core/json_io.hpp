@@ -7,6 +7,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/file_rules.hpp"
+
 #include <cstdint>
 #include <stdexcept>
 #include <string>
@@ -64,7 +66,7 @@ class JsonCursor {
 /// folder, (file, "cannot open the file") if it cannot be read.
 std::string read_text_file(const std::string& path);
 /// Parses a whole file; a syntax error or a missing file is an InputError.
-nlohmann::json read_json_file(const std::string& path);
+nlohmann::json read_json_file(const std::string& path, FileKind kind = FileKind::scene);
 
 nlohmann::json workspace_to_json(const WorkspaceModel& workspace);
 nlohmann::json scene_to_json(const Scene& scene);

@@ -43,10 +43,11 @@ std::string analysis_script(const std::string& script) {
   return std::string(DUET_SOURCE_DIR) + "/analysis/" + script;
 }
 
-std::string run_analysis(const std::string& script, const std::vector<std::string>& args, const std::string& who) {
+std::string run_analysis(const std::string& script, const std::vector<std::string>& args, const std::string& who,
+                         bool echo) {
   std::string command = shell_quote(python_interpreter()) + " " + shell_quote(analysis_script(script));
   for (const std::string& arg : args) command += " " + (arg.rfind("--", 0) == 0 ? arg : shell_quote(arg));
-  std::fprintf(stderr, "%s: %s\n", who.c_str(), command.c_str());
+  if (echo) std::fprintf(stderr, "%s: %s\n", who.c_str(), command.c_str());
   std::fflush(stdout);
   std::fflush(stderr);
   const int status = std::system((command + " >&2").c_str());

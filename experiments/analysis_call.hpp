@@ -17,6 +17,9 @@ std::string analysis_script(const std::string& script);
 /// the command line after `who`.  Returns "" on success, else how it failed
 /// ("exited with status 1", ...).  The interpreter is $DUET_PYTHON, else
 /// /usr/bin/python3 (Debian's numpy and matplotlib), else python3.
-std::string run_analysis(const std::string& script, const std::vector<std::string>& args, const std::string& who);
+/// `echo`: print the command line first (a bad-input error of the script is
+/// then no longer one line, so duet report does not).
+std::string run_analysis(const std::string& script, const std::vector<std::string>& args, const std::string& who,
+                         bool echo = true);
 
 }  // namespace duet

@@ -105,6 +105,16 @@ DurationModel duration_model_from_json(const JsonCursor& c) {
   }
   model.overlap_s = c.at("overlap_s").number();
   model.velocity_exponent = c.at("velocity_exponent").number();
+  // The ranges MAKESPAN declares for these coefficients (duet params), as duet run --param checks them.
+  const ParameterValues declared = allocator_parameters(*find_allocator("makespan"));
+  for (const auto& [name, value] : makespan_model_values(model))
+    for (const ParameterSpec& spec : declared.specs())
+      if (spec.name == name && !(value >= spec.min && value <= spec.max)) {
+        std::ostringstream range;
+        range << "MAKESPAN's " << name << " must lie in [" << spec.min << ", " << spec.max << "], found " << value;
+        const bool line = name != "overlap_s" && name != "velocity_exponent";
+        c.at(line ? "lines" : name).fail(range.str());
+      }
   return model;
 }
 
@@ -123,7 +133,7 @@ json durations_report(const DurationsOptions& options) {
   std::vector<TimedRuns> files = options.runs;
   for (const std::string& study : options.studies) {
     const std::string index_path = study + "/study.json";
-    const json index = read_json_file(index_path);
+    const json index = read_json_file(index_path, FileKind::index);
     const JsonCursor cells = JsonCursor(index, index_path).at("cells");
     for (std::size_t i = 0; i < cells.array_size(); ++i) {
       const JsonCursor f = cells.at(i).at("files");
@@ -149,7 +159,7 @@ json durations_report(const DurationsOptions& options) {
   DurationModel model;
   json source;
   if (options.model) {
-    const json given = read_json_file(*options.model);
+    const json given = read_json_file(*options.model, FileKind::model);
     const JsonCursor c(given, *options.model);
     if (!c.has("format") || c.at("format").string() != "duet.duration-model/1")
       c.fail("is not a duration model (expected \"format\": \"duet.duration-model/1\")");

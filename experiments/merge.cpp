@@ -29,14 +29,28 @@ struct ShardSet {
   std::vector<std::string> runs, where;  // by canonical index: the record's line, its file
 };
 
-ShardSet read_shards(const std::vector<std::string>& inputs, bool finished) {
+// `unstarted` (check mode): where to list files that hold no header yet
+// (empty, or cut off in their first line), instead of refusing them.
+ShardSet read_shards(const std::vector<std::string>& inputs, bool finished, std::vector<std::string>* unstarted = nullptr) {
   if (inputs.empty()) throw InputError("duet merge", "", "needs at least one results file");
   ShardSet set;
   for (const std::string& path : inputs) {
+    std::error_code ec;
+    if (unstarted && std::filesystem::is_regular_file(path, ec) && std::filesystem::file_size(path, ec) == 0) {
+      unstarted->push_back(path);
+      continue;
+    }
     ResultsFile file = finished ? read_part(path) : read_results_file(path);
-    if (!file.header) throw InputError(path, "/line/1", "has no header yet: its shard has not started writing");
+    if (!file.header) {
+      if (unstarted) {
+        unstarted->push_back(path);
+        continue;
+      }
+      throw InputError(path, "/line/1", "has no header yet: its shard has not started writing");
+    }
     set.parts.push_back(std::move(file));
   }
+  if (set.parts.empty()) return set;  // check mode, nothing started
   const ResultsFile& first = set.parts.front();
   const nlohmann::json reference = comparable_header(*first.header, true);
   for (const ResultsFile& p : set.parts) {
@@ -85,8 +99,8 @@ ShardSet read_shards(const std::vector<std::string>& inputs, bool finished) {
 
 }  // namespace
 
-std::vector<ShardState> check_shards(const std::vector<std::string>& inputs) {
-  const ShardSet set = read_shards(inputs, false);
+std::vector<ShardState> check_shards(const std::vector<std::string>& inputs, std::vector<std::string>* unstarted) {
+  const ShardSet set = read_shards(inputs, false, unstarted);
   std::vector<ShardState> states(static_cast<std::size_t>(set.count));
   for (int i = 0; i < set.count; ++i) states[static_cast<std::size_t>(i)].index = i;
   for (std::size_t g = 0; g < set.plan.size(); ++g) ++states[static_cast<std::size_t>(set.plan.shard_of(g))].expected;

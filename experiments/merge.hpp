@@ -35,6 +35,8 @@ struct ShardState {
 /// nothing.  Files of different sweeps, a repeated shard or a run in the
 /// wrong shard are InputErrors, as for merge_results; missing shards and
 /// unfinished files are states.
-std::vector<ShardState> check_shards(const std::vector<std::string>& inputs);
+/// Files that hold no header yet (empty, or cut off in their first line) go
+/// to `unstarted`: their shard has not begun writing.
+std::vector<ShardState> check_shards(const std::vector<std::string>& inputs, std::vector<std::string>* unstarted);
 
 }  // namespace duet

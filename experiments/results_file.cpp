@@ -156,7 +156,7 @@ std::string header_difference(const json& a, const json& b) {
 }
 
 ResultsFile read_results_file(const std::string& path) {
-  const std::string text = read_text_file(path);
+  const std::string text = read_input_file(path, FileKind::results);
   if (text.empty()) throw InputError(path, "", "is empty");
   ResultsFile file;
   file.path = path;

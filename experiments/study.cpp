@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <set>
 
+#include <unistd.h>
+
 #include "core/json_io.hpp"
 #include "core/object_set.hpp"
 #include "core/sampler.hpp"
@@ -37,6 +39,12 @@ std::string slug(const std::string& name) {
   while (!s.empty() && s.back() == '-') s.pop_back();
   return s;
 }
+
+// An axis' folder name at most (file systems allow 255 bytes per name; the
+// cell's index and the files' stems come on top).
+constexpr std::size_t kMaxAxisSlug = 64;
+// A study of more runs than this would run for weeks on a workstation.
+constexpr double kMaxStudyRuns = 1e7;
 
 // "v1", "v0.1": the scaling part of a file name.
 std::string scaling_tag(double v) {
@@ -154,7 +162,7 @@ std::vector<std::string> complete_shards(const std::string& results) {
 StudyPlan read_study_plan(const std::string& path) {
   StudyPlan plan;
   plan.file = path;
-  plan.source = read_json_file(path);
+  plan.source = read_json_file(path, FileKind::plan);
   const JsonCursor c(plan.source, path);
   if (!c.value().is_object()) c.fail("expected a study plan object");
   only_keys(c, {"format", "scene", "objects", "velocity_scalings", "methods", "count", "seed", "motion", "time_limit_s",
@@ -175,9 +183,16 @@ StudyPlan read_study_plan(const std::string& path) {
         [](const JsonCursor& v) {
           const double scaling = v.positive();
           if (scaling > 1.0) v.fail("must be at most 1");
+          if (scaling < 0.01) v.fail("must be at least 0.01");
           return scaling;
         },
         "scaling");
+  // Each scaling names files (results-n12-v0.1.jsonl): two that print alike would share them.
+  for (std::size_t i = 0; i < plan.velocity_scalings.size(); ++i)
+    for (std::size_t k = 0; k < i; ++k)
+      if (scaling_tag(plan.velocity_scalings[i]) == scaling_tag(plan.velocity_scalings[k]))
+        c.at("velocity_scalings").at(i).fail("is labelled " + scaling_tag(plan.velocity_scalings[i]) + " like value " +
+                                              std::to_string(k) + ": give scalings that differ in 6 significant digits");
   if (c.has("methods"))
     plan.methods = distinct_list<std::string>(
         c.at("methods"),
@@ -187,6 +202,7 @@ StudyPlan read_study_plan(const std::string& path) {
         },
         "method");
   plan.count = static_cast<int>(c.at("count").integer(1, 1000000));
+  for (int n : plan.objects) check_instance_set_size(plan.count, n, path, "/count");
   plan.seed = c.at("seed").unsigned_integer();
   if (c.has("motion")) {
     plan.motion = c.at("motion").string();
@@ -203,6 +219,9 @@ StudyPlan read_study_plan(const std::string& path) {
     StudyAxis axis;
     axis.name = a.at("name").string();
     if (slug(axis.name).empty()) a.at("name").fail("needs a letter or a digit");
+    if (slug(axis.name).size() > kMaxAxisSlug)
+      a.at("name").fail("is too long: its folder name would have " + std::to_string(slug(axis.name).size()) +
+                        " characters (at most " + std::to_string(kMaxAxisSlug) + ")");
     if (!slugs.insert(slug(axis.name)).second) a.at("name").fail("names the same folder as an earlier axis");
     if (a.has("key")) axis.key = a.at("key").string();
     const JsonCursor values = a.at("values");
@@ -274,10 +293,24 @@ StudyCells resolve_study_cells(const StudyPlan& plan) {
 int run_study(const StudyOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   const StudyPlan plan = read_study_plan(options.plan);
-  const StudyCells cells = resolve_study_cells(plan);
   std::error_code ec;
   if (std::filesystem::exists(options.out, ec) && !std::filesystem::is_directory(options.out, ec))
     throw InputError(options.out, "", "is not a folder; --out names the folder to write the study into");
+  check_writable_folder(options.out);
+  const StudyCells cells = resolve_study_cells(plan);
+  // What it costs, before anything is drawn.
+  const double planned_runs = static_cast<double>(cells.cells.size()) * static_cast<double>(plan.objects.size()) *
+                      static_cast<double>(plan.velocity_scalings.size()) * static_cast<double>(plan.methods.size()) *
+                      plan.count / std::max(1, options.shard.count);
+  if (planned_runs > kMaxStudyRuns)
+    throw InputError(options.plan, "/count", "makes " + json(planned_runs).dump() + " runs, more than a study may (" +
+                                                 json(kMaxStudyRuns).dump() + "): lower the count or split the plan");
+  const bool with_motion = motion_mode(plan.motion) == MotionMode::planned;
+  // About 0.04 s per run and worker with motion on the protocol's shelves, 0.5 ms at task level.
+  const double estimate_s = planned_runs * (with_motion ? 0.04 : 0.0005) / std::max(1, options.workers);
+  std::fprintf(stderr, "duet study: %zu cells x %zu N x %zu scalings x %zu methods x %d instances = %.0f runs%s, about %.0f s on %d workers\n",
+               cells.cells.size(), plan.objects.size(), plan.velocity_scalings.size(), plan.methods.size(), plan.count, planned_runs,
+               options.shard.count > 1 ? " in this shard" : "", estimate_s, options.workers);
   const std::string plan_copy = options.out + "/plan.json";
   const std::string plan_text = dump_pretty(plan.source);
   if (std::filesystem::exists(plan_copy, ec) && read_file_or_empty(plan_copy) != plan_text)

@@ -38,12 +38,16 @@ ParameterValues method_values(const SweepOptions& options, const AllocatorInfo& 
 }  // namespace
 
 void set_parameters(SweepOptions& options, const std::vector<std::string>& assignments) {
+  std::map<std::string, std::string> given;  // NAME.KEY -> the assignment that set it
   for (const std::string& text : assignments) {
     const std::size_t dot = text.find('.'), equals = text.find('=');
     if (dot == std::string::npos || equals == std::string::npos || dot == 0 || equals < dot + 2)
       throw InputError("--param", "", "expected NAME.KEY=VALUE (NAME a method or the motion planner), got \"" + text + "\"");
     const std::string name = text.substr(0, dot), key = text.substr(dot + 1, equals - dot - 1),
                       value = text.substr(equals + 1);
+    // The last one winning silently would hide a typo in a sweep script.
+    const auto [earlier, first] = given.try_emplace(name + "." + key, text);
+    if (!first) throw InputError("--param", "", "\"" + earlier->second + "\" and \"" + text + "\" set the same parameter: give it once");
     try {
       if (const AllocatorInfo* method = find_allocator(name)) {
         if (std::find(options.methods.begin(), options.methods.end(), name) == options.methods.end())
@@ -209,6 +213,9 @@ SweepSummary run_sweep(const SweepOptions& options) {
   const InstanceSet set = load_instances(options.instances_path);
   check_standby_clear(set.scene, options.instances_path, "/scene");
   const ResultsHeader header = results_header(set, options);
+  check_output("--out", options.out, OutputKind::results, {options.instances_path});
+  if (!options.trajectories.empty())
+    check_output("--trajectories", options.trajectories, OutputKind::folder, {options.instances_path, options.out});
   const OutState out = check_out(options.out);
 
   SweepPlan plan{header.instance_ids(), options.methods, options.shard};
@@ -225,6 +232,14 @@ SweepSummary run_sweep(const SweepOptions& options) {
     // on load (instance_from_json), method names come from the registry.
     for (const std::string& m : options.methods)
       if (!is_safe_file_name(m)) throw std::logic_error("method name \"" + m + "\" is not a safe file name");
+    // Each trajectory file is an output too: none may be a folder, a device or an input.
+    std::error_code exists;
+    if (std::filesystem::is_directory(options.trajectories, exists))
+      for (std::size_t index : slice) {
+        const auto& [instance, method] = plan.key(index);
+        check_output("--trajectories", options.trajectories + "/" + instance + "__" + method + ".json", OutputKind::file,
+                     {options.instances_path, options.out});
+      }
     std::error_code ec;
     std::filesystem::create_directories(options.trajectories, ec);
     if (!std::filesystem::is_directory(options.trajectories, ec))

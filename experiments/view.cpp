@@ -27,7 +27,8 @@ json vec(const Vec3& v) { return json::array({v.x, v.y, v.z}); }
 
 // Joint values to a micro-radian and times to a microsecond: the page stays
 // small (a 10 ms sample rate) and the hand moves by well under a millimetre.
-double rounded(double v) { return std::round(v * 1e6) / 1e6; }
+// To 1e-6; values this far from any joint angle or time are refused before (view_data).
+double rounded(double v) { return std::abs(v) < 1e9 ? std::round(v * 1e6) / 1e6 : v; }
 
 // The Panda model the page poses arms with: the same numbers as core/panda.
 json panda_model() {
@@ -139,7 +140,8 @@ json view_data(const json& trajectory, const std::string& file) {
   instance.id = c.at("instance").string();
   const JsonCursor objects = c.at("objects");
   const std::size_t n = objects.array_size();
-  if (n == 0) objects.fail("expected at least one object");
+  if (n == 0 || n > static_cast<std::size_t>(kMaxObjects))
+    objects.fail("expected 1 to " + std::to_string(kMaxObjects) + " objects, found " + std::to_string(n));
   for (std::size_t i = 0; i < n; ++i) {
     const JsonCursor o = objects.at(i);
     Object obj;
@@ -192,7 +194,11 @@ json view_data(const json& trajectory, const std::string& file) {
         row.fail("expected " + std::to_string(columns) + " numbers (t and " + std::to_string(kJoints) + " joints of " +
                  std::to_string(robots) + " robots)");
       json out = json::array();
-      for (std::size_t j = 0; j < columns; ++j) out.push_back(rounded(row.at(j).number()));
+      for (std::size_t j = 0; j < columns; ++j) {
+        const double v = row.at(j).number();
+        if (j > 0 && std::abs(v) > 100.0) row.at(j).fail("is not a joint angle (more than 100 rad)");
+        out.push_back(rounded(v));
+      }
       const double t = row.at(0).number();
       if (t < previous || t > duration + 1e-9)
         row.at(0).fail("expected a time from the previous sample's to the step's duration_s (" + std::to_string(duration) + ")");
@@ -303,7 +309,7 @@ std::string write_view_page(const ViewOptions& options) {
   json trajectory;
   std::string source = options.trajectory;
   if (!options.trajectory.empty()) {
-    trajectory = read_json_file(options.trajectory);
+    trajectory = read_json_file(options.trajectory, FileKind::trajectory);
   } else {
     std::string difference;
     trajectory = rerun_trajectory(options.instances, options.results, options.instance, options.method, &difference);

@@ -5,7 +5,7 @@ set(DUET_TEST_SOURCES
     planners/test_search.cpp planners/test_beyond.cpp planners/test_allocation_invariants.cpp planners/test_allocation_rules.cpp planners/test_mmas.cpp planners/test_parameters.cpp
     planners/test_pipeline.cpp planners/test_motion_run.cpp planners/test_timing.cpp planners/motion/test_collision_world.cpp planners/motion/test_coordination.cpp planners/motion/test_ik.cpp
     planners/motion/test_motion_planner.cpp planners/motion/test_reachability.cpp planners/motion/test_layout.cpp
-    experiments/test_cli.cpp experiments/test_protocol.cpp experiments/test_schema.cpp experiments/test_sweep_plan.cpp
+    experiments/test_cli.cpp experiments/test_cli_files.cpp experiments/test_protocol.cpp experiments/test_schema.cpp experiments/test_sweep_plan.cpp
     regressions/test_issue_regressions.cpp)
 add_executable(duet_tests ${DUET_TEST_SOURCES})
 target_link_libraries(duet_tests PRIVATE duet_experiments Ceres::ceres GTest::gtest_main)

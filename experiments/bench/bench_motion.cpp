@@ -281,8 +281,9 @@ const bool two_arm_benchmarks = [] {
 // A shared step (DESIGN §8, §11) on the queries of BM_MotionTwoArms, planned
 // and timed both ways: `coordinated` = 0, one 14-DOF RRTConnect path timed
 // with one path parameter (the composite planner); 1, each arm planned alone
-// in its own 7 DOF (robot 1 first, robot 2 seeing it at its goal), timed
-// alone, and robot 2's start delayed until the timed arms keep apart.  The
+// in its own 7 DOF (robot 2's place first, then robot 1's pick seeing it at
+// its goal, as the pipeline orders them), timed alone, and robot 1's start
+// delayed until the timed arms keep apart.  The
 // time is everything a step costs in the pipeline but IK; `step_s` is the
 // mean duration of the solved steps' motion.
 struct TimedPlan {
@@ -321,23 +322,24 @@ void BM_SharedStep(benchmark::State& state) {
       double step = 0.0;
       bool ok = false;
       if (coordinated) {
-        MotionQuery a;
-        a.robots = {1};
-        a.start = {s1};
-        a.goal = {p.grasp};
-        a.fixed = {ArmPose{2, s2}};
-        a.exempt = {Exemption{1, p.object}};
-        a.seed = 2;
-        MotionQuery b = a;
-        b.robots = {2};
-        b.start = {s2};
-        b.goal = {*q2};
-        b.fixed = {ArmPose{1, p.grasp}};
-        b.seed = 3;
-        const TimedPlan first = plan_and_time(*planner, a);
-        const TimedPlan second = first.ok ? plan_and_time(*planner, b) : TimedPlan{};
+        // As the pipeline orders a place and a pick: the placing arm first.
+        MotionQuery place;
+        place.robots = {2};
+        place.start = {s2};
+        place.goal = {*q2};
+        place.fixed = {ArmPose{1, s1}};
+        place.exempt = {Exemption{1, p.object}};
+        place.seed = 2;
+        MotionQuery pick = place;
+        pick.robots = {1};
+        pick.start = {s1};
+        pick.goal = {p.grasp};
+        pick.fixed = {ArmPose{2, *q2}};
+        pick.seed = 3;
+        const TimedPlan first = plan_and_time(*planner, place);
+        const TimedPlan second = first.ok ? plan_and_time(*planner, pick) : TimedPlan{};
         if ((ok = second.ok)) {
-          const std::vector<TimedArm> arms{{1, first.trajectory}, {2, second.trajectory}};
+          const std::vector<TimedArm> arms{{2, first.trajectory}, {1, second.trajectory}};
           step = coordinate(arms, [&](std::span<const ArmPose> x) { return world.arms_apart(x); }).duration_s;
         }
       } else {

@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "core/json_io.hpp"
+#include "core/file_rules.hpp"
 #include "experiments/cli/command.hpp"
 #include "planners/motion/layout.hpp"
 #include "planners/motion/reachability.hpp"
@@ -25,6 +26,7 @@ CommandAction declare_calibrate(CLI::App& c) {
                              "move the two bases (and their place slots) to x = ±B/2 (m)")->check(CLI::PositiveNumber);
   c.add_option("--out", o->out, "scene JSON file to write")->required();
   return [o, node, base] {
+    check_output("--out", o->out, OutputKind::file, {o->scene});
     const Scene loaded = load_scene(o->scene);
     Scene scene;
     if (node->count() > 0 || base->count() > 0) {

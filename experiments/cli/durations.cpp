@@ -3,6 +3,7 @@
 #include <memory>
 
 #include "core/json_io.hpp"
+#include "core/file_rules.hpp"
 #include "experiments/cli/command.hpp"
 #include "experiments/durations.hpp"
 
@@ -24,6 +25,11 @@ CommandAction declare_durations(CLI::App& c) {
     if (o->results.size() != o->instances.size())
       throw InputError("--instances", "", "expected one per --results (" + std::to_string(o->results.size()) +
                                               " results, " + std::to_string(o->instances.size()) + " instances)");
+    std::vector<std::string> inputs = o->results;
+    inputs.insert(inputs.end(), o->instances.begin(), o->instances.end());
+    inputs.push_back(o->model);
+    for (const std::string& study : o->durations.studies) inputs.push_back(study + "/study.json");
+    check_output("--out", o->durations.out, OutputKind::file, inputs);
     for (std::size_t i = 0; i < o->results.size(); ++i) o->durations.runs.push_back({o->results[i], o->instances[i]});
     if (!o->model.empty()) o->durations.model = o->model;
     const nlohmann::json report = durations_report(o->durations);

@@ -22,6 +22,8 @@ CommandAction declare_generate(CLI::App& c) {
   c.add_option("--seed", o->seed, "seed of the set (0 to 2^64-1)")->required();
   c.add_option("--out", o->out, "instances file to write")->required();
   return [o] {
+    check_output("--out", o->out, OutputKind::file, {o->scene});
+    check_instance_set_size(o->count, o->objects, "--count", "");
     const std::uint64_t seed = parse_seed(o->seed);
     const Scene scene = load_scene(o->scene);
     check_standby_clear(scene, o->scene);

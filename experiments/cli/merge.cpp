@@ -5,6 +5,7 @@
 #include <string>
 
 #include "core/json_io.hpp"
+#include "core/file_rules.hpp"
 #include "experiments/cli/command.hpp"
 #include "experiments/merge.hpp"
 
@@ -13,7 +14,14 @@ namespace {
 
 // One line per shard, then the verdict; 0 when merge would succeed, 1 otherwise.
 int report_shards(const std::vector<std::string>& inputs) {
-  const std::vector<ShardState> states = check_shards(inputs);
+  std::vector<std::string> unstarted;
+  const std::vector<ShardState> states = check_shards(inputs, &unstarted);
+  for (const std::string& path : unstarted)
+    std::printf("%s: no header yet: unfinished (its shard has not started writing; run it again with --resume)\n", path.c_str());
+  if (states.empty()) {
+    std::printf("incomplete: no shard has started\n");
+    return 1;
+  }
   std::string incomplete;
   for (const ShardState& s : states) {
     const std::string name = "shard " + std::to_string(s.index) + "/" + std::to_string(states.size());
@@ -28,9 +36,13 @@ int report_shards(const std::vector<std::string>& inputs) {
     }
     if (!s.complete()) incomplete += (incomplete.empty() ? "" : ", ") + std::to_string(s.index);
   }
-  if (incomplete.empty()) {
+  if (incomplete.empty() && unstarted.empty()) {
     std::printf("all %zu shards complete: duet merge can join them\n", states.size());
     return 0;
+  }
+  if (incomplete.empty()) {
+    std::printf("incomplete: %zu file%s with no header yet\n", unstarted.size(), unstarted.size() == 1 ? "" : "s");
+    return 1;
   }
   std::printf("incomplete: shard%s %s of %zu\n", incomplete.find(',') == std::string::npos ? "" : "s",
               incomplete.c_str(), states.size());
@@ -56,6 +68,7 @@ CommandAction declare_merge(CLI::App& c) {
       return report_shards(o->inputs);
     }
     if (o->out.empty()) throw InputError("--out", "", "is required (or --check)");
+    check_output("--out", o->out, OutputKind::results, o->inputs);
     const MergeSummary s = merge_results(o->inputs, o->out);
     std::fprintf(stderr, "duet: merged %d files into %s: %d runs, %d unsuccessful\n", s.files, o->out.c_str(), s.runs,
                  s.failures);

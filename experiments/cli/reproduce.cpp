@@ -1,6 +1,7 @@
 // duet reproduce: the paper protocol end to end (DESIGN §10).
 #include <memory>
 
+#include "core/file_rules.hpp"
 #include "experiments/cli/command.hpp"
 #include "experiments/reproduce.hpp"
 
@@ -17,7 +18,10 @@ CommandAction declare_reproduce(CLI::App& c) {
   c.add_option("--motion", o->motion, "rrtconnect (default) or none (task level)")
       ->check(CLI::IsMember({"rrtconnect", "none"}))
       ->capture_default_str();
-  return [o] { return run_reproduce(*o); };
+  return [o] {
+    check_output("--out", o->out, OutputKind::folder, {o->scene});
+    return run_reproduce(*o);
+  };
 }
 
 }  // namespace duet

@@ -17,6 +17,7 @@ CommandAction declare_run(CLI::App& c) {
     bool no_progress = false;
     CLI::Option* shard_option = nullptr;
     CLI::Option* motion_option = nullptr;
+    CLI::Option* planner_option = nullptr;
   };
   auto o = std::make_shared<Options>();
   o->sweep.motion = "rrtconnect";
@@ -25,7 +26,8 @@ CommandAction declare_run(CLI::App& c) {
   c.add_option("--methods", o->methods, "comma-separated methods (" + allocator_names() + ")")->capture_default_str();
   o->motion_option = c.add_option("--motion", o->sweep.motion, "none (task level) or a motion planner: " + planner_names())
       ->capture_default_str();
-  c.add_option("--planner", o->planner, "the motion planner (" + planner_names() + "); the same as --motion NAME");
+  o->planner_option =
+      c.add_option("--planner", o->planner, "the motion planner (" + planner_names() + "); the same as --motion NAME");
   c.add_option("--param", o->parameters,
                "NAME.KEY=VALUE: a declared parameter of a method or of the motion planner (repeatable; see duet params)");
   c.add_option("--workers", o->sweep.workers, "parallel runs")->check(CLI::Range(1, 256))->capture_default_str();
@@ -41,7 +43,10 @@ CommandAction declare_run(CLI::App& c) {
   return [o] {
     SweepOptions& sweep = o->sweep;
     sweep.methods = parse_methods(o->methods);
-    if (!o->planner.empty()) {
+    if (o->planner_option->count() > 0) {
+      if (!find_planner(o->planner))
+        throw InputError("--planner", "", "unknown motion planner \"" + o->planner + "\" (known: " + planner_names() +
+                                              "; for task level give --motion none)");
       if (o->motion_option->count() > 0 && o->sweep.motion != o->planner)
         throw InputError("--planner", "", "\"" + o->planner + "\" contradicts --motion " + o->sweep.motion);
       sweep.motion = o->planner;

@@ -3,6 +3,7 @@
 #include <memory>
 
 #include "core/json_io.hpp"
+#include "core/file_rules.hpp"
 #include "experiments/cli/command.hpp"
 #include "experiments/show.hpp"
 #include "planners/allocation/registry.hpp"
@@ -16,6 +17,7 @@ CommandAction declare_show(CLI::App& c) {
   c.add_option("--method", o->method, "method whose allocation is drawn")->capture_default_str();
   c.add_option("--out", o->out, "SVG file to write")->required();
   return [o] {
+    check_output("--out", o->out, OutputKind::file, {o->instances_path});
     if (!find_allocator(o->method))
       throw InputError("--method", "", "unknown method \"" + o->method + "\" (known: " + allocator_names() + ")");
     write_show_svg(*o);

@@ -1,6 +1,7 @@
 // duet study: a regime study over scene keys (experiments/study.hpp).
 #include <memory>
 
+#include "core/file_rules.hpp"
 #include "experiments/cli/command.hpp"
 #include "experiments/study.hpp"
 
@@ -21,6 +22,7 @@ CommandAction declare_study(CLI::App& c) {
   o->shard_option = c.add_option("--shard", o->shard, "run only slice i of n of every cell (0 <= i < n)");
   c.add_flag("--no-progress", o->no_progress, "no progress display");
   return [o] {
+    check_output("--out", o->study.out, OutputKind::folder, {o->study.plan});
     if (o->shard_option->count() > 0) o->study.shard = parse_shard(o->shard);
     o->study.progress = !o->no_progress;
     return run_study(o->study);

@@ -3,6 +3,7 @@
 #include <memory>
 
 #include "core/json_io.hpp"
+#include "core/file_rules.hpp"
 #include "experiments/cli/command.hpp"
 #include "experiments/view.hpp"
 
@@ -25,6 +26,7 @@ CommandAction declare_view(CLI::App& c) {
                                         {"--instance", &o->instance}, {"--method", &o->method}})
         if (value->empty()) throw InputError(flag, "", "is needed to re-run a run (with --instances, --results, --instance and --method)");
     }
+    check_output("--out", o->out, OutputKind::file, {o->trajectory, o->instances, o->results});
     const std::string note = write_view_page(*o);
     if (!note.empty()) std::fprintf(stderr, "duet view: warning: %s\n", note.c_str());
     std::fprintf(stderr, "duet: wrote %s (open it in a browser; it needs no network)\n", o->out.c_str());

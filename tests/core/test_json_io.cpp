@@ -394,7 +394,7 @@ TEST_F(JsonIoFiles, AFolderIsNotAFile) {
     } catch (const InputError& e) {
       EXPECT_EQ(e.file(), path("d"));
       EXPECT_EQ(e.pointer(), "");
-      EXPECT_EQ(e.message(), "is a folder, not a file");
+      EXPECT_EQ(e.message().rfind("is a folder, not a file", 0), 0u) << e.message();
     }
   }
 }
