@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """paper_results/beyond: SEARCH-L and MAKESPAN against the paper's methods, the duration model's
-accuracy, and three arms against two (analysis/duet_analysis/beyond.py; README, "Beyond the paper").
+accuracy, and three arms against two (analysis/duet_analysis/beyond.py; docs/beyond.md).
 
     /usr/bin/python3 analysis/beyond.py --out DIR [--model M --check C] [--k300 DIR] [--regimes DIR] [--three DIR]
 """

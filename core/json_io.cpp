@@ -8,6 +8,7 @@
 #include <array>
 #include <cerrno>
 #include <cmath>
+#include <stdexcept>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -564,7 +565,23 @@ Scene load_scene(const std::string& name_or_path) {
   return scene_from_json(c);
 }
 
-std::string dump_pretty(const json& j) { return j.dump(1) + "\n"; }
+std::string non_finite_at(const json& j, const std::string& pointer) {
+  if (j.is_number_float()) return std::isfinite(j.get<double>()) ? "" : (pointer.empty() ? "/" : pointer);
+  if (j.is_object())
+    for (auto it = j.begin(); it != j.end(); ++it)
+      if (std::string at = non_finite_at(it.value(), pointer + "/" + it.key()); !at.empty()) return at;
+  if (j.is_array())
+    for (std::size_t i = 0; i < j.size(); ++i)
+      if (std::string at = non_finite_at(j[i], pointer + "/" + std::to_string(i)); !at.empty()) return at;
+  return "";
+}
+
+std::string dump_pretty(const json& j) {
+  // nlohmann writes NaN and infinities as null: no file of Duet's may carry one unnoticed.
+  if (const std::string at = non_finite_at(j); !at.empty())
+    throw std::logic_error("a non-finite number would be written (as null) at " + at);
+  return j.dump(1) + "\n";
+}
 
 namespace {
 

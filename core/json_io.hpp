@@ -105,7 +105,11 @@ Scene load_scene(const std::string& name_or_path);
 /// rename over path.  The temporary file is removed on every failure.
 void write_file_atomic(const std::string& path, const std::string& text);
 
-/// Canonical serialization used for every file Duet writes.
+/// The JSON pointer of the first NaN or infinity in `j`, or "" (nlohmann writes them as null).
+std::string non_finite_at(const nlohmann::json& j, const std::string& pointer = "");
+
+/// Canonical serialization used for every file Duet writes; std::logic_error
+/// when `j` holds a non-finite number (a bug: inputs are checked before).
 std::string dump_pretty(const nlohmann::json& j);
 
 }  // namespace duet

@@ -59,7 +59,7 @@ void world_link_frames(const Eigen::Isometry3d& base, const double* q, std::arra
 }
 
 const std::vector<Capsule>& capsules() {
-  // shared/reference/panda.md, "Collision capsules" (franka_ros self-collision model).
+  // docs/panda.md, "Collision capsules" (franka_ros self-collision model).
   static const std::vector<Capsule> list = [] {
     const Eigen::Vector3d x = Eigen::Vector3d::UnitX(), y = Eigen::Vector3d::UnitY(), z = Eigen::Vector3d::UnitZ();
     const Eigen::Matrix3d turn = Eigen::AngleAxisd(M_PI / 4, z).toRotationMatrix();  // link7's frame turned pi/4

@@ -1,4 +1,4 @@
-// The Franka Emika Panda (shared/reference/panda.md): kinematics from
+// The Franka Emika Panda (docs/panda.md): kinematics from
 // Franka's modified-DH table, joint limits, and collision geometry as plain
 // values.  Forward kinematics is templated on the scalar so that Ceres can
 // differentiate it (planners/motion/ik).

@@ -6,7 +6,7 @@
 namespace duet {
 namespace {
 
-// Franka datasheet limits (shared/reference/panda.md, "Joint limits").
+// Franka datasheet limits (docs/panda.md, "Joint limits").
 constexpr JointVector kPandaVelocity{2.1750, 2.1750, 2.1750, 2.1750, 2.6100, 2.6100, 2.6100};
 constexpr JointVector kPandaAcceleration{15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0};
 // The calibrated standby of both arms (the same in each base frame): the

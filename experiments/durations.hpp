@@ -1,5 +1,5 @@
 // duet durations: fit MAKESPAN's duration model on the timed steps of runs
-// with motion, or check a model against them (README, "Beyond the paper").
+// with motion, or check a model against them (docs/beyond.md).
 #pragma once
 
 #include <nlohmann/json.hpp>

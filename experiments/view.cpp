@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <set>
 
 #include "core/json_io.hpp"
@@ -232,6 +233,8 @@ json view_data(const json& trajectory, const std::string& file) {
 std::string render_view_page(const json& data) {
   // '<' appears in JSON only inside strings, where \u003c means the same: no
   // "</script>" or "<!--" can end the data block early.
+  if (const std::string at = non_finite_at(data); !at.empty())
+    throw std::logic_error("a non-finite number would be written (as null) into the page at " + at);
   std::string text = data.dump();
   std::string safe;
   safe.reserve(text.size());

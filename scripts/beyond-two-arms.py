@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""The two-arm twin of a three-arm instances file (README, "Beyond the paper"): the same shelf,
+"""The two-arm twin of a three-arm instances file (docs/beyond.md): the same shelf,
 objects and targets, with the middle arm removed (the outer arms keep their ids 1 and 2 in order,
 their standbys, slots and reach grids). Runs pair by instance id across the two files, so that the
 comparison is of the arms, not of the draws. The generator block is kept: it says how the objects

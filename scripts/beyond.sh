@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Remakes paper_results/beyond (README, "Beyond the paper"): the duration
+# Remakes paper_results/beyond (docs/beyond.md): the duration
 # model's fit and check, the K = 300 protocol with SEARCH-L and MAKESPAN, the
 # regime study's makespan axis with them, and three arms against two.
 #

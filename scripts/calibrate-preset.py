@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""The default preset's calibration (paper_results/calibration/README.md, DESIGN §14).
+"""The default preset's calibration (paper_results/calibration/README.md, docs/design.md §14).
 
     scripts/calibrate-preset.py shelf-plan  --out paper_results/calibration/shelf-plan.json
     build/experiments/duet study --plan paper_results/calibration/shelf-plan.json --out STUDY1

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The main job on a fresh Debian 12 machine: install what is missing, build,
-# and run the paper protocol (DESIGN §10) into ./reproduction.
+# and run the paper protocol (docs/design.md §10) into ./reproduction.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./scripts/install-deps.sh

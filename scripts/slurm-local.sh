@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Sets up a one-node Slurm on this machine (Debian 12's slurm-wlm 22.05 and munge), to try the
-# README's Slurm recipe without a cluster. As root, or with sudo. It installs the two packages
+# docs/slurm.md's recipe without a cluster. As root, or with sudo. It installs the two packages
 # if missing, writes /etc/slurm/slurm.conf for this host's cores and memory, and starts munged,
 # slurmctld and slurmd by hand (no systemd needed). Idempotent: run again to restart them.
 #   scripts/slurm-local.sh          set up and start, then wait until the node is idle

@@ -42,3 +42,12 @@ add_test(NAME Browser.ViewPagePlaysARealRun
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/browser/test_view_page.py $<TARGET_FILE:duet>
                  $<TARGET_FILE:duet_fk_probe> ${CMAKE_CURRENT_BINARY_DIR}/browser-check)
 set_tests_properties(Browser.ViewPagePlaysARealRun PROPERTIES TIMEOUT 300)
+
+# Every reference to a section of docs/design.md ("DESIGN §N" in the code,
+# links to its #sN anchors in the docs) names a section it has, and nothing
+# points at a design outside the repository (standard-library Python; git
+# ls-files, or a walk of the folder without git).
+add_test(NAME Docs.DesignReferencesResolve
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_design_refs.py --root ${PROJECT_SOURCE_DIR}
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(Docs.DesignReferencesResolve PROPERTIES TIMEOUT 60)

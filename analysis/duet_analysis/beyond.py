@@ -1,4 +1,4 @@
-"""The report of paper_results/beyond (README, "Beyond the paper"): allocation on the makespan itself
+"""The report of paper_results/beyond (docs/beyond.md): allocation on the makespan itself
 (SEARCH-L, MAKESPAN) against the paper's four methods, where it wins, and what a third arm changes.
 
 Inputs, each optional (scripts/beyond.sh makes them):

@@ -1,6 +1,6 @@
 """An independent model of the Franka Panda for replaying trajectories (analysis/replay.py).
 
-Written from shared/reference/panda.md alone, with numpy; it shares no code or constants with the
+Written from docs/panda.md alone, with numpy; it shares no code or constants with the
 C++ planner (core/panda.*), so that a replay is a second opinion on the planner's geometry, not a
 copy of it. Every function is vectorised over the leading axes (the samples of a trajectory).
 

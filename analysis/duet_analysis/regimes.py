@@ -1,4 +1,4 @@
-"""The regime report of `duet study` (DESIGN §14, point 2): which of the paper's claims hold where.
+"""The regime report of `duet study` (docs/design.md §14, point 2): which of the paper's claims hold where.
 
 A study folder holds `study.json` (format `duet.study/1`: the axes, their values and the cells they
 name, N × velocity scaling crossed with every cell) and, per cell, N and scaling, one instances file

@@ -1,6 +1,6 @@
 """Replan causes (`replans.md` and the report's section): why motion planning failed, and where.
 
-Every replan of a motion run (DESIGN §6) has an entry in the record's `replan_log` with its cause
+Every replan of a motion run (docs/design.md §6) has an entry in the record's `replan_log` with its cause
 (results.REPLAN_CAUSES) and, for "collision", each IK solution's first contact. Records without a
 log (older results files, task level) still load; their replans count as "not logged".
 """
@@ -20,7 +20,7 @@ CAUSE_TITLES = {"unreachable": "unreachable", "collision": "collision (most freq
                 "no_path": "no path", "injected": "injected"}
 BLOCKER_TITLES = {"shelf": "shelf", "other_arm": "other arm", "self": "self", "objects": "object"}
 BINS = 5  # five bands across the width (0.22 m for the paper's 1.1 m) and five of depth (0.10 m of 0.5 m)
-DEFAULT_SHELF = (1.1, 0.5)  # the paper preset's width and depth (DESIGN §3), when no header has a shelf
+DEFAULT_SHELF = (1.1, 0.5)  # the paper preset's width and depth (docs/design.md §3), when no header has a shelf
 
 
 @dataclass

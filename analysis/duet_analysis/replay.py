@@ -4,8 +4,8 @@
                                         [--tolerance M] TRAJ_DIR_OR_FILES...
 
 Every run's joint trajectory is replayed through this package's own kinematic and collision model
-(panda_model.py, written from shared/reference/panda.md, sharing nothing with the C++ planner), and
-the physical truths of DESIGN §8 are checked at every sample: joint position, velocity and
+(panda_model.py, written from docs/panda.md, sharing nothing with the C++ planner), and
+the physical truths of docs/design.md §8 are checked at every sample: joint position, velocity and
 acceleration limits, continuity and rest, grasps, upright places on free slots, collisions, the
 makespan, and in coordinated scenes each arm's delay and end. One line per violation, then a
 summary; exit 0 when everything holds, 1 when something is violated, 2 for bad input (one line,
@@ -553,7 +553,7 @@ class RunChecker:
         return ", ".join(parts) + (f": {extra}" if extra else "")
 
     def _slabs(self):
-        """The shelf's slabs (DESIGN §3: floor below z = 0, ceiling above the height, side walls, back
+        """The shelf's slabs (docs/design.md §3: floor below z = 0, ceiling above the height, side walls, back
         wall beyond the depth, each `wall` thick; the front y < 0 open) and, unless --no-tables, one
         table per robot and slot height: the slots' bounding box grown by SLOT_MATCH, a solid block
         from the robots' mounting plane (the lowest base z) up to the slots' z. The scene has no

@@ -1,7 +1,7 @@
 """Orchestration: results files → every output file, computed in memory, then moved into place.
 
 Nothing is written until everything has been computed, so bad input leaves no partial output
-(DESIGN §12); then the outputs are moved into place together (write_outputs: one rename of a
+(docs/design.md §12); then the outputs are moved into place together (write_outputs: one rename of a
 whole new folder, or, into an existing folder, temporary files replaced with report.md last).
 """
 

@@ -1,4 +1,4 @@
-"""Loading and validation of `duet.results/1` files (DESIGN §12) and the paper's tables.
+"""Loading and validation of `duet.results/1` files (docs/design.md §12) and the paper's tables.
 
 Every problem with an input becomes one `InputError` naming the file, the line, the JSON
 pointer (RFC 6901) and what is wrong, so that the command line can print one line and exit 2
@@ -71,7 +71,7 @@ class Method:
     offline: Optional[bool] = None
 
 
-# Why a replan happened (`replan_log[].cause`, DESIGN §6 and §8): no IK solution inside the joint limits
+# Why a replan happened (`replan_log[].cause`, docs/design.md §6 and §8): no IK solution inside the joint limits
 # for any grasp candidate; solutions, but every one collides; a goal, but no RRTConnect path within
 # the iteration budget; a test's failure model.
 REPLAN_CAUSES: Tuple[str, ...] = tuple(SCHEMA["replan_causes"])

@@ -1,7 +1,7 @@
 """Table I and Table II of the paper (Section V), Duet's numbers beside the published ones.
 
 A cell is the mean (sample standard deviation, ddof = 1) over instances, as in the paper
-(DESIGN §9). Which runs enter a cell is the project's contract: #switching, switching rate,
+(docs/design.md §9). Which runs enter a cell is the project's contract: #switching, switching rate,
 #objects relocated and makespan over the successful runs (the switching rate also skips
 runs with fewer than two tasks, where it is undefined); success rate, #replanning, TAMP time
 and TAMP time per task over all runs.

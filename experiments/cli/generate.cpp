@@ -27,6 +27,11 @@ CommandAction declare_generate(CLI::App& c) {
     const std::uint64_t seed = parse_seed(o->seed);
     const Scene scene = load_scene(o->scene);
     check_standby_clear(scene, o->scene);
+    // About 20 us per object and instance drawn (T-graph plans included, 2-core machine): say so
+    // before a long draw, which prints nothing until it is written.
+    const double estimate_s = 2e-5 * o->objects * o->count;
+    if (estimate_s > 5.0)
+      std::fprintf(stderr, "duet generate: drawing %d instances of %d objects, about %.0f s\n", o->count, o->objects, estimate_s);
     const InstanceSet set = generate_instances(scene, o->objects, o->count, seed);
     write_file_atomic(o->out, dump_pretty(instances_to_json(set)));
     std::fprintf(stderr, "duet: wrote %d instances of %d objects to %s (%s)\n", o->count, o->objects, o->out.c_str(),

@@ -1,4 +1,4 @@
-// MAKESPAN (beyond the paper; README, "Beyond the paper"): allocation on the
+// MAKESPAN (beyond the paper; docs/beyond.md): allocation on the
 // objective itself.  A* over SEARCH's tree (allocation_tree.hpp) whose cost
 // is the MMAS makespan (DESIGN §7, §9) of the executed and allocated tasks,
 // each action timed by the duration model (sequencing/duration_model.hpp),

@@ -1,7 +1,7 @@
 // SEARCH-L (beyond the paper): SEARCH with plan length first.  The cost is
 // (tasks, tasks that do not switch), compared lexicographically, so that it
 // never takes a longer plan to switch — the case where SEARCH's switches
-// cost makespan (README, "Beyond the paper").  Same tree, same tie rules.
+// cost makespan (docs/beyond.md).  Same tree, same tie rules.
 #include <utility>
 
 #include "planners/allocation/allocation_tree.hpp"

@@ -1,6 +1,5 @@
-// A duration model of MMAS actions (beyond the paper; README, "Beyond the
-// paper"): what an allocator can know of the makespan before any motion is
-// planned.
+// A duration model of MMAS actions (beyond the paper; docs/beyond.md): what
+// an allocator can know of the makespan before any motion is planned.
 //
 // Each action moves the hand between the robot's standby pose and one far
 // point: the grasp point of the object (pick: standby → grasp; carrying

@@ -401,3 +401,21 @@ TEST_F(JsonIoFiles, AFolderIsNotAFile) {
 
 }  // namespace
 }  // namespace duet
+
+namespace duet {
+namespace {
+
+// nlohmann writes NaN and infinities as null: no file Duet writes may carry one.
+TEST(JsonIo, NoNonFiniteNumberIsWritten) {
+  nlohmann::json j = {{"a", 1.0}, {"b", {{"c", {0.5, std::nan("")}}}}};
+  EXPECT_EQ(non_finite_at(j), "/b/c/1");
+  EXPECT_THROW(dump_pretty(j), std::logic_error);
+  j["b"]["c"][1] = 1e308;
+  EXPECT_EQ(non_finite_at(j), "");
+  EXPECT_EQ(dump_pretty(j), j.dump(1) + "\n");
+  j["inf"] = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(non_finite_at(j), "/inf");
+}
+
+}  // namespace
+}  // namespace duet

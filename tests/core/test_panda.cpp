@@ -1,4 +1,4 @@
-// Panda kinematics against the check values of shared/reference/panda.md,
+// Panda kinematics against the check values of docs/panda.md,
 // and the collision model's basic facts.
 #include <gtest/gtest.h>
 
