@@ -6,7 +6,7 @@ set(DUET_TEST_SOURCES
     planners/test_pipeline.cpp planners/test_motion_run.cpp planners/test_timing.cpp planners/motion/test_collision_world.cpp planners/motion/test_coordination.cpp planners/motion/test_ik.cpp
     planners/motion/test_motion_planner.cpp planners/motion/test_reachability.cpp planners/motion/test_layout.cpp
     experiments/test_cli.cpp experiments/test_cli_files.cpp experiments/test_protocol.cpp experiments/test_schema.cpp experiments/test_sweep_plan.cpp
-    regressions/test_issue_regressions.cpp)
+    regressions/test_regressions.cpp)
 add_executable(duet_tests ${DUET_TEST_SOURCES})
 target_link_libraries(duet_tests PRIVATE duet_experiments Ceres::ceres GTest::gtest_main)
 target_compile_options(duet_tests PRIVATE ${DUET_WARNINGS})

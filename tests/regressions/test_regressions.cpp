@@ -1,7 +1,7 @@
 // Regression tests named after the defects that independent checks found
 // (in the manner of TOPP-RA's test_issue_* files): each reruns the case in
 // which the defect was seen and asserts that it is gone, so that it cannot
-// come back unnoticed.  Issue 9's audit replayed the first reproduction's
+// come back unnoticed.  The first independent audit replayed the first reproduction's
 // trajectories (the first preset, paper-v1, whose frozen sets these are).
 // Its bad-input cases are pinned in tests/experiments/test_cli.cpp
 // (UnsafeInstanceIdsAreRefused, TimeLimitMustBeFiniteAndPositive,
@@ -55,14 +55,14 @@ Eigen::Isometry3d tcp_world(const Scene& scene, int robot, const JointVector& q)
   return panda::base_in_world(scene.robot(robot)) * panda::tcp_pose(q.data());
 }
 
-// Issue 9, finding 1: 186 of 735 places turned the object over.  In
+// Found by the first audit: 186 of 735 places turned the object over.  In
 // n12-s2022-0001 with GREEDY, step 4 picked object 10 with the hand's x axis
 // down and step 6 placed it with the x axis up: the object ended with its
 // axis pointing down, its base 0.157 m above the table.  Now every placed
 // object ends upright with its base on the slot's surface: its pose in the
 // hand is taken at the first sample of the step that starts with it in the
 // hand, and carried to the last sample of its place step.
-TEST(Issue9, PlacesKeepTheObjectUprightOfN12Instance1ByGreedy) {
+TEST(Regression, PlacesKeepTheObjectUprightOfN12Instance1ByGreedy) {
   const InstanceSet set = frozen_first_preset_set(12);
   const Instance& inst = by_id(set, "n12-s2022-0001");
   const RunRecord r = run_with_motions(set.scene, inst, "greedy");
@@ -95,11 +95,11 @@ TEST(Issue9, PlacesKeepTheObjectUprightOfN12Instance1ByGreedy) {
   EXPECT_TRUE(saw_object_10) << "the audit's object 10 is no longer placed in this run";
 }
 
-// Issue 9, finding 2: in n12-s2022-0023 with SEARCH, q7 of both arms rose
+// Found by the first audit: in n12-s2022-0023 with SEARCH, q7 of both arms rose
 // above 2.8973 from t = 0.01 to 0.34 s of step 4 (peak 2.92488): the standby
 // sat on the limit and the spline overshot it.  Now every sample of every step
 // lies inside every joint's position limits.
-TEST(Issue9, EverySampleInsideThePositionLimitsOfN12Instance23BySearch) {
+TEST(Regression, EverySampleInsideThePositionLimitsOfN12Instance23BySearch) {
   const InstanceSet set = frozen_first_preset_set(12);
   const RunRecord r = run_with_motions(set.scene, by_id(set, "n12-s2022-0023"), "search");
   ASSERT_GT(r.motions.size(), 4u);
@@ -114,12 +114,12 @@ TEST(Issue9, EverySampleInsideThePositionLimitsOfN12Instance23BySearch) {
   EXPECT_LT(worst, 0.0) << "a sample lies " << worst << " rad beyond a limit";
 }
 
-// Issue 9, finding 3: the closest approach of the whole protocol was a
+// Found by the first audit: the closest approach of the whole protocol was a
 // carried object 0.01 mm above the shelf floor right after its grasp (the
 // 3 mm lift used up).  Now a carried object keeps the hand's margin: lifted
 // 1 mm it still touches the floor (unless the lift's support exemption
 // allows it), lifted 3 mm it is clear.
-TEST(Issue9, ACarriedObjectKeepsTheHandsMarginAboveTheFloor) {
+TEST(Regression, ACarriedObjectKeepsTheHandsMarginAboveTheFloor) {
   const Scene scene = *scene_preset("paper");
   Instance inst;
   inst.id = "one";
@@ -154,11 +154,11 @@ TEST(Issue9, ACarriedObjectKeepsTheHandsMarginAboveTheFloor) {
   EXPECT_TRUE(world.valid(std::span(&up3, 1))) << world.first_contact(std::span(&up3, 1));
 }
 
-// Issue 9, finding 1 (its last sentence): the second slot of each robot was
+// Found by the first audit, with the upside-down places: the second slot of each robot was
 // never used in 735 places.  Now every slot of every robot of the default
 // preset can take an object held either way up: for both rolls of the hand
 // there is a collision-free IK solution of the place pose.
-TEST(Issue9, EverySlotCanBeUsedWithEitherRoll) {
+TEST(Regression, EverySlotCanBeUsedWithEitherRoll) {
   const Scene scene = *scene_preset("paper");
   Instance far;
   far.id = "far";
@@ -182,13 +182,13 @@ TEST(Issue9, EverySlotCanBeUsedWithEitherRoll) {
 }
 
 
-// Issue 9 (found while fixing it, by the replay of its item 6): arms reached
+// Found by the replay checker while the audit's findings were fixed: arms reached
 // up to 93 mm below the table top over the place slots, because the tables
 // were not modelled.  Now each robot's table is an obstacle: with the hand
 // 2 cm below the table top over a slot, no IK solution of any place pose is
 // free, and the table is the first contact of some; at the place pose
 // itself, where a place releases its object, some are free.
-TEST(Issue9, ArmsCannotReachIntoThePlaceTables) {
+TEST(Regression, ArmsCannotReachIntoThePlaceTables) {
   const Scene scene = *scene_preset("paper");
   Instance far;
   far.id = "far";
@@ -252,7 +252,7 @@ CarriedTilts carried_tilts(const Scene& scene, const Instance& inst, const RunRe
   return out;
 }
 
-// Issue 13's viewer showed carried objects turning over in transit: the
+// The 3-D viewer showed carried objects turning over in transit: the
 // carrying standby was one configuration per robot whatever the grasp's
 // roll, so 63 of 846 carried objects of the protocol (62 of 360 runs) were
 // upside down there, and RRTConnect tilted 346 more past 45 degrees on the
@@ -262,7 +262,7 @@ CarriedTilts carried_tilts(const Scene& scene, const Instance& inst, const RunRe
 // keeps the grasp's roll, and no sample of the run, 10 ms apart, tilts a
 // carried object more than the bound (plus 0.5 degrees: the bound is
 // checked every centimetre of motion, the samples fall between checks).
-TEST(Issue13, CarriedObjectsStayUprightInTransitInN12Instance4BySearch) {
+TEST(Regression, CarriedObjectsStayUprightInTransitInN12Instance4BySearch) {
   const InstanceSet set = load_instances(std::string(DUET_SOURCE_DIR) + "/paper_results/instances/instances-n12.json");
   const Instance& inst = by_id(set, "n12-s2022-0004");
   const Scene before = *scene_preset("paper-v2"), upright = *scene_preset("paper");
