@@ -138,25 +138,19 @@ void check_options(const SweepOptions& options) {
 }
 
 // What is at --out: nothing, an empty file (a sweep killed before its
-// header: start afresh) or a results file.  A symlink, a folder or a missing
-// parent folder is refused.
+// header: start afresh) or a results file.
 struct OutState {
   bool exists = false, empty = false;
 };
 
+// What sits at --out, which check_output (core/file_rules.hpp) has vetted
+// before: a symlink, a folder, a device or a missing folder never gets here.
 OutState check_out(const std::string& out) {
   std::error_code ec;
-  // A symlink at --out is refused, dangling or not: results are never
-  // written through one (its target would be created or overwritten).
   const std::filesystem::file_status status = std::filesystem::symlink_status(out, ec);
-  if (std::filesystem::is_symlink(status))
-    throw InputError(out, "", "is a symbolic link; results are never written through one (give the file itself)");
   OutState state;
   state.empty = std::filesystem::is_regular_file(status) && std::filesystem::file_size(out, ec) == 0;
   state.exists = std::filesystem::exists(status) && !state.empty;
-  const std::filesystem::path parent = std::filesystem::path(out).parent_path();
-  if (!parent.empty() && !std::filesystem::is_directory(parent, ec)) throw InputError(out, "", "its folder does not exist");
-  if (std::filesystem::is_directory(status)) throw InputError(out, "", "is a folder, not a file");
   return state;
 }
 
