@@ -272,6 +272,11 @@ json scene_to_json(const Scene& s) {
   // Written only when set, so that scenes from before the key keep their bytes.
   if (s.carried_tilt_max_deg) out["carried_tilt_max_deg"] = *s.carried_tilt_max_deg;
   if (s.coordination != Coordination::composite) out["coordination"] = std::string(coordination_name(s.coordination));
+  if (s.grasps)
+    out["grasps"] = {{"yaw_step_deg", s.grasps->yaw_step_deg},     {"yaw_arc_deg", s.grasps->yaw_arc_deg},
+                     {"depth_step", s.grasps->depth_step},         {"depth_max", s.grasps->depth_max},
+                     {"height_step", s.grasps->height_step},       {"floor_clearance", s.grasps->floor_clearance},
+                     {"top_clearance", s.grasps->top_clearance}};
   return out;
 }
 
@@ -375,6 +380,31 @@ Scene scene_from_json(const JsonCursor& c) {
     const auto mode = coordination_from_name(k.string());
     if (!mode) k.fail("unknown coordination (known: composite, coordinated)");
     s.coordination = *mode;
+  }
+  // Absent in files before it: the five-yaw grasp set (DESIGN §8).
+  if (c.has("grasps")) {
+    const JsonCursor g = c.at("grasps");
+    GraspSampling k;
+    k.yaw_step_deg = g.at("yaw_step_deg").positive();
+    if (k.yaw_step_deg > 10.0) g.at("yaw_step_deg").fail("must be at most 10 (degrees): a grasp set at least as fine as a real planner's");
+    k.yaw_arc_deg = g.at("yaw_arc_deg").non_negative();
+    if (k.yaw_arc_deg > 90.0) g.at("yaw_arc_deg").fail("must be at most 90 (degrees): beyond it the hand approaches from behind its edge");
+    k.depth_step = g.at("depth_step").positive();
+    k.depth_max = g.at("depth_max").non_negative();
+    if (k.depth_max > panda::kPadHalfDepth)
+      g.at("depth_max").fail("must be at most " + json(panda::kPadHalfDepth).dump() +
+                             " m (half the finger pads' depth): beyond it the object's axis leaves the pads");
+    k.height_step = g.at("height_step").positive();
+    if (k.height_step > 0.1) g.at("height_step").fail("must be at most 0.1 (m)");
+    k.floor_clearance = g.at("floor_clearance").positive();
+    k.top_clearance = g.at("top_clearance").non_negative();
+    if (k.top_clearance < panda::kPadHalfHeight)
+      g.at("top_clearance").fail("must be at least " + json(panda::kPadHalfHeight).dump() +
+                                 " m (half the finger pads' height): the pads must lie on the object");
+    if (!(k.floor_clearance + k.top_clearance <= s.objects.height_min))
+      g.at("floor_clearance").fail("floor_clearance + top_clearance must be at most objects.height_min (" +
+                                   json(s.objects.height_min).dump() + "): every object needs a grasp height");
+    s.grasps = k;
   }
   validate_scene(s, c.file(), c.pointer());
   return s;

@@ -85,8 +85,8 @@ const std::vector<Box>& finger_boxes() {
   // Fingertips about 18 x 15 x 19 mm, open 0.08 m apart along the hand's y,
   // centred on the tool centre point's height (panda.md).
   static const std::vector<Box> list{
-      Box{kHand, {0, +(kMaxOpening / 2 + 0.0075), kTcpZ}, {0.018, 0.015, 0.019}},
-      Box{kHand, {0, -(kMaxOpening / 2 + 0.0075), kTcpZ}, {0.018, 0.015, 0.019}},
+      Box{kHand, {0, +(kMaxOpening / 2 + 0.0075), kTcpZ}, {2 * kPadHalfHeight, 0.015, 2 * kPadHalfDepth}},
+      Box{kHand, {0, -(kMaxOpening / 2 + 0.0075), kTcpZ}, {2 * kPadHalfHeight, 0.015, 2 * kPadHalfDepth}},
   };
   return list;
 }

@@ -28,6 +28,11 @@ inline constexpr std::array<DhRow, 7> kDh{{{0.0, 0.333, 0.0},
 inline constexpr double kFlangeD = 0.107;     // flange along frame 7's z
 inline constexpr double kHandYaw = -M_PI / 4; // hand frame: flange turned about z
 inline constexpr double kTcpZ = 0.1034;       // tool centre point along the hand's z
+// The fingertip pads (finger_boxes): 18 mm tall (the hand's x) and 19 mm deep
+// (its z, the approach), centred on the tool centre point.  A grasp holds an
+// object whose axis lies within the pads' depth, and the pads on the object.
+inline constexpr double kPadHalfHeight = 0.009;
+inline constexpr double kPadHalfDepth = 0.0095;
 inline constexpr double kMaxOpening = 0.08;   // fingers open along the hand's y
 // Least gap between each open finger and the object it grasps (DESIGN §3: an
 // object must fit the open hand, diameter + 2 x clearance <= kMaxOpening).

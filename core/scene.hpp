@@ -124,6 +124,32 @@ inline std::optional<Coordination> coordination_from_name(std::string_view name)
   return std::nullopt;
 }
 
+/// How a pick's grasps are sampled (DESIGN §8, docs/decisions.md "Grasps
+/// sampled at a stated resolution"): a complete grid, both rolls, over
+/// - yaw: the approach along the T-graph edge turned by every multiple of
+///   yaw_step_deg up to yaw_arc_deg either way (and the arc's ends);
+/// - depth: the tool centre point moved from the object's axis toward the
+///   near side by multiples of depth_step up to depth_max (and it), so that
+///   the axis stays between the finger pads (depth_max <= panda::kPadHalfDepth);
+/// - height: the TCP above the object's base from floor_clearance up to the
+///   object's height less top_clearance, by height_step either way from
+///   grasp_height (and the range's ends): tall objects are grasped high, where
+///   the wrist passes over shorter neighbours.
+/// Candidates are tried in order of the cost |yaw index| + depth index +
+/// |height index − grasp_height's|, nearest IK solution first within a cost.
+/// Unset (the presets before it, paper-v4 and three-v3): five yaws (0, ±0.25,
+/// ±0.5 rad) x both rolls at grasp_height on the axis, all tried together.
+struct GraspSampling {
+  double yaw_step_deg = 10.0;
+  double yaw_arc_deg = 60.0;
+  double depth_step = 0.005;
+  double depth_max = 0.009;
+  double height_step = 0.025;
+  double floor_clearance = 0.05;
+  double top_clearance = 0.015;
+  friend bool operator==(const GraspSampling&, const GraspSampling&) = default;
+};
+
 struct GripperTimes {
   double close_s = 0.5;
   double open_s = 0.5;
@@ -170,6 +196,8 @@ struct Scene {
   std::optional<double> carried_tilt_max_deg;
   /// Shared steps (DESIGN §8).  Absent in scene files before it: composite.
   Coordination coordination = Coordination::composite;
+  /// Grasp sampling (DESIGN §8).  Absent in scene files before it: the five-yaw set.
+  std::optional<GraspSampling> grasps;
   friend bool operator==(const Scene&, const Scene&) = default;
 
   int robot_count() const { return static_cast<int>(robots.size()); }

@@ -81,6 +81,9 @@ StudyValue read_value(const JsonCursor& v, const std::string& key) {
 
 // A dotted key's place in the scene's JSON; InputError if it is not there.
 json& scene_key(json& scene, const std::string& key, const std::string& file, const std::string& pointer) {
+  // The optional keys a scene file may leave out (the presets before them do): set whole.
+  for (const char* optional : {"carried_tilt_max_deg", "coordination", "grasps", "target_region"})
+    if (key == optional && !scene.contains(key)) return scene[key];
   json* at = &scene;
   std::size_t begin = 0;
   for (;;) {
@@ -93,7 +96,7 @@ json& scene_key(json& scene, const std::string& key, const std::string& file, co
       at = &(*at)[std::stoul(part)];
     } else {
       throw InputError(file, pointer, "the scene has no key \"" + key + "\" (keys are dotted paths into the scene's JSON, "
-                                      "as an instances file shows it, or layout.node_separation / layout.base_separation)");
+                                      "as an instances file shows it, or layout.node_separation / base_separation / base_height / base_depth)");
     }
     if (dot == std::string::npos) return *at;
     begin = dot + 1;
@@ -244,7 +247,10 @@ Scene scene_with(const Scene& base, const json& set, const std::string& file, co
       const std::string which = key.substr(std::string(kLayoutPrefix).size());
       if (which == "node_separation") layout->node_separation = it.value().get<double>();
       else if (which == "base_separation") layout->base_separation = it.value().get<double>();
-      else throw InputError(file, at, "unknown layout key (known: layout.node_separation, layout.base_separation)");
+      else if (which == "base_height") layout->base_height = it.value().get<double>();
+      else if (which == "base_depth") layout->base_depth = it.value().get<double>();
+      else throw InputError(file, at, "unknown layout key (known: layout.node_separation, layout.base_separation, "
+                                      "layout.base_height, layout.base_depth)");
       continue;
     }
     scene_key(j, key, file, at) = it.value();

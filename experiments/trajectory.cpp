@@ -18,6 +18,9 @@ json trajectory_to_json(const RunRecord& r, const Scene& scene, const Instance& 
       if (a.kind == ActionKind::standby_carrying || a.kind == ActionKind::standby_empty)
         action["carrying"] = a.kind == ActionKind::standby_carrying;
       if (a.kind == ActionKind::place) action["slot"] = m.slots[k];
+      // Scenes that sample grasps (DESIGN §8): how the pick holds its object.
+      if (a.kind == ActionKind::pick && scene.grasps && k < m.holds.size() && m.holds[k])
+        action["grasp"] = {{"height", m.holds[k]->height}, {"depth", m.holds[k]->depth}};
       actions.push_back(action);
       moving.push_back(a.robot);
     }

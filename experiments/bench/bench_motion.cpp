@@ -74,7 +74,7 @@ const std::vector<Pick>& picks() {
           const ArmPose arms[] = {{r, q}, {3 - r, scene().robot(3 - r).standby}};
           return world.valid(arms, r, o);
         };
-        for (const auto& pose : grasp_candidates(scene(), inst.objects[static_cast<std::size_t>(o)], scene().robot(r).node))
+        for (const auto& pose : grasp_poses(grasp_candidates(scene(), inst.objects[static_cast<std::size_t>(o)], scene().robot(r).node)))
           if (auto q = ik.solve(r, pose, scene().robot(r).standby, check)) {
             out.push_back({inst, r, o, *q});
             break;
@@ -128,7 +128,7 @@ void time_picks(benchmark::State& state, Solve solve) {
         const ArmPose arms[] = {{3 - p.robot, scene().robot(3 - p.robot).standby}, {p.robot, q}};
         return world.valid(arms, p.robot, p.object);
       };
-      const auto poses = grasp_candidates(scene(), p.instance.objects[static_cast<std::size_t>(p.object)], scene().robot(p.robot).node);
+      const auto poses = grasp_poses(grasp_candidates(scene(), p.instance.objects[static_cast<std::size_t>(p.object)], scene().robot(p.robot).node));
       found += solve(p, poses, check, ms);
     }
   ik_counters(state, ms, found);
@@ -224,7 +224,7 @@ const std::vector<TwoArmProblem>& two_arm_problems() {
     for (const Pick& p : picks()) {
       if (p.robot != 1) continue;
       const CollisionWorld world(scene(), p.instance);
-      const auto place = place_candidates(scene(), 2, scene().robot(2).place_slots.front(), false);
+      const auto place = place_candidates(scene(), 2, scene().robot(2).place_slots.front(), Hold{scene().grasp_height, 0.0, false});
       const auto check = [&](const JointVector& q) {
         const ArmPose arms[] = {{1, p.grasp}, {2, q}};
         return world.valid(arms, 1, p.object);

@@ -15,7 +15,7 @@ CommandAction declare_calibrate(CLI::App& c) {
   struct Options {
     std::string scene = "paper", out;
     double spacing = 0.05;
-    double node_separation = 0.0, base_separation = 0.0;
+    double node_separation = 0.0, base_separation = 0.0, base_height = 0.0, base_depth = 0.0;
   };
   auto o = std::make_shared<Options>();
   c.add_option("--scene", o->scene, "scene preset or JSON file")->capture_default_str();
@@ -24,15 +24,20 @@ CommandAction declare_calibrate(CLI::App& c) {
                              "move the two robot nodes to x = ±S/2 (m) before calibrating")->check(CLI::PositiveNumber);
   auto* base = c.add_option("--base-separation", o->base_separation,
                              "move the two bases (and their place slots) to x = ±B/2 (m)")->check(CLI::PositiveNumber);
+  auto* height = c.add_option("--base-height", o->base_height,
+                               "move the bases' mounting plane to H m above the shelf floor (negative: below)");
+  auto* depth = c.add_option("--base-depth", o->base_depth, "move the bases (and their place slots) to D m in front of the shelf");
   c.add_option("--out", o->out, "scene JSON file to write")->required();
-  return [o, node, base] {
+  return [o, node, base, height, depth] {
     check_output("--out", o->out, OutputKind::file, {o->scene});
     const Scene loaded = load_scene(o->scene);
     Scene scene;
-    if (node->count() > 0 || base->count() > 0) {
+    if (node->count() > 0 || base->count() > 0 || height->count() > 0 || depth->count() > 0) {
       Layout layout = layout_of(loaded);
       if (node->count() > 0) layout.node_separation = o->node_separation;
       if (base->count() > 0) layout.base_separation = o->base_separation;
+      if (height->count() > 0) layout.base_height = o->base_height;
+      if (depth->count() > 0) layout.base_depth = o->base_depth;
       scene = apply_layout(loaded, layout, o->scene, o->spacing);
     } else {
       scene = calibrate_scene(loaded, o->spacing);

@@ -29,7 +29,11 @@ struct Tag {
   Kind kind = Kind::shelf;
   int robot = 0;   // for link/hand; for an object, the robot carrying it (0: none)
   int object = -1; // for object
+  int part = -1;   // for shelf and floor: the slab (kSlabNames); for hand: 1 on a finger box
 };
+
+// The shelf's slabs, in the order the world builds them (the failure atlas's words).
+constexpr const char* kSlabNames[] = {"floor", "ceiling", "left wall", "right wall", "back wall"};
 
 // A body piece of an arm: geometry, its pose in its link frame, and its tags.
 struct Piece {
@@ -67,8 +71,23 @@ std::string describe(const Tag& t, int link) {
   return "?";
 }
 
-// What the arm of `robot` touched, seen from it.
-Contact make_contact(const Tag& a, int link_a, const Tag& b, int link_b, int robot) {
+// The failure atlas's name of an arm's piece or of what it touched (Contact::atlas);
+// `front`: a shelf contact within the wall's thickness of the opening.
+std::string atlas_part(const Tag& t, int link) {
+  switch (t.kind) {
+    case Kind::link: return "link " + std::to_string(link);
+    case Kind::hand: return t.part == 1 ? "finger" : "hand";
+    case Kind::object: return t.robot ? "carried object" : "object " + std::to_string(t.object);
+    case Kind::table: return "table";
+    case Kind::shelf:
+    case Kind::floor: return t.part >= 0 ? kSlabNames[t.part] : "shelf";
+  }
+  return "?";
+}
+
+// What the arm of `robot` touched, seen from it; `front`: the contact point
+// of a shelf contact lies within the wall's thickness of the opening.
+Contact make_contact(const Tag& a, int link_a, const Tag& b, int link_b, int robot, bool front = false) {
   Contact c;
   c.text = describe(a, link_a) + " / " + describe(b, link_b);
   const auto is_arm = [](const Tag& t) { return t.kind == Kind::link || t.kind == Kind::hand; };
@@ -85,6 +104,20 @@ Contact make_contact(const Tag& a, int link_a, const Tag& b, int link_b, int rob
     c.kind = Contact::Kind::self;
   } else {
     c.kind = Contact::Kind::other_arm;
+  }
+  // The atlas: the piece of `robot`'s arm (or what it carries), then what it touched.
+  const Tag& own = mine(a) ? a : b;
+  const int own_link = mine(a) ? link_a : link_b;
+  switch (c.kind) {
+    case Contact::Kind::shelf:
+      c.atlas = atlas_part(own, own_link) + " / " + (front && other.kind != Kind::table ? "front edge of the " : "") +
+                atlas_part(other, 0);
+      break;
+    case Contact::Kind::object: c.atlas = atlas_part(own, own_link) + " / " + atlas_part(other, 0); break;
+    case Contact::Kind::self: c.atlas = atlas_part(a, link_a) + " / " + atlas_part(b, link_b); break;
+    default:
+      c.atlas = mine(a) || mine(b) ? atlas_part(own, own_link) + " / robot " + std::to_string(other.robot)
+                                   : "robot " + std::to_string(a.robot) + " / robot " + std::to_string(b.robot);
   }
   return c;
 }
@@ -104,6 +137,8 @@ struct Query {
   std::span<const Exemption> exempt;
   const Tag* a = nullptr;
   const Tag* b = nullptr;
+  const Object3* oa = nullptr;  // the pair's objects
+  const Object3* ob = nullptr;
   bool hit = false;
   fcl::CollisionRequestd request;
 };
@@ -184,6 +219,8 @@ bool collide_callback(Object3* o1, Object3* o2, void* data) {
     q->hit = true;
     q->a = &a;
     q->b = &b;
+    q->oa = o1;
+    q->ob = o2;
     return true;  // stop
   }
   return false;
@@ -272,6 +309,19 @@ struct Obstacle {
 }  // namespace
 
 struct CollisionWorld::Impl {
+  // Whether the contact of a pair found by collide_callback, if it is with a
+  // shelf slab, lies within the wall's thickness of the opening (y = 0): the
+  // slab's front edge (the failure atlas; diagnostics only, so FCL is asked
+  // for the contact point here and nowhere else).
+  bool at_front(const Query& q) const {
+    const bool slab_a = q.a->kind == Kind::shelf || q.a->kind == Kind::floor;
+    const bool slab_b = q.b->kind == Kind::shelf || q.b->kind == Kind::floor;
+    if (!slab_a && !slab_b) return false;
+    fcl::CollisionRequestd request(1, true);
+    fcl::CollisionResultd result;
+    if (fcl::collide(q.oa, q.ob, request, result) == 0) return false;
+    return result.getContact(0).pos.y() < scene.shelf.wall;
+  }
   Scene scene;
   Instance instance;
   CollisionMargins margins;
@@ -382,6 +432,7 @@ CollisionWorld::CollisionWorld(const Scene& scene, const Instance& instance, Col
   };
   std::vector<Slab> boxes(std::begin(slabs), std::end(slabs));
   w.shelf_tags.assign(std::size(slabs), Tag{Kind::shelf, 0, -1});
+  for (std::size_t i = 0; i < std::size(slabs); ++i) w.shelf_tags[i].part = static_cast<int>(i);
   w.shelf_tags[0].kind = Kind::floor;  // a carried object may leave it during a lift
   // The tables under the place slots (core/scene.hpp, place_tables).
   for (const PlaceTable& table : place_tables(scene)) {
@@ -453,7 +504,7 @@ CollisionWorld::CollisionWorld(const Scene& scene, const Instance& instance, Col
       p.link = b.link;
       p.local = Eigen::Isometry3d::Identity();
       p.local.translation() = b.centre;
-      p.tag = Tag{Kind::hand, r.id, -1};
+      p.tag = Tag{Kind::hand, r.id, -1, 1};
       const Eigen::Vector3d grown = b.size + Eigen::Vector3d::Constant(2 * margins.hand);
       p.env = std::make_unique<Object3>(std::make_shared<fcl::Boxd>(grown));
       p.raw = std::make_unique<Object3>(std::make_shared<fcl::Boxd>(b.size));
@@ -904,7 +955,8 @@ Contact CollisionWorld::reference_check(std::span<const ArmPose> arms, std::span
     for (const Piece& p : w.arms[arm.robot]) {
       if (!between) {
         w.env->collide(p.env.get(), &query, collide_callback);
-        if (query.hit) return make_contact(p.tag, p.link, query.a == &p.tag ? *query.b : *query.a, 0, robot);
+        if (query.hit)
+          return make_contact(p.tag, p.link, query.a == &p.tag ? *query.b : *query.a, 0, robot, w.at_front(query));
       }
       for (Object3* obj : carried) {
         if (between && static_cast<const Tag*>(obj->getUserData())->robot == arm.robot) continue;
@@ -918,7 +970,7 @@ Contact CollisionWorld::reference_check(std::span<const ArmPose> arms, std::span
   for (Object3* obj : carried) {
     if (between) break;
     w.env->collide(obj, &query, collide_callback);
-    if (query.hit) return make_contact(*query.a, 0, *query.b, 0, robot);
+    if (query.hit) return make_contact(*query.a, 0, *query.b, 0, robot, w.at_front(query));
   }
   // Carried objects against each other.
   for (std::size_t c = 0; c < carried.size(); ++c)

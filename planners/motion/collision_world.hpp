@@ -46,6 +46,13 @@ struct Contact {
   Kind kind = Kind::none;
   int object = -1;   // for Kind::object: the object's id
   std::string text;  // e.g. "robot 1 link 3 / robot 1 hand"; "" when free
+  /// The failure atlas's words (replan_log "contacts"): the piece of the arm
+  /// ("link 1".."link 7", "hand", "finger", "carried object"), then what it
+  /// touched: a part of the shelf ("floor", "ceiling", "left wall", "right
+  /// wall", "back wall", each as "front edge of the ..." within the wall's
+  /// thickness of the opening), "table", "object 7", "robot 2", or for a
+  /// self-collision the other piece.  "" when free or for a tilt.
+  std::string atlas;
   explicit operator bool() const { return kind != Kind::none; }
 };
 

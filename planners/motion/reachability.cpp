@@ -7,6 +7,7 @@
 #include "core/json_io.hpp"
 #include "core/panda.hpp"
 #include "planners/motion/grasps.hpp"
+#include "core/tgraph.hpp"
 
 namespace duet {
 namespace {
@@ -30,9 +31,36 @@ bool grasp_reachable(const Scene& scene, const IkSolver& ik, int robot, Vec2 p) 
   const CollisionWorld world(scene, empty_shelf());
   const Object probe{0, p.x, p.y, 0.03, 0.1};
   const auto check = [&](const JointVector& q) { return world.valid(arms_with(scene, robot, q)); };
-  for (const Eigen::Isometry3d& pose : grasp_candidates(scene, probe, scene.robot(robot).node))
+  for (const Eigen::Isometry3d& pose : grasp_poses(grasp_candidates(scene, probe, scene.robot(robot).node)))
     if (ik.solve(robot, pose, scene.robot(robot).standby, check)) return true;
   return false;
+}
+
+bool has_grasp(const Scene& scene, const CollisionWorld& world, const IkSolver& ik, const Instance& instance, int robot,
+               int object, Vec2 from) {
+  const Object& o = instance.objects[static_cast<std::size_t>(object)];
+  const Exemption exempt{robot, object};
+  const auto check = [&](const JointVector& q) { return world.valid(arms_with(scene, robot, q), std::span(&exempt, 1)); };
+  for (const Grasp& g : grasp_candidates(scene, o, from))
+    if (ik.solve(robot, g.pose, scene.robot(robot).standby, check)) return true;
+  return false;
+}
+
+Agreement orp_motion_agreement(const Scene& scene, const std::vector<Instance>& instances) {
+  const IkSolver ik(scene);
+  Agreement out;
+  for (const Instance& inst : instances) {
+    const CollisionWorld world(scene, inst);
+    const Clutter clutter(inst, scene);
+    for (const RobotSetup& r : scene.robots)
+      for (int o = 0; o < inst.object_count(); ++o) {
+        const auto from = clutter.approach_from(r.id, o, {}, {});
+        if (!from) continue;
+        ++out.accessible;
+        if (has_grasp(scene, world, ik, inst, r.id, o, *from)) ++out.graspable;
+      }
+  }
+  return out;
 }
 
 std::optional<JointVector> calibrate_standby(const Scene& scene, int robot) {

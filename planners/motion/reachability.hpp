@@ -8,15 +8,36 @@
 #include <optional>
 #include <string>
 
+#include "core/instance.hpp"
 #include "core/scene.hpp"
 #include "planners/motion/ik.hpp"
 
 namespace duet {
 
+class CollisionWorld;
+
 /// Whether robot `robot` has a collision-free horizontal grasp at floor point p
 /// (approach from its robot node, the scene's yaw perturbations), other arms
 /// at their standby configurations, nothing in the shelf.
 bool grasp_reachable(const Scene& scene, const IkSolver& ik, int robot, Vec2 p);
+
+/// Whether `robot` can grasp object `object` of `instance` approaching from
+/// `from`: some grasp candidate (grasp_candidates, tried in cost order) has an
+/// IK solution clear of everything, with the hand allowed to enclose the
+/// object and every arm at its standby configuration.
+bool has_grasp(const Scene& scene, const CollisionWorld& world, const IkSolver& ik, const Instance& instance, int robot,
+               int object, Vec2 from);
+
+/// The ORP–motion agreement of a scene on an instance set (DESIGN §14):
+/// of the picks the T-graph calls accessible before anything is relocated
+/// (every robot, every object it can access), how many have a grasp
+/// (has_grasp).  What the planar rule promises and the arm can start.
+struct Agreement {
+  int accessible = 0;
+  int graspable = 0;
+  double fraction() const { return accessible ? static_cast<double>(graspable) / accessible : 1.0; }
+};
+Agreement orp_motion_agreement(const Scene& scene, const std::vector<Instance>& instances);
 
 /// The standby configuration of a robot: the IK solution of its standby pose
 /// nearest the scene's current standby that keeps panda::kStandbyLimitMargin

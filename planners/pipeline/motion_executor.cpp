@@ -31,8 +31,18 @@ struct GoalSearch {
   int solutions = 0;                    // IK solutions inside the limits
   std::map<Blocker, int> collisions;
   std::map<int, int> objects;
+  std::map<std::string, int> contacts;  // the failure atlas (Contact::atlas)
+  std::optional<JointVector> nearest;   // the colliding solution nearest the current configuration
+  double nearest_distance2 = 0.0;
+  std::string nearest_contact;
 
-  void count(const Contact& c) {
+  void count(const Contact& c, const IkSolution& s) {
+    if (!c.atlas.empty()) ++contacts[c.atlas];
+    if (!nearest || s.distance2 < nearest_distance2) {
+      nearest = s.q;
+      nearest_distance2 = s.distance2;
+      nearest_contact = c.atlas;
+    }
     switch (c.kind) {
       case Contact::Kind::object: ++objects[c.object]; break;
       case Contact::Kind::shelf: ++collisions[Blocker::shelf]; break;
@@ -128,7 +138,7 @@ class StepPlanner {
     out.kind = Execution::Kind::replan;
     out.task_index = f.pick_task;
     const Object& o = instance_.objects[static_cast<std::size_t>(f.pick->object)];
-    out.replan = ReplanEntry{s, f.pick->robot, f.pick->object, o.x, o.y, o.r, cause, 0, {}, {}};
+    out.replan = ReplanEntry{s, f.pick->robot, f.pick->object, o.x, o.y, o.r, cause, 0, {}, {}, {}, {}, {}};
     return out;
   }
 
@@ -149,6 +159,7 @@ class StepPlanner {
   struct ActionGoal {
     std::optional<JointVector> goal, approach, lifted;
     int slot = -1;
+    std::optional<Hold> hold;  // a pick's: how it holds the object
     std::optional<Execution> failure;
   };
 
@@ -161,22 +172,26 @@ class StepPlanner {
       case ActionKind::pick: {
         const auto from = clutter_.approach_from(a.robot, a.object, state.removed, state.failed_of(a.robot));
         const Object& o = instance_.objects[static_cast<std::size_t>(a.object)];
-        const auto poses = grasp_candidates(scene_, o, from.value_or(scene_.robot(a.robot).node));
-        const GoalSearch found = search(a.robot, poses, current, others, f.at_goals, false);
+        const auto grasps = grasp_candidates(scene_, o, from.value_or(scene_.robot(a.robot).node));
+        const GoalSearch found = search_grasps(a.robot, grasps, current, others, f.at_goals);
         if (!found.q) {
           Execution e = pick_failure(f, s, found.solutions == 0 ? ReplanCause::unreachable : ReplanCause::collision);
           e.replan.solutions = found.solutions;
           e.replan.collisions = found.collisions;
           e.replan.objects = found.objects;
+          e.replan.contacts = found.contacts;
+          e.replan.nearest = found.nearest;
+          e.replan.nearest_contact = found.nearest_contact;
           g.failure = std::move(e);
           return g;
         }
         g.goal = found.q;
-        arm.flipped = flipped(poses[static_cast<std::size_t>(found.pose)]);
+        arm.hold = grasps[static_cast<std::size_t>(found.pose)].hold;
+        g.hold = arm.hold;
         break;
       }
       case ActionKind::standby_carrying: {
-        g.goal = carrying_standby(a.robot, arm.flipped, others, f.at_goals);
+        g.goal = carrying_standby(a.robot, arm.hold.flip, others, f.at_goals);
         if (!g.goal) {
           g.failure = failed(Failure::no_motion, " for step " + std::to_string(s) +
                                                      " (no upright carrying standby for robot " + std::to_string(a.robot) + ")");
@@ -195,7 +210,7 @@ class StepPlanner {
       case ActionKind::place: {
         const auto& slots = scene_.robot(a.robot).place_slots;
         for (std::size_t slot = arm.next_slot; slot < slots.size() && !g.goal; ++slot) {
-          const auto poses = place_candidates(scene_, a.robot, slots[slot], arm.flipped);
+          const auto poses = place_candidates(scene_, a.robot, slots[slot], arm.hold);
           const GoalSearch found = search(a.robot, poses, current, others, f.at_goals, true);
           if (found.q) {
             g.goal = found.q;
@@ -246,6 +261,7 @@ class StepPlanner {
     std::vector<std::pair<int, std::size_t>> placed;  // (robot, slot index) of place actions
     std::vector<ArmPose> placed_arms = f.fixed;
     std::vector<JointVector> lifted = f.start, lowered_from;  // per moving robot
+    std::vector<std::optional<Hold>> holds(step.size());
     bool lifts = false, lowers = false;
     std::vector<ArmPose> at_start;  // during a lift every other arm is where it starts
     for (const RobotSetup& r : scene_.robots) at_start.push_back(ArmPose{r.id, arms_[r.id].q});
@@ -265,6 +281,7 @@ class StepPlanner {
         lowers = true;
       }
       goals.push_back(*g.goal);
+      holds[k] = g.hold;
       lowered_from.push_back(g.approach.value_or(*g.goal));
       placed_arms.push_back(ArmPose{a.robot, *g.goal});
     }
@@ -310,7 +327,7 @@ class StepPlanner {
     out.trapezoid_s = timing.trapezoid_s + gripper;
     for (int robot : f.robots) out.arms.arms.push_back(ArmTiming{robot, timing.duration_s, 0.0});
     if (options_.keep_motions)
-      out.motion = describe(step, {Moving{result.path.robots, timing.trajectory, 0.0}}, timing.duration_s, gripper, placed);
+      out.motion = describe(step, {Moving{result.path.robots, timing.trajectory, 0.0}}, timing.duration_s, gripper, placed, holds);
     finish(step, goals, placed, out);
     return out;
   }
@@ -334,6 +351,7 @@ class StepPlanner {
     });
     Execution out;
     std::vector<std::optional<JointVector>> goals(step.size());
+    std::vector<std::optional<Hold>> holds(step.size());
     std::vector<std::pair<int, std::size_t>> placed;  // (robot, slot index) of place actions
     std::vector<TimedArm> timed;                      // in priority order
     double trapezoid = 0.0;
@@ -389,6 +407,7 @@ class StepPlanner {
       timed.push_back(TimedArm{a.robot, timing.trajectory});
       trapezoid += timing.trapezoid_s;
       goals[k] = g.goal;
+      holds[k] = g.hold;
     }
     // The arms together in time.
     CoordinationOptions coordination;
@@ -409,7 +428,7 @@ class StepPlanner {
       std::vector<Moving> moving;
       for (std::size_t i = 0; i < timed.size(); ++i)
         moving.push_back(Moving{{timed[i].robot}, timed[i].trajectory, schedule.delay_s[i]});
-      out.motion = describe(step, moving, schedule.duration_s, gripper, placed);
+      out.motion = describe(step, moving, schedule.duration_s, gripper, placed, holds);
     }
     std::vector<JointVector> reached;
     for (const auto& g : goals) reached.push_back(*g);
@@ -503,8 +522,40 @@ class StepPlanner {
       return out;
     }
     for (const IkSolution& s : solutions)
-      if (const Contact c = world_.contact(with(placed, robot, s.q), exempt)) out.count(c);
+      if (const Contact c = world_.contact(with(placed, robot, s.q), exempt)) out.count(c, s);
     return out;
+  }
+
+  // The first cost of the grasp candidates (grasp_candidates, in cost order)
+  // at which some candidate has an IK solution clear of the placed arms: its
+  // nearest solution (GoalSearch::pose indexes `grasps`).  Every cost is tried
+  // before the search gives up, so that it is complete on the grid; what
+  // blocked the solutions is then summed over all of them.
+  GoalSearch search_grasps(int robot, const std::vector<Grasp>& grasps, const JointVector& current,
+                           const std::vector<ArmPose>& placed, const std::vector<Exemption>& exempt) const {
+    GoalSearch all;
+    for (std::size_t begin = 0; begin < grasps.size();) {
+      std::size_t end = begin;
+      std::vector<Eigen::Isometry3d> poses;
+      while (end < grasps.size() && grasps[end].cost == grasps[begin].cost) poses.push_back(grasps[end++].pose);
+      GoalSearch found = search(robot, poses, current, placed, exempt, false);
+      if (found.q) {
+        found.pose += static_cast<int>(begin);
+        found.solutions += all.solutions;
+        return found;
+      }
+      all.solutions += found.solutions;
+      for (const auto& [blocker, n] : found.collisions) all.collisions[blocker] += n;
+      for (const auto& [object, n] : found.objects) all.objects[object] += n;
+      for (const auto& [what, n] : found.contacts) all.contacts[what] += n;
+      if (found.nearest && (!all.nearest || found.nearest_distance2 < all.nearest_distance2)) {
+        all.nearest = found.nearest;
+        all.nearest_distance2 = found.nearest_distance2;
+        all.nearest_contact = found.nearest_contact;
+      }
+      begin = end;
+    }
+    return all;
   }
 
   // Times the planned path, with the straight lift from `lift_from` before
@@ -544,9 +595,11 @@ class StepPlanner {
   };
 
   StepMotion describe(const Step& step, const std::vector<Moving>& moving, double motion, double gripper,
-                      const std::vector<std::pair<int, std::size_t>>& placed) const {
+                      const std::vector<std::pair<int, std::size_t>>& placed,
+                      const std::vector<std::optional<Hold>>& holds) const {
     StepMotion m;
     m.actions = step;
+    m.holds = holds;
     for (const Action& a : step) {
       int slot = -1;
       if (a.kind == ActionKind::place)
@@ -600,7 +653,7 @@ class StepPlanner {
   struct ArmState {
     JointVector q;              // its configuration
     std::size_t next_slot = 0;  // its next free place slot
-    bool flipped = false;       // the roll of its last grasp, kept to the place
+    Hold hold;                  // how its last grasp holds the object, kept to the place
   };
   PerRobot<ArmState> arms_;
   int injected_ = 0;

@@ -102,6 +102,9 @@ json run_record_to_json(const RunRecord& r) {
       collisions["objects"] = objects;
       log.push_back({{"step", e.step}, {"robot", e.robot}, {"object", e.object}, {"x", e.x}, {"y", e.y}, {"r", e.r},
                      {"cause", replan_cause_name(e.cause)}, {"solutions", e.solutions}, {"collisions", collisions}});
+      // The failure atlas (a collision replan's): written only when there is one.
+      if (!e.contacts.empty()) log.back()["contacts"] = e.contacts;
+      if (e.nearest) log.back()["nearest"] = {{"q", *e.nearest}, {"contact", e.nearest_contact}};
     }
     j["replan_log"] = log;
     j["task_planning_time_s"] = r.task_planning_time_s;
@@ -211,6 +214,27 @@ RunRecord run_record_from_json(const JsonCursor& c) {
         const auto blocker = parse_blocker(it.key());
         if (!blocker) col.at(it.key()).fail("is not a blocker (shelf, other_arm, self, objects)");
         entry.collisions[*blocker] = static_cast<int>(col.at(it.key()).integer(0, 1 << 30));
+      }
+      if (e.has("contacts")) {
+        const JsonCursor atlas = e.at("contacts");
+        if (!atlas.value().is_object()) atlas.fail("expected an object of contacts and counts");
+        for (auto it = atlas.value().begin(); it != atlas.value().end(); ++it) {
+          if (it.key().find(" / ") == std::string::npos || it.key().size() > 80)
+            atlas.at(it.key()).fail("is not a contact (\"PIECE / WHAT\")");
+          entry.contacts[it.key()] = static_cast<int>(atlas.at(it.key()).integer(1, 1 << 30));
+        }
+      }
+      if (e.has("nearest")) {
+        const JsonCursor nearest = e.at("nearest");
+        const JsonCursor q = nearest.at("q");
+        if (q.array_size() != kJoints) q.fail("expected " + std::to_string(kJoints) + " joint values");
+        JointVector joints{};
+        for (std::size_t j = 0; j < kJoints; ++j) {
+          joints[j] = q.at(j).number();
+          if (std::abs(joints[j]) > 10.0) q.at(j).fail("is not a joint value (|q| <= 10 rad)");
+        }
+        entry.nearest = joints;
+        entry.nearest_contact = nearest.at("contact").string();
       }
       r.replan_log.push_back(std::move(entry));
     }

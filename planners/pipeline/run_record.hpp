@@ -11,6 +11,7 @@
 #include "core/json_io.hpp"
 #include "core/robots.hpp"
 #include "planners/allocation/allocator.hpp"
+#include "planners/motion/grasps.hpp"
 #include "planners/outcome.hpp"
 #include "planners/sequencing/mmas.hpp"
 
@@ -20,6 +21,7 @@ namespace duet {
 struct StepMotion {
   std::vector<Action> actions;
   std::vector<int> slots;              // per action: the place slot index of a place, else -1
+  std::vector<std::optional<Hold>> holds;  // per action: how a pick's grasp holds its object
   std::vector<int> present;            // objects in the shelf when the step starts
   PerRobot<int> carrying;              // per robot: object in the hand, or -1
   std::vector<std::vector<double>> samples;  // [t, the kJoints joints of every robot (robot order)], at most 10 ms apart
@@ -53,6 +55,12 @@ struct ReplanEntry {
   int solutions = 0;                  // IK solutions inside the limits, over all grasp poses
   std::map<Blocker, int> collisions;  // first contact of each colliding solution
   std::map<int, int> objects;         // first contact with a present object: id -> solutions
+  /// The failure atlas: the first contact of each colliding solution in
+  /// Contact::atlas's words ("link 5 / front edge of the floor", "hand / object 7") -> solutions.
+  std::map<std::string, int> contacts;
+  /// The colliding solution nearest the arm's configuration, and its first contact (for duet view).
+  std::optional<JointVector> nearest;
+  std::string nearest_contact;
   friend bool operator==(const ReplanEntry&, const ReplanEntry&) = default;
 };
 

@@ -19,7 +19,7 @@ Execution TaskExecutor::execute(const AllocationState& state) {
     const Object& o = instance_.objects[static_cast<std::size_t>(task.object)];
     e.kind = Execution::Kind::replan;
     e.task_index = static_cast<int>(next_);
-    e.replan = ReplanEntry{-1, task.robot, task.object, o.x, o.y, o.r, ReplanCause::injected, 0, {}, {}};
+    e.replan = ReplanEntry{-1, task.robot, task.object, o.x, o.y, o.r, ReplanCause::injected, 0, {}, {}, {}, {}, {}};
     return e;
   }
   e.tasks = {task};

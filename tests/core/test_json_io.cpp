@@ -226,6 +226,34 @@ TEST(JsonIo, InstanceIdsMustBeSafeFileNames) {
   }
 }
 
+// The grasp grid (DESIGN §8): optional, round-trips, and physical: yaw steps
+// of at most 10 deg, the axis between the pads, the pads on every object.
+TEST(JsonIo, GraspGridIsOptionalRoundTripsAndPhysical) {
+  json scene = physical_scene_json();
+  EXPECT_FALSE(scene_from_json(JsonCursor(scene, "s.json")).grasps);
+  scene["grasps"] = {{"yaw_step_deg", 10.0}, {"yaw_arc_deg", 60.0}, {"depth_step", 0.005}, {"depth_max", 0.009},
+                     {"height_step", 0.025}, {"floor_clearance", 0.05}, {"top_clearance", 0.015}};
+  const Scene s = scene_from_json(JsonCursor(scene, "s.json"));
+  ASSERT_TRUE(s.grasps);
+  EXPECT_EQ(*s.grasps, GraspSampling{});
+  EXPECT_EQ(scene_from_json(JsonCursor(scene_to_json(s), "t.json")), s);
+  const auto bad = [&](const char* key, double v, const char* words) {
+    json b = scene;
+    b["grasps"][key] = v;
+    expect_scene_error(b, std::string("/grasps/") + key, words);
+  };
+  bad("yaw_step_deg", 15.0, "at most 10");
+  bad("yaw_step_deg", 0.0, "positive");
+  bad("yaw_arc_deg", 120.0, "at most 90");
+  bad("depth_max", 0.02, "leaves the pads");
+  bad("top_clearance", 0.001, "pads must lie on the object");
+  bad("floor_clearance", 0.095, "every object needs a grasp height");
+  bad("height_step", 0.5, "at most 0.1");
+  json missing = scene;
+  missing["grasps"].erase("depth_step");
+  expect_scene_error(missing, "/grasps", "missing key \"depth_step\"");
+}
+
 // Case 3: grasp below every object's top and the ceiling; standby under the ceiling.
 TEST(JsonIo, GraspAndStandbyHeightsMustBePhysical) {
   json doc = physical_file();

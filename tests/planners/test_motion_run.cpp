@@ -4,6 +4,7 @@
 // motion planner can be chosen.
 #include <gtest/gtest.h>
 
+#include <regex>
 #include <set>
 #include <thread>
 
@@ -38,6 +39,42 @@ RunOptions with_repeatable_motion(const std::string& planner = "rrtconnect") {
   o.planner.parameters.set("time_limit_s", "1000000000");
   o.time_limit_s = 1e9;
   return o;
+}
+
+// The failure atlas (replan_log[].contacts): every colliding solution of a
+// collision replan is counted once, in the atlas's words, its totals agree
+// with the blocker counts, the nearest colliding solution is one of them
+// (its contact among the atlas's keys), and the record round-trips.
+TEST(MotionRun, CollisionReplansCarryTheFailureAtlas) {
+  const InstanceSet set = generate_instances(paper(), 20, 6, 101);
+  const std::regex piece("(link [0-7]|hand|finger|carried object) / "
+                         "((front edge of the )?(floor|ceiling|left wall|right wall|back wall)|table|object [0-9]+|"
+                         "robot [0-9]|link [0-7]|hand|finger)");
+  int replans = 0;
+  for (const Instance& inst : set.instances) {
+    const RunRecord r = run_pipeline(paper(), inst, "search", with_motion());
+    for (const ReplanEntry& e : r.replan_log) {
+      if (e.cause != ReplanCause::collision) {
+        EXPECT_TRUE(e.contacts.empty());
+        continue;
+      }
+      ++replans;
+      int blockers = 0, atlas = 0;
+      for (const auto& [blocker, n] : e.collisions) blockers += n;
+      for (const auto& [object, n] : e.objects) blockers += n;
+      for (const auto& [what, n] : e.contacts) {
+        atlas += n;
+        EXPECT_TRUE(std::regex_match(what, piece)) << what;
+      }
+      EXPECT_EQ(atlas, blockers) << inst.id;
+      EXPECT_LE(atlas, e.solutions);
+      ASSERT_TRUE(e.nearest) << inst.id;
+      EXPECT_TRUE(e.contacts.contains(e.nearest_contact)) << e.nearest_contact;
+    }
+    const nlohmann::json j = run_record_to_json(r);
+    EXPECT_EQ(run_record_from_json(JsonCursor(j, "test", "")).replan_log, r.replan_log) << inst.id;
+  }
+  EXPECT_GT(replans, 0) << "no collision replan on this set: the test checks nothing";
 }
 
 TEST(MotionRun, EveryPathPassesTheDenseRecheck) {

@@ -127,7 +127,7 @@ TEST(Regression, ACarriedObjectKeepsTheHandsMarginAboveTheFloor) {
   CollisionWorld world(scene, inst);
   const IkSolver ik(scene);
   const Object& o = inst.objects.front();
-  const auto poses = grasp_candidates(scene, o, scene.robot(1).node);
+  const auto poses = grasp_poses(grasp_candidates(scene, o, scene.robot(1).node));
   std::optional<JointVector> grasp;
   std::size_t pose = 0;
   for (const IkSolution& s : ik.solutions(1, poses, scene.robot(1).standby)) {
@@ -168,7 +168,7 @@ TEST(Regression, EverySlotCanBeUsedWithEitherRoll) {
   for (const RobotSetup& robot : scene.robots)
     for (std::size_t slot = 0; slot < robot.place_slots.size(); ++slot)
       for (bool flip : {false, true}) {
-        const auto poses = place_candidates(scene, robot.id, robot.place_slots[slot], flip);
+        const auto poses = place_candidates(scene, robot.id, robot.place_slots[slot], Hold{scene.grasp_height, 0.0, flip});
         bool usable = false;
         for (const IkSolution& s : ik.solutions(robot.id, poses, robot.standby)) {
           const ArmPose arm{robot.id, s.q};
@@ -201,7 +201,7 @@ TEST(Regression, ArmsCannotReachIntoThePlaceTables) {
       int inside = 0, free_above = 0, touches_table = 0;  // the first contact found may be another link's
       for (const double dz : {-scene.grasp_height - 0.02, 0.0}) {
         const Vec3 at{slot.x, slot.y, slot.z + dz};
-        for (const IkSolution& s : ik.solutions(robot.id, place_candidates(scene, robot.id, at, false), robot.standby)) {
+        for (const IkSolution& s : ik.solutions(robot.id, place_candidates(scene, robot.id, at, Hold{scene.grasp_height, 0.0, false}), robot.standby)) {
           const ArmPose arm{robot.id, s.q};
           const Contact c = world.contact(std::span(&arm, 1));
           if (dz < 0) {

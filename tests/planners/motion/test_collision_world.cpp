@@ -287,7 +287,7 @@ TEST(CollisionWorld, TheFastCheckAgreesWithTheReferenceCheck) {
       std::vector<Eigen::Isometry3d> poses;
       for (const Object& o : instance.objects) {
         const Vec2 from{scene.robots[static_cast<std::size_t>(robot - 1)].base.x, 0.0};
-        for (const auto& g : grasp_candidates(scene, o, from)) {
+        for (const auto& g : grasp_poses(grasp_candidates(scene, o, from))) {
           poses.push_back(g);
           of_pose.push_back(o.id);
         }

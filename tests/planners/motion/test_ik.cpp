@@ -85,7 +85,7 @@ TEST(Ik, RespectsTheCheck) {
   const IkSolver ik(scene);
   const Object o{0, 0.0, 0.25, 0.03, 0.1};
   int accepted = 0;
-  for (const auto& pose : grasp_candidates(scene, o, scene.robot(1).node)) {
+  for (const auto& pose : grasp_poses(grasp_candidates(scene, o, scene.robot(1).node))) {
     EXPECT_FALSE(ik.solve(1, pose, scene.robot(1).standby, [](const JointVector&) { return false; }));
     accepted += ik.solve(1, pose, scene.robot(1).standby).has_value();
   }

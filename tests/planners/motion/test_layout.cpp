@@ -14,7 +14,7 @@ namespace {
 
 TEST(Layout, NodesMoveAndTheStandbyRealisesThem) {
   const Scene paper = *scene_preset("paper");
-  const Scene near = apply_layout(paper, Layout{0.30, std::nullopt}, "test");
+  const Scene near = apply_layout(paper, Layout{0.30, std::nullopt, std::nullopt, std::nullopt}, "test");
   EXPECT_DOUBLE_EQ(near.robot(1).node.x, -0.15);
   EXPECT_DOUBLE_EQ(near.robot(2).node.x, 0.15);
   EXPECT_EQ(near.robot(1).base, paper.robot(1).base);  // bases kept
@@ -45,10 +45,31 @@ TEST(Layout, ThePresetsOwnLayoutIsThePreset) {
 
 TEST(Layout, BasesCarryTheirSlots) {
   const Scene paper = *scene_preset("paper");
-  const Scene wide = apply_layout(paper, Layout{0.60, 0.90}, "test");
+  const Scene wide = apply_layout(paper, Layout{0.60, 0.90, std::nullopt, std::nullopt}, "test");
   EXPECT_DOUBLE_EQ(wide.robot(2).base.x, 0.45);
   for (std::size_t k = 0; k < paper.robot(2).place_slots.size(); ++k)
     EXPECT_NEAR(wide.robot(2).place_slots[k].x - paper.robot(2).place_slots[k].x, 0.15, 1e-12);
+}
+
+// Height and depth of the bases (issue 30's base placement): the bases move
+// there, the slots with them in depth but not in height, and the standby is
+// recalibrated inside the limits and clear (apply_layout checks both).
+TEST(Layout, BasesMoveInHeightAndDepth) {
+  const Scene paper = *scene_preset("paper");
+  const Scene moved = apply_layout(paper, Layout{0.50, std::nullopt, -0.30, 0.45}, "test");
+  for (int id : {1, 2}) {
+    EXPECT_DOUBLE_EQ(moved.robot(id).base.z, -0.30);
+    EXPECT_DOUBLE_EQ(moved.robot(id).base.y, -0.45);
+    EXPECT_DOUBLE_EQ(moved.robot(id).base.x, paper.robot(id).base.x);
+    for (std::size_t k = 0; k < paper.robot(id).place_slots.size(); ++k) {
+      EXPECT_NEAR(moved.robot(id).place_slots[k].y - paper.robot(id).place_slots[k].y, -0.10, 1e-12);
+      EXPECT_EQ(moved.robot(id).place_slots[k].z, paper.robot(id).place_slots[k].z);
+    }
+    EXPECT_NE(moved.robot(id).standby, paper.robot(id).standby);
+  }
+  const Layout l = layout_of(moved);
+  EXPECT_DOUBLE_EQ(*l.base_height, -0.30);
+  EXPECT_DOUBLE_EQ(*l.base_depth, 0.45);
 }
 
 TEST(Layout, PhysicallyImpossibleLayoutsAreRefused) {
@@ -63,13 +84,16 @@ TEST(Layout, PhysicallyImpossibleLayoutsAreRefused) {
     }
     return false;
   };
-  EXPECT_TRUE(refused(Layout{0.10, std::nullopt}));  // the standby hands would overlap
-  EXPECT_TRUE(refused(Layout{0.60, 0.20}));          // the bases would overlap
-  EXPECT_TRUE(refused(Layout{0.0, std::nullopt}));
-  EXPECT_TRUE(refused(Layout{2.0, std::nullopt}));   // wider than the shelf
-  EXPECT_FALSE(refused(Layout{0.60, 0.60}));
+  EXPECT_TRUE(refused(Layout{0.10, std::nullopt, std::nullopt, std::nullopt}));  // the standby hands would overlap
+  EXPECT_TRUE(refused(Layout{0.60, 0.20, std::nullopt, std::nullopt}));          // the bases would overlap
+  EXPECT_TRUE(refused(Layout{0.0, std::nullopt, std::nullopt, std::nullopt}));
+  EXPECT_TRUE(refused(Layout{2.0, std::nullopt, std::nullopt, std::nullopt}));   // wider than the shelf
+  EXPECT_FALSE(refused(Layout{0.60, 0.60, std::nullopt, std::nullopt}));
+  EXPECT_TRUE(refused(Layout{0.50, std::nullopt, -0.40, 0.05}));  // link0 in the shelf's front
+  EXPECT_TRUE(refused(Layout{0.50, std::nullopt, 2.0, 0.35}));    // the bases above the ceiling
+  EXPECT_TRUE(refused(Layout{0.50, std::nullopt, -0.10, 0.35}));  // no standby inside the limits
   // Not two robots side by side: no layout.
-  EXPECT_THROW(apply_layout(*scene_preset("three"), Layout{0.3, std::nullopt}, "x"), InputError);
+  EXPECT_THROW(apply_layout(*scene_preset("three"), Layout{0.3, std::nullopt, std::nullopt, std::nullopt}, "x"), InputError);
 }
 
 }  // namespace

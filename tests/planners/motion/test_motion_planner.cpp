@@ -48,7 +48,7 @@ std::vector<PickProblem> pick_problems(int count) {
         const ArmPose arms[] = {{r, q}, {3 - r, scene.robot(3 - r).standby}};
         return world.valid(arms, r, o);
       };
-      for (const auto& pose : grasp_candidates(scene, inst.objects[static_cast<std::size_t>(o)], scene.robot(r).node))
+      for (const auto& pose : grasp_poses(grasp_candidates(scene, inst.objects[static_cast<std::size_t>(o)], scene.robot(r).node)))
         if (auto q = ik.solve(r, pose, scene.robot(r).standby, check)) {
           out.push_back({inst, r, o, *q});
           break;

@@ -98,7 +98,7 @@ TEST(Reachability, EveryPlaceSlotIsUsableInOrder) {
         for (std::size_t i = 0; i <= k; ++i)
           inst.objects.push_back(Object{static_cast<int>(i), slots[i].x, slots[i].y, 0.035, 0.2});
         CollisionWorld world(scene, inst);
-        const auto poses = place_candidates(scene, robot.id, slots[k], flip);
+        const auto poses = place_candidates(scene, robot.id, slots[k], Hold{scene.grasp_height, 0.0, flip});
         const auto solutions = ik.solutions(robot.id, poses, robot.standby);
         ASSERT_FALSE(solutions.empty()) << "robot " << robot.id << " slot " << k;
         // Object k is the one being placed: it rides in the hand, at the slot.
