@@ -2,18 +2,22 @@
 
 Every replan of a motion run (docs/design.md §6) has an entry in the record's `replan_log` with its cause
 (results.REPLAN_CAUSES) and, for "collision", each IK solution's first contact. Records without a
-log (older results files, task level) still load; their replans count as "not logged".
+log (older results files, task level) still load; their replans count as "not logged". Newer
+collision entries also carry the failure atlas (`contacts`: which piece of the arm touched which
+part of the scene first, and `nearest`: the colliding solution nearest the arm's configuration),
+tabulated in the "Failure atlas" section when any entry has it.
 """
 
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass, field
 from typing import Dict, List, Optional, Tuple
 
 import numpy as np
 
-from .results import REPLAN_CAUSES, Dataset
+from .results import REPLAN_CAUSES, Dataset, ReplanEntry
 from .tables import DASH
 
 CAUSE_TITLES = {"unreachable": "unreachable", "collision": "collision (most frequent blocker)",
@@ -21,6 +25,146 @@ CAUSE_TITLES = {"unreachable": "unreachable", "collision": "collision (most freq
 BLOCKER_TITLES = {"shelf": "shelf", "other_arm": "other arm", "self": "self", "objects": "object"}
 BINS = 5  # five bands across the width (0.22 m for the paper's 1.1 m) and five of depth (0.10 m of 0.5 m)
 DEFAULT_SHELF = (1.1, 0.5)  # the paper preset's width and depth (docs/design.md §3), when no header has a shelf
+
+
+# The failure atlas's columns: what the arm's piece touched, grouped (docs/formats.md, replan_log).
+# "walls" are the left, right and back walls with their front edges; "ceiling" has its front edge;
+# "objects" are all object ids together; "other arm" any "robot j"; "self" another piece of the
+# same arm (or what it carries). "other" (shown only when used) takes words of none of these.
+ATLAS_COLUMNS = ("floor", "front edge of the floor", "walls", "ceiling", "table", "objects", "other arm", "self")
+ATLAS_OTHER = "other"
+ATLAS_PIECES = tuple(f"link {i}" for i in range(8)) + ("hand", "finger", "carried object")
+_WALLS = ("left wall", "right wall", "back wall")
+_FRONT = "front edge of the "
+
+
+def split_contact(contact: str) -> Tuple[str, str]:
+    """ "link 5 / front edge of the floor" -> ("link 5", "front edge of the floor")."""
+    piece, _, what = contact.partition(" / ")
+    return piece, what
+
+
+def atlas_column(what: str) -> str:
+    """The atlas column of what a piece touched (ATLAS_COLUMNS, or ATLAS_OTHER)."""
+    if what == "floor" or what == _FRONT + "floor":
+        return what
+    bare = what[len(_FRONT):] if what.startswith(_FRONT) else what
+    if bare in _WALLS:
+        return "walls"
+    if bare == "ceiling":
+        return "ceiling"
+    if what == "table":
+        return "table"
+    if re.fullmatch(r"object \d+", what):
+        return "objects"
+    if re.fullmatch(r"robot \d+", what):
+        return "other arm"
+    if what in ATLAS_PIECES or re.fullmatch(r"link \d+", what):
+        return "self"
+    return ATLAS_OTHER
+
+
+def _piece_order(piece: str) -> Tuple[int, str]:
+    return (ATLAS_PIECES.index(piece), "") if piece in ATLAS_PIECES else (len(ATLAS_PIECES), piece)
+
+
+@dataclass
+class Atlas:
+    """First contacts by (piece, column) over collision replans: `replans` entries counted, `total`
+    contacts in all."""
+
+    counts: Dict[str, Dict[str, int]] = field(default_factory=dict)  # piece -> column -> count
+    replans: int = 0
+
+    def add(self, contact: str, n: int) -> None:
+        piece, what = split_contact(contact)
+        row = self.counts.setdefault(piece, {})
+        col = atlas_column(what)
+        row[col] = row.get(col, 0) + n
+
+    @property
+    def total(self) -> int:
+        return sum(sum(row.values()) for row in self.counts.values())
+
+    def pieces(self) -> List[str]:
+        return sorted(self.counts, key=_piece_order)
+
+    def columns(self) -> List[str]:
+        used = any(ATLAS_OTHER in row for row in self.counts.values())
+        return list(ATLAS_COLUMNS) + ([ATLAS_OTHER] if used else [])
+
+    def share(self, piece: Optional[str], column: Optional[str]) -> float:
+        """A cell's share of all counted contacts in % (None: the row's or column's total)."""
+        total = self.total
+        rows = [self.counts.get(piece, {})] if piece is not None else list(self.counts.values())
+        n = sum(row.get(column, 0) if column is not None else sum(row.values()) for row in rows)
+        return 100.0 * n / total if total else 0.0
+
+
+@dataclass
+class FailureAtlas:
+    contacts: Atlas  # every colliding solution's first contact (replan_log[].contacts)
+    nearest: Atlas  # one per replan: the nearest colliding solution's (replan_log[].nearest.contact)
+    collision_replans: int  # collision replans in logged records
+    without_contacts: int  # of those, entries without "contacts" (an older build, or no counts)
+
+
+def _collision_entries(data: Dataset) -> List[ReplanEntry]:
+    return [e for r in data.runs if r.replan_log for e in r.replan_log if e.cause == "collision"]
+
+
+def failure_atlas(data: Dataset) -> FailureAtlas:
+    """The atlas over every collision replan of every run, all sizes and methods together."""
+    contacts, nearest = Atlas(), Atlas()
+    entries = _collision_entries(data)
+    for e in entries:
+        if e.contacts:
+            contacts.replans += 1
+            for key, n in e.contacts:
+                contacts.add(key, n)
+        if e.nearest is not None and e.nearest.contact:
+            nearest.replans += 1
+            nearest.add(e.nearest.contact, 1)
+    return FailureAtlas(contacts, nearest, len(entries), sum(1 for e in entries if not e.contacts))
+
+
+def _share(v: float) -> str:
+    return DASH if v == 0 else f"{v:.1f}"
+
+
+def _atlas_table(atlas: Atlas) -> List[str]:
+    cols = atlas.columns()
+    lines = ["| piece \\ touched | " + " | ".join(cols) + " | all |", "|---|" + "---:|" * (len(cols) + 1)]
+    for piece in atlas.pieces():
+        lines.append(f"| {piece} | " + " | ".join(_share(atlas.share(piece, c)) for c in cols) +
+                     f" | {_share(atlas.share(piece, None))} |")
+    lines.append("| all | " + " | ".join(_share(atlas.share(None, c)) for c in cols) + " | 100.0 |")
+    return lines
+
+
+def render_atlas(data: Dataset, heading: str = "##") -> List[str]:
+    """The "Failure atlas" section's lines; none when no entry has contacts."""
+    fa = failure_atlas(data)
+    if fa.contacts.replans == 0:
+        return []
+    lines = [f"{heading} Failure atlas", "",
+             f"What touched what first, over the collision replans' `contacts` (all sizes and methods together): "
+             f"{fa.contacts.total} first contacts of the colliding IK solutions of {fa.contacts.replans} collision "
+             f"replans. A row is the piece of the arm (or the object it carries), a column what it touched: the "
+             f"shelf's floor, the floor's front edge (within the wall's thickness of the opening), the walls (left, "
+             f"right and back, their front edges included), the ceiling (its front edge included), a place table, "
+             f"the objects (all together), the other arm, or another piece of the same arm (self). A cell is its "
+             f"share of all those first contacts, in %.", ""]
+    if fa.without_contacts:
+        lines += [f"{fa.without_contacts} of the {fa.collision_replans} collision replans carry no `contacts` "
+                  f"(results of an older build) and are not counted.", ""]
+    lines += _atlas_table(fa.contacts) + [""]
+    if fa.nearest.replans:
+        lines += [f"The nearest colliding solution's first contact (`nearest`: the one closest to the arm's "
+                  f"configuration), one per replan, counted the same way over {fa.nearest.replans} collision "
+                  f"replans; a cell is its share of them, in %.", ""]
+        lines += _atlas_table(fa.nearest) + [""]
+    return lines
 
 
 @dataclass
@@ -158,4 +302,5 @@ def render_replans(data: Dataset, heading: str = "#") -> str:
             tag = " (back)" if j == BINS - 1 else " (front)" if j == 0 else ""
             lines.append(f"| {_band(ys[j], ys[j + 1])}{tag} | " + " | ".join(str(v) for v in grid[j]) + " |")
         lines.append("")
+    lines += render_atlas(data, heading + "#")
     return "\n".join(lines)

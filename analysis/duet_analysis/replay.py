@@ -40,6 +40,12 @@ POSITION_TOL = 1e-9  # rad beyond [q_min, q_max]: float noise, not motion
 LIMIT_REL_TOL = 1e-6  # relative, on finite-difference velocities and accelerations
 CONTINUITY_TOL = 1e-9  # rad: step joins, standby start, robots that hold still, rest slack
 GRASP_POS_TOL = 1e-3  # m
+GRASP_HEIGHT_TOL = 1e-9  # m: a recorded grasp height against the scene's grasps range (float noise)
+# A recorded grasp's depth (the TCP short of the object's axis) is at most half the finger pads' depth
+# along the approach (panda_model's finger box, 19 mm): the object's axis stays between the pads.
+PAD_HALF_DEPTH = pm.FINGER_HALF[2]  # 0.0095 m
+GRASP_KEYS = ("yaw_step_deg", "yaw_arc_deg", "depth_step", "depth_max", "height_step", "floor_clearance",
+              "top_clearance")
 ANGLE_TOL = 0.01  # rad: grasp axes horizontal, placed object upright
 TILT_TOL = math.radians(0.5)  # rad beyond the scene's carried_tilt_max_deg: the planner checks it every ~1 cm of motion
 SLOT_TOL = 1e-3  # m: base on the slot (height and centre)
@@ -73,6 +79,20 @@ class Robot:
 
 
 @dataclass
+class Grasps:
+    """The scene's grasp sampling (its "grasps" key; docs/formats.md): the replay uses the height range's
+    clearances, from floor_clearance to the object's height less top_clearance."""
+
+    yaw_step_deg: float
+    yaw_arc_deg: float
+    depth_step: float
+    depth_max: float
+    height_step: float
+    floor_clearance: float
+    top_clearance: float
+
+
+@dataclass
 class Scene:
     width: float
     depth: float
@@ -88,6 +108,7 @@ class Scene:
     open_s: float
     carried_tilt_max: Optional[float] = None  # rad; None: the scene sets no bound (files before it)
     coordination: str = "composite"  # "coordinated": shared steps' arms timed apart, steps with `arms`
+    grasps: Optional[Grasps] = None  # None: the five-yaw set at grasp_height on the axis (scenes before it)
 
 
 @dataclass
@@ -105,6 +126,7 @@ class Action:
     action: str
     object: int
     carrying: Optional[bool]
+    grasp: Optional[Tuple[float, float]] = None  # a pick's recorded (height, depth), scenes with grasps
 
 
 @dataclass
@@ -197,9 +219,15 @@ def parse_scene(c: _Cursor) -> Scene:
         coordination = c.at("coordination").string()
         if coordination not in COORDINATIONS:
             c.at("coordination").fail(f'expected one of {", ".join(COORDINATIONS)}, found "{coordination}"')
+    grasps = None  # absent in scenes before it
+    if c.has("grasps"):
+        g = c.at("grasps")
+        if not isinstance(g.value, dict):
+            g.fail(f"expected an object, found {_found(g.value)}")
+        grasps = Grasps(*(_number(g.at(k), 0.0) for k in GRASP_KEYS))
     return Scene(width, depth, height, wall, robots, _number(c.at("grasp_height"), 0.0),
                  vel * vs, acc * as_, vs, as_, _number(gripper.at("close_s"), 0.0), _number(gripper.at("open_s"), 0.0),
-                 tilt, coordination)
+                 tilt, coordination, grasps)
 
 
 def parse_objects(c: _Cursor) -> Dict[int, Obj]:
@@ -334,7 +362,17 @@ def load_trajectory(path: str, instance_sets: Sequence[InstanceSet]) -> Trajecto
                 ac.fail('missing key "carrying" (a duet.trajectory/2 standby says whether it carries)')
             if any(a.robot == robot for a in actions):
                 ac.at("robot").fail(f"robot {robot} has two actions in one step")
-            actions.append(Action(robot, name, obj, carrying))
+            grasp = None
+            if ac.has("grasp"):
+                gc = ac.at("grasp")
+                if name != "pick":
+                    gc.fail(f'is written only for a pick, but the action is "{name}"')
+                if scene.grasps is None:
+                    gc.fail('is written only in scenes that sample grasps, but the scene has no "grasps"')
+                if not isinstance(gc.value, dict):
+                    gc.fail(f"expected an object, found {_found(gc.value)}")
+                grasp = (_number(gc.at("height")), _number(gc.at("depth")))
+            actions.append(Action(robot, name, obj, carrying, grasp))
         mc = sc.at("moving")
         moving = [m.integer(1) for m in mc.items()]
         for i, m in enumerate(moving):
@@ -687,7 +725,15 @@ class RunChecker:
                 rot, pos = tcp[:3, :3], tcp[:3, 3]
                 obj = self.tr.objects[act.object]
                 if act.action == "pick":
-                    goal = np.array([obj.x, obj.y, sc.grasp_height])
+                    if act.grasp is None:
+                        goal = np.array([obj.x, obj.y, sc.grasp_height])
+                        point = f"({obj.x:g}, {obj.y:g}, {sc.grasp_height:g})"
+                    else:  # H above the base, D short of the axis along the approach (the TCP's z)
+                        height, depth = act.grasp
+                        goal = np.array([obj.x, obj.y, height]) - depth * rot[:, 2]
+                        point = (f"({goal[0]:.4f}, {goal[1]:.4f}, {goal[2]:.4f}: height {height:g}, depth "
+                                 f"{depth:g})")
+                        self._grasp_hold(k, act, obj, height, depth)
                     err = float(np.linalg.norm(pos - goal))
                     approach = float(math.asin(min(1.0, abs(rot[2, 2]))))
                     opening = float(math.asin(min(1.0, abs(rot[2, 1]))))
@@ -697,7 +743,7 @@ class RunChecker:
                     self.rep.note("grasp", "opening axis off horizontal (rad)", opening - ANGLE_TOL, opening, ANGLE_TOL, "rad", w)
                     if err > GRASP_POS_TOL:
                         self.add("grasp", k, self.t[g], f"robot {act.robot}'s TCP is {err * 1000:.2f} mm from object "
-                                 f"{act.object}'s grasp point ({obj.x:g}, {obj.y:g}, {sc.grasp_height:g})", err, "m")
+                                 f"{act.object}'s grasp point {point}", err, "m")
                     if approach > ANGLE_TOL:
                         self.add("grasp", k, self.t[g], f"robot {act.robot}'s approach axis (TCP z) is {approach:.4f} rad "
                                  f"off horizontal at the pick of object {act.object}", approach - ANGLE_TOL, "rad")
@@ -721,6 +767,30 @@ class RunChecker:
         for rid, (oid, base_local, axis_local, g0) in attach.items():  # still carried when the run ends
             self._carry(rid, oid, base_local, axis_local, g0, self.n - 1, placed=False)
         self.places = places
+
+    def _grasp_hold(self, k: int, act: Action, obj: Obj, height: float, depth: float) -> None:
+        """A pick's recorded grasp against the scene's grasps: its depth in [0, PAD_HALF_DEPTH] (the
+        object's axis between the finger pads), its height in [floor_clearance, h − top_clearance]."""
+        grasps = self.sc.grasps
+        assert grasps is not None  # the loader refuses "grasp" in scenes without "grasps"
+        g = self.bounds[k][1] - 1
+        w = self.where(k, self.t[g], f"robot {act.robot} picks object {act.object}")
+        # excess over the nearer end of the range (> 0: outside it)
+        d_excess = max(-depth, depth - PAD_HALF_DEPTH) + 0.0
+        self.rep.note("grasp", "grasp depth outside [0, half the pads' depth] (m)", d_excess, depth,
+                      PAD_HALF_DEPTH if depth > PAD_HALF_DEPTH / 2 else 0.0, "m", w)
+        if d_excess > 0:
+            self.add("grasp", k, self.t[g], f"robot {act.robot}'s grasp of object {act.object} is {depth * 1000:.2f} mm "
+                     f"deep, outside [0, {PAD_HALF_DEPTH * 1000:g}] mm (the object's axis between the finger pads)",
+                     d_excess, "m")
+        lo, hi = grasps.floor_clearance, obj.h - grasps.top_clearance
+        h_excess = max(lo - height, height - hi) + 0.0
+        self.rep.note("grasp", "grasp height outside [floor_clearance, h − top_clearance] (m)",
+                      h_excess - GRASP_HEIGHT_TOL, height, hi if height - hi > lo - height else lo, "m", w)
+        if h_excess > GRASP_HEIGHT_TOL:
+            side = "above h − top_clearance" if height > hi else "below floor_clearance"
+            self.add("grasp", k, self.t[g], f"robot {act.robot}'s grasp of object {act.object} is at height "
+                     f"{height:g} m, {side} (allowed {lo:g} … {hi:g} m for its h = {obj.h:g} m)", h_excess, "m")
 
     def _carry(self, rid, oid, base_local, axis_local, g0, g1, placed) -> None:
         f = self.frames[rid][g0:g1 + 1, pm.TCP]

@@ -79,6 +79,20 @@ REPLAN_CAUSES: Tuple[str, ...] = tuple(SCHEMA["replan_causes"])
 BLOCKERS: Tuple[str, ...] = tuple(SCHEMA["blockers"])
 
 
+# replan_log[].nearest's joint values: seven, each within this many radians (the C++ reader's bound).
+NEAREST_JOINTS = 7
+NEAREST_Q_MAX = 10.0
+
+
+@dataclass(frozen=True)
+class NearestSolution:
+    """`replan_log[].nearest`: the colliding IK solution nearest the arm's configuration (radians) and
+    its first contact in the atlas's words ("link 7 / object 3")."""
+
+    q: Tuple[float, ...]
+    contact: str
+
+
 @dataclass(frozen=True)
 class ReplanEntry:
     """One replan of a motion run: the failed (step, robot, object), where the object stood, why."""
@@ -92,6 +106,11 @@ class ReplanEntry:
     cause: str
     solutions: Optional[int]  # IK solutions inside the limits (cause "collision": all of them collide)
     collisions: Tuple[Tuple[str, int], ...]  # first contacts: (blocker, count), objects as "object 3"
+    # The failure atlas (cause "collision", newer files; () and None in older ones): each colliding
+    # solution's first contact as ("PIECE / WHAT", count), in the file's key order; and the colliding
+    # solution nearest the arm's configuration with its first contact.
+    contacts: Tuple[Tuple[str, int], ...] = ()
+    nearest: Optional[NearestSolution] = None
 
     def blocker_totals(self) -> Dict[str, int]:
         """First contacts per blocker kind: shelf, other_arm, self, objects (all objects together)."""
@@ -549,9 +568,11 @@ def _parse_replan_log(c: _Cursor, replans: int) -> Tuple[ReplanEntry, ...]:
         if cause == "collision" and solutions is not None and sum(n for _, n in collisions) > solutions:
             e.at("collisions").fail(f"counts {sum(n for _, n in collisions)} first contacts, more than the "
                                     f"{solutions} solutions")
+        contacts = _parse_contacts(e, cause, solutions)
+        nearest = _parse_nearest(e, cause)
         entries.append(ReplanEntry(e.at("step").integer(0), e.at("robot").integer(1), e.at("object").integer(0),
                                    e.at("x").number(-math.inf), e.at("y").number(-math.inf), e.at("r").number(),
-                                   cause, solutions, tuple(collisions)))
+                                   cause, solutions, tuple(collisions), contacts, nearest))
     if len(entries) != replans:
         log_c.fail(f"has {len(entries)} entries, but replans is {replans} (one entry per replan)")
     if c.has("replan_causes") and c.value["replan_causes"] is not None:
@@ -568,6 +589,52 @@ def _parse_replan_log(c: _Cursor, replans: int) -> Tuple[ReplanEntry, ...]:
                 (causes_c.at(cause) if causes_c.has(cause) else causes_c).fail(
                     f'counts {n} "{cause}" replans, but replan_log has {logged}')
     return tuple(entries)
+
+
+def _parse_contacts(e: _Cursor, cause: str, solutions: Optional[int]) -> Tuple[Tuple[str, int], ...]:
+    """A replan entry's "contacts" (the failure atlas; absent in older files): "PIECE / WHAT" -> a
+    positive count, for a collision replan only, counting at most its solutions."""
+    if not e.has("contacts"):
+        return ()
+    atlas = e.at("contacts")
+    if not isinstance(atlas.value, dict):
+        atlas.fail(f'expected an object ("PIECE / WHAT" → count), found {_found(atlas.value)}')
+    if cause != "collision":
+        atlas.fail(f'counts first contacts, but the cause is "{cause}", not "collision"')
+    out: List[Tuple[str, int]] = []
+    for key in atlas.value:
+        if " / " not in key:
+            atlas.at(key).fail(f'expected a contact "PIECE / WHAT" as the key, found "{key}"')
+        out.append((key, atlas.at(key).integer(1)))
+    total = sum(n for _, n in out)
+    if solutions is not None and total > solutions:
+        atlas.fail(f"counts {total} first contacts, more than the {solutions} solutions")
+    return tuple(out)
+
+
+def _parse_nearest(e: _Cursor, cause: str) -> Optional[NearestSolution]:
+    """A replan entry's "nearest" (absent in older files): {"q": 7 joint values, "contact"}, for a
+    collision replan only."""
+    if not e.has("nearest"):
+        return None
+    n = e.at("nearest")
+    if not isinstance(n.value, dict):
+        n.fail(f'expected an object {{"q", "contact"}}, found {_found(n.value)}')
+    if cause != "collision":
+        n.fail(f'is the nearest colliding solution, but the cause is "{cause}", not "collision"')
+    q_c = n.at("q")
+    joints = q_c.items()
+    if len(joints) != NEAREST_JOINTS:
+        q_c.fail(f"expected {NEAREST_JOINTS} joint values, found {len(joints)}")
+    q = tuple(_finite(j, -math.inf) for j in joints)
+    for j, v in zip(joints, q):
+        if abs(v) > NEAREST_Q_MAX:
+            j.fail(f"expected a joint value in [{-NEAREST_Q_MAX:g}, {NEAREST_Q_MAX:g}] rad, found {json.dumps(j.value)}")
+    contact_c = n.at("contact")
+    contact = contact_c.string()
+    if contact and " / " not in contact:
+        contact_c.fail(f'expected a contact "PIECE / WHAT", found "{contact}"')
+    return NearestSolution(q, contact)
 
 
 def _generator_objects(header: Dict[str, Any]) -> Optional[int]:

@@ -806,3 +806,195 @@ def test_bad_input_arms_against_the_scenes_coordination(tmp_path):
     doc = coordinated(clean_doc())
     doc["scene"]["coordination"] = "parallel"
     _bad(tmp_path, [write(tmp_path, doc)], '/scene/coordination: expected one of composite, coordinated, found "parallel"')
+
+
+# --- grasps sampled by the scene: each pick's recorded height and depth ------------------------
+
+GRASPS = {"yaw_step_deg": 10.0, "yaw_arc_deg": 60.0, "depth_step": 0.005, "depth_max": 0.009, "height_step": 0.025,
+          "floor_clearance": 0.05, "top_clearance": 0.015}
+
+
+def with_grasps(doc, height=0.08, depth=0.0):
+    """The clean run as a scene with grasps writes it: the pick (robot 2, object 2 of h 0.1211, TCP at
+    its axis at grasp_height 0.08) records its grasp."""
+    doc = as_v2(doc)
+    doc["scene"]["grasps"] = dict(GRASPS)
+    (pick,) = doc["steps"][0]["actions"]
+    assert pick["action"] == "pick" and pick["object"] == 2
+    pick["grasp"] = {"height": height, "depth": depth}
+    return doc
+
+
+def _pick_tcp(tmp_path, doc):
+    """Robot 2's TCP (rotation, position) at the end of step 0, the pick, by this package's own model."""
+    checker = RunChecker(load_trajectory(write(tmp_path, doc), []), Report(1e-3))
+    tcp = checker.frames[2][checker.bounds[0][1] - 1, pm.TCP]
+    return tcp[:3, :3], tcp[:3, 3]
+
+
+def test_a_recorded_grasp_that_agrees_with_the_tcp_passes(tmp_path):
+    report = replay(tmp_path, with_grasps(clean_doc()))
+    assert report.violations == [], [v.line() for v in report.violations]
+    worst = summary_dict(report)["worst"]["grasp"]
+    assert worst["grasp height outside [floor_clearance, h − top_clearance] (m)"]["value"] == pytest.approx(0.08)
+    assert worst["grasp depth outside [0, half the pads' depth] (m)"]["limit"] == 0.0
+    # without the scene's grasps the quantities are not there: files before them read as before
+    assert "grasp height outside [floor_clearance, h − top_clearance] (m)" not in \
+        summary_dict(replay(tmp_path, as_v2(clean_doc())))["worst"]["grasp"]
+
+
+def test_a_recorded_height_that_disagrees_with_the_tcp_is_a_grasp_violation(tmp_path):
+    report = replay(tmp_path, with_grasps(clean_doc(), height=0.1))
+    assert kinds(report) == ["grasp"], [v.line() for v in report.violations]
+    (v,) = report.violations
+    assert v.step == 0 and "robot 2's TCP is 20.00 mm from object 2's grasp point" in v.what
+    assert "height 0.1, depth 0" in v.what and v.amount == pytest.approx(0.02, abs=1e-6)
+
+
+def test_a_recorded_depth_moves_the_grasp_point_along_the_approach(tmp_path):
+    # The TCP is on the axis; a record of 5 mm short of it puts the grasp point 5 mm back along TCP z.
+    report = replay(tmp_path, with_grasps(clean_doc(), depth=0.005))
+    (v,) = report.violations
+    assert v.kind == "grasp" and "5.00 mm from object 2's grasp point" in v.what and "depth 0.005" in v.what
+    # Move the object 5 mm forward along the approach: now the TCP is 5 mm short of its axis, as recorded,
+    # and the pick passes. The attachment is computed from where the object really is relative to the TCP,
+    # so the place lands the object's base 5 mm off the slot's centre: the place follows the pick.
+    doc = with_grasps(clean_doc(), depth=0.005)
+    rot, pos = _pick_tcp(tmp_path, doc)
+    z = rot[:, 2]
+    assert abs(z[2]) < 0.01  # the approach is horizontal
+    obj = next(o for o in doc["objects"] if o["id"] == 2)
+    assert math.hypot(obj["x"] - pos[0], obj["y"] - pos[1]) < 1e-3  # the fixture's TCP is on the axis
+    obj["x"] += 0.005 * z[0]
+    obj["y"] += 0.005 * z[1]
+    report = replay(tmp_path, doc)
+    assert not [v for v in report.violations if v.kind == "grasp"], [v.line() for v in report.violations]
+    off = [v for v in report.violations if v.kind == "upright_place"]
+    assert len(off) == 1 and "mm from the centre of robot 2's slot 0" in off[0].what
+    assert off[0].amount + 1e-3 == pytest.approx(0.005 * math.hypot(z[0], z[1]), abs=2e-4)
+
+
+@pytest.mark.parametrize("height,depth,message,amount", [
+    (0.08, 0.012, "is 12.00 mm deep, outside [0, 9.5] mm", 0.0025),
+    (0.08, -0.001, "is -1.00 mm deep, outside [0, 9.5] mm", 0.001),
+    (0.04, 0.0, "is at height 0.04 m, below floor_clearance (allowed 0.05 … 0.1061 m for its h = 0.1211 m)", 0.01),
+    (0.11, 0.0, "is at height 0.11 m, above h − top_clearance (allowed 0.05 … 0.1061 m", 0.0039),
+])
+def test_a_grasp_outside_the_scenes_range_is_a_grasp_violation(tmp_path, height, depth, message, amount):
+    report = replay(tmp_path, with_grasps(clean_doc(), height, depth))
+    assert kinds(report) == ["grasp"]
+    ranged = [v for v in report.violations if "robot 2's grasp of object 2" in v.what]
+    assert len(ranged) == 1 and message in ranged[0].what, [v.line() for v in report.violations]
+    assert ranged[0].amount == pytest.approx(amount, abs=1e-9)
+    # and the TCP, at the axis at 0.08, is away from the recorded point too
+    assert any("from object 2's grasp point" in v.what for v in report.violations)
+
+
+def test_the_ends_of_the_height_range_are_allowed_to_rounding(tmp_path):
+    for height in (0.05 - 5e-10, 0.1211 - 0.015 + 5e-10):
+        report = replay(tmp_path, with_grasps(clean_doc(), height))
+        assert not [v for v in report.violations if "robot 2's grasp of object 2" in v.what]
+    report = replay(tmp_path, with_grasps(clean_doc(), 0.05 - 2e-9))
+    assert any("below floor_clearance" in v.what for v in report.violations)
+
+
+def test_bad_input_grasps(tmp_path):
+    doc = with_grasps(clean_doc())
+    doc["steps"][2]["actions"][0]["grasp"] = {"height": 0.08, "depth": 0.0}
+    _bad(tmp_path, [write(tmp_path, doc)], '/steps/2/actions/0/grasp: is written only for a pick, but the action is '
+                                           '"place"')
+    doc = with_grasps(clean_doc())
+    del doc["scene"]["grasps"]
+    _bad(tmp_path, [write(tmp_path, doc)], '/steps/0/actions/0/grasp: is written only in scenes that sample grasps')
+    doc = with_grasps(clean_doc())
+    doc["steps"][0]["actions"][0]["grasp"] = {"height": "high", "depth": 0.0}
+    _bad(tmp_path, [write(tmp_path, doc)], "/steps/0/actions/0/grasp/height: expected a number, found a string")
+    doc = with_grasps(clean_doc())
+    del doc["steps"][0]["actions"][0]["grasp"]["depth"]
+    _bad(tmp_path, [write(tmp_path, doc)], '/steps/0/actions/0/grasp: missing key "depth"')
+    doc = with_grasps(clean_doc())
+    del doc["scene"]["grasps"]["top_clearance"]
+    _bad(tmp_path, [write(tmp_path, doc)], '/scene/grasps: missing key "top_clearance"')
+    doc = with_grasps(clean_doc())
+    doc["scene"]["grasps"] = [1]
+    _bad(tmp_path, [write(tmp_path, doc)], "/scene/grasps: expected an object, found an array")
+
+
+@pytest.fixture(scope="module")
+def grasp_run_files(tmp_path_factory):
+    """A real run in a scene that samples grasps: the paper preset's scene with the "grasps" key (its
+    defaults), 2 instances of 20 objects (seed 3), SEARCH and GREEDY, with trajectory files."""
+    duet = duet_binary()
+    if duet is None:
+        pytest.skip("no duet binary (set DUET_BINARY or build build/experiments/duet)")
+    folder = tmp_path_factory.mktemp("grasp-run")
+    paper, scene, inst, results, traj = (folder / "p.json", folder / "scene.json", folder / "i.json",
+                                         folder / "r.jsonl", folder / "traj")
+    subprocess.run([duet, "generate", "--scene", "paper", "--objects", "20", "--count", "1", "--seed", "3",
+                    "--out", str(paper)], check=True, capture_output=True, timeout=120)
+    doc = json.loads(paper.read_text())["scene"]
+    assert "grasps" not in doc
+    doc["grasps"] = dict(GRASPS)
+    scene.write_text(json.dumps(doc))
+    subprocess.run([duet, "generate", "--scene", str(scene), "--objects", "20", "--count", "2", "--seed", "3",
+                    "--out", str(inst)], check=True, capture_output=True, timeout=120)
+    subprocess.run([duet, "run", "--instances", str(inst), "--methods", "search,greedy", "--no-progress",
+                    "--trajectories", str(traj), "--out", str(results)], check=True, capture_output=True, timeout=300)
+    return str(results), sorted(str(p) for p in traj.iterdir())
+
+
+def _placed_grasps(doc):
+    """(step, action index, grasp) of every pick whose object is placed later in the run."""
+    held, out = {}, []
+    for k, step in enumerate(doc["steps"]):
+        for i, a in enumerate(step["actions"]):
+            if a["action"] == "pick":
+                held[a["robot"]] = (k, i, a.get("grasp"))
+            elif a["action"] == "place":
+                out.append(held.pop(a["robot"]))
+    return out
+
+
+def test_a_real_run_with_sampled_grasps_replays_without_violations(grasp_run_files):
+    results, paths = grasp_run_files
+    assert paths
+    docs = [read_doc(p) for p in paths]
+    assert all(d["scene"]["grasps"] == GRASPS for d in docs)
+    picks = [a for d in docs for s in d["steps"] for a in s["actions"] if a["action"] == "pick"]
+    assert picks and all("grasp" in a for a in picks)
+    placed = [g for d in docs for _, _, g in _placed_grasps(d)]
+    nominal = docs[0]["scene"]["grasp_height"]
+    # the run holds objects off the axis and off the nominal height, and places them: the places follow the picks
+    assert any(g["depth"] > 0 for g in placed), placed
+    assert any(abs(g["height"] - nominal) > 1e-6 for g in placed), placed
+    records = {(r.instance, r.method): r for r in load_results_file(results).runs}
+    report = check([load_trajectory(p, []) for p in paths], records)
+    assert report.violations == [], [v.line() for v in report.violations]
+
+
+def test_a_real_grasp_recorded_wrong_is_flagged(grasp_run_files, tmp_path):
+    _, paths = grasp_run_files
+    found = next(((read_doc(p), k, i) for p in paths for k, i, g in _placed_grasps(read_doc(p)) if g["depth"] > 0),
+                 None)
+    assert found is not None
+    doc, k, i = found
+    grasp = doc["steps"][k]["actions"][i]["grasp"]
+    depth = grasp["depth"]
+    grasp["depth"] = 0.0  # as if held on the axis: the TCP is `depth` short of the recorded point
+    report = replay(tmp_path, doc)
+    assert kinds(report) == ["grasp"], [v.line() for v in report.violations]
+    (v,) = report.violations
+    assert v.step == k and v.amount == pytest.approx(depth, abs=1e-6)
+    grasp["depth"] = depth
+    grasp["height"] += 0.01
+    (v,) = replay(tmp_path, doc).violations
+    assert v.kind == "grasp" and v.amount == pytest.approx(0.01, abs=1e-6)
+    grasp["height"] -= 0.01
+    height = grasp["height"]
+    act = doc["steps"][k]["actions"][i]
+    del act["grasp"]  # without it, as before: the goal is the object's axis at grasp_height
+    (v,) = replay(tmp_path, doc).violations
+    obj = next(o for o in doc["objects"] if o["id"] == act["object"])
+    g = doc["scene"]["grasp_height"]
+    assert v.kind == "grasp" and v.what.endswith(f"grasp point ({obj['x']:g}, {obj['y']:g}, {g:g})")
+    assert v.amount == pytest.approx(math.hypot(depth, height - g), abs=1e-6)  # the approach is horizontal
