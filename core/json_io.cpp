@@ -188,6 +188,13 @@ constexpr std::array<TGraphKey, 6> kTGraphKeys{{
     {"margin", std::nullopt, &TGraphParams::margin},
 }};
 
+// The hand rule's optional keys (written only when set, so that scenes before them keep their bytes).
+constexpr std::array<TGraphKey, 3> kTGraphOptionalKeys{{
+    {"palm_half_width", TGraphRule::hand, &TGraphParams::palm_half_width},
+    {"wrist_length", TGraphRule::hand, &TGraphParams::wrist_length},
+    {"palm_height_clearance", TGraphRule::hand, &TGraphParams::palm_height_clearance},
+}};
+
 // Only the chosen rule's keys.  The disc rule writes no "rule": it is the
 // default, and the frozen instance sets (paper_results/instances, pinned byte
 // for byte by the Protocol test) were written before there were rules.
@@ -196,6 +203,8 @@ json tgraph_to_json(const TGraphParams& p) {
   if (p.rule != TGraphRule::disc) j["rule"] = std::string(tgraph_rule_name(p.rule));
   for (const TGraphKey& key : kTGraphKeys)
     if (!key.rule || *key.rule == p.rule) j[key.name] = p.*key.field;
+  for (const TGraphKey& key : kTGraphOptionalKeys)
+    if (p.*key.field > 0.0) j[key.name] = p.*key.field;
   return j;
 }
 
@@ -220,6 +229,14 @@ TGraphParams tgraph_from_json(const JsonCursor& c) {
     else if (c.has(key.name))
       c.at(key.name).fail("a parameter of the T-graph rule \"" + std::string(tgraph_rule_name(*key.rule)) +
                           "\", and this scene's rule is \"" + std::string(tgraph_rule_name(p.rule)) + "\"");
+  }
+  for (const TGraphKey& key : kTGraphOptionalKeys) {
+    if (!c.has(key.name)) continue;
+    if (*key.rule != p.rule)
+      c.at(key.name).fail("a parameter of the T-graph rule \"" + std::string(tgraph_rule_name(*key.rule)) +
+                          "\", and this scene's rule is \"" + std::string(tgraph_rule_name(p.rule)) + "\"");
+    p.*key.field = c.at(key.name).non_negative();
+    if (p.*key.field > 1.0) c.at(key.name).fail("must be at most 1 (m)");
   }
   return p;
 }
@@ -277,6 +294,11 @@ json scene_to_json(const Scene& s) {
                      {"depth_step", s.grasps->depth_step},         {"depth_max", s.grasps->depth_max},
                      {"height_step", s.grasps->height_step},       {"floor_clearance", s.grasps->floor_clearance},
                      {"top_clearance", s.grasps->top_clearance}};
+  if (s.access) {
+    json bands = json::array();
+    for (const auto& [lo, hi] : s.access->bands) bands.push_back({lo, hi});
+    out["access"] = {{"model", "band"}, {"step", s.access->step}, {"bands", bands}};
+  }
   return out;
 }
 
@@ -405,6 +427,27 @@ Scene scene_from_json(const JsonCursor& c) {
       g.at("floor_clearance").fail("floor_clearance + top_clearance must be at most objects.height_min (" +
                                    json(s.objects.height_min).dump() + "): every object needs a grasp height");
     s.grasps = k;
+  }
+  // Absent in files before it: point robot nodes (DESIGN §5).
+  if (c.has("access")) {
+    const JsonCursor a = c.at("access");
+    const std::string model = a.at("model").string();
+    if (model != "band") a.at("model").fail("unknown access model \"" + model + "\" (known: band; leave the key out for point robot nodes)");
+    AccessModel access;
+    access.step = a.at("step").positive();
+    if (access.step < 0.001 || access.step > 0.1) a.at("step").fail("must be from 0.001 to 0.1 (m)");
+    const JsonCursor bands = a.at("bands");
+    if (bands.array_size() != s.robots.size()) bands.fail("expected one band per robot");
+    const double half = s.shelf.width / 2;
+    for (std::size_t r = 0; r < bands.array_size(); ++r) {
+      const JsonCursor b = bands.at(r);
+      if (b.array_size() != 2) b.fail("expected [lo, hi] (m)");
+      const double lo = b.at(0).number(), hi = b.at(1).number();
+      if (!(lo >= -half && hi <= half)) b.fail("must lie within the shelf's opening [-" + json(half).dump() + ", " + json(half).dump() + "]");
+      if (!(lo <= hi)) b.at(1).fail("must not be below lo");
+      access.bands.push_back({lo, hi});
+    }
+    s.access = access;
   }
   validate_scene(s, c.file(), c.pointer());
   return s;

@@ -69,6 +69,20 @@ struct TGraphParams {
   double standoff = 0.05;           // hand: L
   double finger_thickness = 0.02;   // hand: t_f
   double finger_clearance = 0.005;  // hand: c
+  /// hand, optional (0: off, and not written; the presets before them):
+  /// - palm_half_width p: the palm's zone, the stretch of the approach from
+  ///   kPalmFar to kPalmNear behind c_b where the Panda's hand body is, is
+  ///   blocked by object k closer than r_k + p + margin;
+  /// - wrist_length w: the pick's corridor runs straight back from c_b at
+  ///   least w, past the previous node if that is nearer (the hand, flange
+  ///   and wrist are rigid behind the TCP and cannot follow a bend of the path).
+  /// - palm_height_clearance c_h (with p): the palm's zone ignores objects
+  ///   shorter than h_b − c_h, which a hand grasping b high passes over (its
+  ///   body reaches 0.042 m below the TCP; the grid's highest TCP is
+  ///   top_clearance under b's top).
+  double palm_half_width = 0.0;
+  double wrist_length = 0.0;
+  double palm_height_clearance = 0.0;
   friend bool operator==(const TGraphParams&, const TGraphParams&) = default;
 };
 
@@ -150,6 +164,18 @@ struct GraspSampling {
   friend bool operator==(const GraspSampling&, const GraspSampling&) = default;
 };
 
+/// Where the hand enters the shelf in the T-graph (DESIGN §5, docs/decisions.md
+/// "The access model"): absent, the robot node R_i (a point, every preset so
+/// far); "band", anywhere along the opening's line y = R_i.y within the
+/// robot's band [lo, hi] of x, on a grid of `step` (and hi): the robot node
+/// is free toward an object when some entry point is, the one tried first
+/// being the one straightest in front of it (least |x − x_object|, then least x).
+struct AccessModel {
+  std::vector<std::pair<double, double>> bands;  // per robot: [lo, hi] of x
+  double step = 0.01;
+  friend bool operator==(const AccessModel&, const AccessModel&) = default;
+};
+
 struct GripperTimes {
   double close_s = 0.5;
   double open_s = 0.5;
@@ -198,6 +224,8 @@ struct Scene {
   Coordination coordination = Coordination::composite;
   /// Grasp sampling (DESIGN §8).  Absent in scene files before it: the five-yaw set.
   std::optional<GraspSampling> grasps;
+  /// The access model (DESIGN §5).  Absent in scene files before it: point robot nodes.
+  std::optional<AccessModel> access;
   friend bool operator==(const Scene&, const Scene&) = default;
 
   int robot_count() const { return static_cast<int>(robots.size()); }

@@ -67,11 +67,49 @@ Clutter::Clutter(const Instance& instance, const Scene& scene)
   for (const Object& o : instance.objects) {
     centres_.push_back(o.centre());
     radii_.push_back(o.r);
+    heights_.push_back(o.h);
     // (r_k + r_g + m) or (r_k + h + m) in IEEE double as written, left to right (DESIGN §5).
     const double t = o.r + half + params_.margin;
     threshold2_.push_back(t * t);
   }
-  for (const RobotSetup& r : scene.robots) robot_nodes_.push_back(r.node);
+  for (const RobotSetup& r : scene.robots) {
+    robot_nodes_.push_back(r.node);
+    std::vector<Vec2> entries;
+    if (!scene.access) {
+      entries.push_back(r.node);
+    } else {
+      // lo + k * step while below hi, then hi: in IEEE double as written.
+      const auto [lo, hi] = scene.access->bands[static_cast<std::size_t>(r.id - 1)];
+      for (int k = 0; lo + k * scene.access->step < hi; ++k) entries.push_back(Vec2{lo + k * scene.access->step, r.node.y});
+      entries.push_back(Vec2{hi, r.node.y});
+    }
+    entries_.push_back(std::move(entries));
+  }
+}
+
+namespace {
+// The entry points in the access model's order toward x: least |e.x - x|
+// first, the lower x on ties (entries ascend in x).
+template <typename Try>
+std::optional<Vec2> first_entry(const std::vector<Vec2>& entries, double x, Try&& free) {
+  std::size_t right = static_cast<std::size_t>(
+      std::lower_bound(entries.begin(), entries.end(), x, [](const Vec2& e, double v) { return e.x < v; }) - entries.begin());
+  std::size_t left = right;  // entries[left - 1] is the next to the left
+  while (left > 0 || right < entries.size()) {
+    const bool take_left = left > 0 && (right == entries.size() || x - entries[left - 1].x <= entries[right].x - x);
+    const Vec2 e = take_left ? entries[--left] : entries[right++];
+    if (free(e)) return e;
+  }
+  return std::nullopt;
+}
+}  // namespace
+
+std::optional<Vec2> Clutter::entry_to_pick(int robot, int b_object, const ObjectSet& removed) const {
+  return first_entry(entries_[robot], centre(b_object).x, [&](Vec2 e) { return pick_free(e, -1, b_object, removed); });
+}
+
+std::optional<Vec2> Clutter::entry_to_pass(int robot, Vec2 b, int b_object, const ObjectSet& removed) const {
+  return first_entry(entries_[robot], b.x, [&](Vec2 e) { return pass_free(e, -1, b, b_object, removed); });
 }
 
 bool Clutter::corridor_free(Vec2 a, int a_object, Vec2 b, int b_object,
@@ -90,10 +128,24 @@ bool Clutter::pick_free(Vec2 a, int a_object, int b_object, const ObjectSet& rem
   if (params_.rule == TGraphRule::disc) return corridor_free(a, a_object, b, b_object, removed);
   const Vec2 s = standoff_point(a, b, params_.standoff);
   const double rb = radii_[static_cast<std::size_t>(b_object)];
+  // The optional zones (TGraphParams): the straight corridor's far end and the palm's stretch.
+  const double dx = b.x - a.x, dy = b.y - a.y, length = std::sqrt(dx * dx + dy * dy);
+  const double ux = length > 0.0 ? dx / length : 0.0, uy = length > 0.0 ? dy / length : 1.0;
+  const auto behind = [&](double d) { return Vec2{b.x - d * ux, b.y - d * uy}; };
+  const bool wrist = params_.wrist_length > length;
+  const Vec2 wrist_end = behind(params_.wrist_length);
+  const bool palm = params_.palm_half_width > 0.0;
+  const Vec2 palm_far = behind(kPalmFar), palm_near = behind(kPalmNear);
   for (int k = 0; k < object_count(); ++k) {
     if (k == a_object || k == b_object || removed.contains(k)) continue;
     const auto ku = static_cast<std::size_t>(k);
     if (segment_blocked(a, s, centres_[ku], threshold2_[ku])) return false;
+    if (wrist && segment_blocked(wrist_end, a, centres_[ku], threshold2_[ku])) return false;
+    if (palm && !(params_.palm_height_clearance > 0.0 && heights_[ku] < heights_[static_cast<std::size_t>(b_object)] - params_.palm_height_clearance)) {
+      // (r_k + p + m) in IEEE double as written, left to right.
+      const double t = radii_[ku] + params_.palm_half_width + params_.margin;
+      if (segment_blocked(palm_far, palm_near, centres_[ku], t * t)) return false;
+    }
     // (r_b + r_k + t_f + c) in IEEE double as written, left to right.
     const double f = rb + radii_[ku] + params_.finger_thickness + params_.finger_clearance;
     if (finger_blocked(a, b, centres_[ku], f * f)) return false;
@@ -119,10 +171,14 @@ std::optional<Vec2> Clutter::approach_from(int robot, int object, const ObjectSe
   auto pos = [&](int n) { return n < 0 ? robot_node(robot) : centre(n); };
   for (std::size_t head = 0; head < frontier.size(); ++head) {
     const int u = frontier[head];
-    if (pick_free(pos(u), u, object, removed)) return pos(u);
+    if (u < 0) {
+      if (const auto e = entry_to_pick(robot, object, removed)) return e;
+    } else if (pick_free(pos(u), u, object, removed)) {
+      return pos(u);
+    }
     for (int f = 0; f < object_count(); ++f) {
       if (!removed.contains(f) || reached.contains(f)) continue;
-      if (pass_free(pos(u), u, centre(f), f, removed)) {
+      if (u < 0 ? entry_to_pass(robot, centre(f), f, removed).has_value() : pass_free(pos(u), u, centre(f), f, removed)) {
         reached.insert(f);
         frontier.push_back(f);
       }
@@ -140,17 +196,25 @@ TGraph::TGraph(const Clutter& clutter, int robot, const ObjectSet& removed,
                                 clutter.centre(o)});
   const auto n = nodes_.size();
   edges_.assign(n * n, 0);
+  pick_entry_.assign(n, nodes_[0].position);
+  pass_entry_.assign(n, nodes_[0].position);
   auto isolated = [&](const TGraphNode& v) {
     return v.kind == NodeKind::object && failed.contains(v.object);
   };
   const bool disc = clutter.rule() == TGraphRule::disc;
+  // An edge of the robot node is free when some entry point's is; it starts there.
+  const auto pass_free = [&](std::size_t u, std::size_t v) {
+    if (u != 0) return clutter.pass_free(nodes_[u].position, nodes_[u].object, nodes_[v].position, nodes_[v].object, removed);
+    const auto e = clutter.entry_to_pass(robot, nodes_[v].position, nodes_[v].object, removed);
+    if (e) pass_entry_[v] = pick_entry_[v] = *e;  // the disc rule's picks are its passes
+    return e.has_value();
+  };
   for (std::size_t u = 0; u < n; ++u) {
     if (isolated(nodes_[u])) continue;
     for (std::size_t v = u + 1; v < n; ++v) {
       if (isolated(nodes_[v])) continue;
       // Passes are symmetric; so are the disc rule's picks, which are its passes.
-      if (clutter.pass_free(nodes_[u].position, nodes_[u].object, nodes_[v].position,
-                            nodes_[v].object, removed)) {
+      if (pass_free(u, v)) {
         edges_[u * n + v] |= kPass;
         edges_[v * n + u] |= kPass;
         if (disc) {
@@ -163,10 +227,17 @@ TGraph::TGraph(const Clutter& clutter, int robot, const ObjectSet& removed,
   if (disc) return;
   for (std::size_t u = 0; u < n; ++u) {
     if (isolated(nodes_[u])) continue;
-    for (std::size_t v = 1; v < n; ++v)
-      if (v != u && nodes_[v].kind == NodeKind::object && !isolated(nodes_[v]) &&
-          clutter.pick_free(nodes_[u].position, nodes_[u].object, nodes_[v].object, removed))
-        edges_[u * n + v] |= kPick;
+    for (std::size_t v = 1; v < n; ++v) {
+      if (v == u || nodes_[v].kind != NodeKind::object || isolated(nodes_[v])) continue;
+      if (u == 0) {
+        const auto e = clutter.entry_to_pick(robot, nodes_[v].object, removed);
+        if (!e) continue;
+        pick_entry_[v] = *e;
+      } else if (!clutter.pick_free(nodes_[u].position, nodes_[u].object, nodes_[v].object, removed)) {
+        continue;
+      }
+      edges_[u * n + v] |= kPick;
+    }
   }
 }
 
@@ -241,7 +312,9 @@ std::optional<Plan> TGraph::plan(int target) const {
       if (done[v] || !enters(u, v)) continue;
       Label cand;
       cand.count = label[u].count + (nodes_[v].kind == NodeKind::object ? 1 : 0);
-      cand.length = label[u].length + distance(nodes_[u].position, nodes_[v].position);
+      // From the robot node, the edge starts at its entry point (a pick's, unless v is free).
+      const Vec2 from = u == 0 ? entry(static_cast<int>(v), nodes_[v].kind == NodeKind::object) : nodes_[u].position;
+      cand.length = label[u].length + distance(from, nodes_[v].position);
       cand.sequence = label[u].sequence;
       cand.sequence.push_back(nodes_[v].object);
       if (cand < label[v]) label[v] = std::move(cand);

@@ -12,6 +12,11 @@
 //   squared_distance(segment(c_a, s), c_k) < (r_k + h + m)^2, or by the
 //   fingers, |c_k - c_b|^2 < (r_b + r_k + t_f + c)^2 and (c_k - c_b).d < 0;
 //   a pass into a free or robot node by the corridor all the way to c_b.
+//   Optional (TGraphParams palm_half_width p, wrist_length w; off when 0):
+//   the palm's stretch, segment(c_b - kPalmFar u, c_b - kPalmNear u) with
+//   u = d/|d|, blocked closer than r_k + p + m; and when |d| < w the corridor
+//   continued straight back, segment(c_b - w u, c_a), with the corridor's
+//   threshold.  Their end points are computed in IEEE double in one order too.
 //
 // Exactness of the hand rule: s is computed in IEEE double in one fixed order
 // (standoff_point; no FMA contraction, -ffp-contract=off, and sqrt is
@@ -31,6 +36,12 @@
 #include "core/scene.hpp"
 
 namespace duet {
+
+/// Where the Panda's hand body lies behind the tool centre point along the
+/// approach (m): from the hand's base (kTcpZ behind it) to the front of its
+/// body capsule (0.08 m in front of the base; docs/panda.md).
+inline constexpr double kPalmFar = 0.1034;
+inline constexpr double kPalmNear = 0.1034 - 0.08;
 
 /// The exact blocking predicate: squared_distance(segment ab, c) < threshold2.
 /// A double filter answers clear cases; CGAL's exact predicate the rest.
@@ -58,6 +69,14 @@ class Clutter {
   int target() const { return target_; }
   Vec2 centre(int object) const { return centres_[static_cast<std::size_t>(object)]; }
   Vec2 robot_node(int robot) const { return robot_nodes_[robot]; }
+  /// Where the hand may enter for robot `robot` (the scene's access model):
+  /// the robot node alone, or its band's entry points (in band order).
+  const std::vector<Vec2>& entries(int robot) const { return entries_[robot]; }
+  /// The first entry point of the robot's (straightest in front of `toward`)
+  /// from which the pick of present object b is free, or the pass into
+  /// position b (b_object its object, -1 for none); nullopt if none is.
+  std::optional<Vec2> entry_to_pick(int robot, int b_object, const ObjectSet& removed) const;
+  std::optional<Vec2> entry_to_pass(int robot, Vec2 b, int b_object, const ObjectSet& removed) const;
   int robot_count() const { return robot_nodes_.size(); }
 
   /// Whether the edge from position a into present object b is free as a pick
@@ -86,8 +105,10 @@ class Clutter {
   TGraphParams params_;
   std::vector<Vec2> centres_;
   std::vector<double> radii_;
+  std::vector<double> heights_;
   std::vector<double> threshold2_;
   PerRobot<Vec2> robot_nodes_;
+  PerRobot<std::vector<Vec2>> entries_;
   int target_ = 0;
 };
 
@@ -142,9 +163,12 @@ class TGraph {
   std::size_t index(int u, int v) const {
     return static_cast<std::size_t>(u) * nodes_.size() + static_cast<std::size_t>(v);
   }
+  // Where an edge from or to the robot node (node 0) starts: its entry point.
+  Vec2 entry(int v, bool pick) const { return (pick ? pick_entry_ : pass_entry_)[static_cast<std::size_t>(v)]; }
   int robot_;
   std::vector<TGraphNode> nodes_;
   std::vector<char> edges_;  // kPick | kPass per ordered pair (u, v)
+  std::vector<Vec2> pick_entry_, pass_entry_;  // per node v: the entry point of 0 -> v
 };
 
 /// O_R^i for robot i in the given state (builds its T-graph).

@@ -254,6 +254,44 @@ TEST(JsonIo, GraspGridIsOptionalRoundTripsAndPhysical) {
   expect_scene_error(missing, "/grasps", "missing key \"depth_step\"");
 }
 
+// The access model and the hand rule's optional zones: optional, round-trip, checked.
+TEST(JsonIo, AccessBandsAndHandZonesAreOptionalAndChecked) {
+  json scene = physical_scene_json();
+  EXPECT_FALSE(scene_from_json(JsonCursor(scene, "s.json")).access);
+  scene["access"] = {{"model", "band"}, {"step", 0.01}, {"bands", {{-0.55, 0.15}, {-0.15, 0.55}}}};
+  const Scene s = scene_from_json(JsonCursor(scene, "s.json"));
+  ASSERT_TRUE(s.access);
+  EXPECT_EQ(s.access->bands[1], std::make_pair(-0.15, 0.55));
+  EXPECT_EQ(scene_from_json(JsonCursor(scene_to_json(s), "t.json")), s);
+  json b = scene;
+  b["access"]["model"] = "cone";
+  expect_scene_error(b, "/access/model", "unknown access model");
+  b = scene;
+  b["access"]["bands"] = {{-0.55, 0.15}};
+  expect_scene_error(b, "/access/bands", "one band per robot");
+  b = scene;
+  b["access"]["bands"][0] = {-0.9, 0.1};
+  expect_scene_error(b, "/access/bands/0", "within the shelf's opening");
+  b = scene;
+  b["access"]["bands"][0] = {0.2, 0.1};
+  expect_scene_error(b, "/access/bands/0/1", "not be below lo");
+  // The hand rule's optional keys: written only when set, refused with the disc rule.
+  json hand = physical_scene_json();
+  hand["tgraph"] = {{"rule", "hand"}, {"hand_half_width", 0.055}, {"standoff", 0.05}, {"finger_thickness", 0.02},
+                    {"finger_clearance", 0.005}, {"margin", 0.005}};
+  EXPECT_FALSE(scene_to_json(scene_from_json(JsonCursor(hand, "s.json")))["tgraph"].contains("palm_half_width"));
+  hand["tgraph"]["palm_half_width"] = 0.092;
+  hand["tgraph"]["wrist_length"] = 0.3;
+  const Scene h = scene_from_json(JsonCursor(hand, "s.json"));
+  EXPECT_EQ(h.tgraph.palm_half_width, 0.092);
+  EXPECT_EQ(scene_from_json(JsonCursor(scene_to_json(h), "t.json")), h);
+  hand["tgraph"]["wrist_length"] = 3.0;
+  expect_scene_error(hand, "/tgraph/wrist_length", "at most 1");
+  json disc = physical_scene_json();
+  disc["tgraph"]["palm_half_width"] = 0.09;
+  if (disc["tgraph"].value("rule", "disc") == "disc") expect_scene_error(disc, "/tgraph/palm_half_width", "rule \"hand\"");
+}
+
 // Case 3: grasp below every object's top and the ceiling; standby under the ceiling.
 TEST(JsonIo, GraspAndStandbyHeightsMustBePhysical) {
   json doc = physical_file();

@@ -682,5 +682,73 @@ TEST(TGraphJson, BadKeysAreInputErrors) {
   j["tgraph"].erase("rule");
   expect_scene_error(j, "/scene/tgraph", "missing key \"gripper_radius\"");
 }
+
+// The hand rule's optional zones (TGraphParams palm_half_width, wrist_length,
+// palm_height_clearance) and the band access model: each off by default,
+// and when on, each blocks what it says and nothing else.
+TEST(TGraphHand, PalmZoneBlocksANeighbourBesideTheHandBody) {
+  // Robot 1's node (-0.3, -0.05), straight approach along +y.  A neighbour
+  // 0.06 m behind the target's centre and 0.10 m to its side: clear of the
+  // corridor (r_k + h + m = 0.09 from the approach line only up to the
+  // stand-off) and of the fingers, inside the palm's stretch at 0.092 m.
+  const Instance inst = make_instance({{0, -0.3, 0.30, 0.03, 0.15}, {0, -0.2, 0.24, 0.03, 0.15}}, 0);
+  Scene palm = hand_scene();
+  EXPECT_TRUE(Clutter(inst, palm).can_access(1, 0, {}, {}));
+  palm.tgraph.palm_half_width = 0.092;
+  EXPECT_FALSE(Clutter(inst, palm).can_access(1, 0, {}, {}));
+  // A neighbour the hand passes over when it grasps the target high.
+  palm.tgraph.palm_height_clearance = 0.057;
+  Instance low = inst;
+  low.objects[1].h = 0.09;  // below 0.15 - 0.057
+  EXPECT_TRUE(Clutter(low, palm).can_access(1, 0, {}, {}));
+  EXPECT_FALSE(Clutter(inst, palm).can_access(1, 0, {}, {}));
+}
+
+TEST(TGraphHand, WristLengthKeepsTheCorridorStraightPastAShortEdge) {
+  // The target at (-0.3, 0.30) approached from the freed location of object
+  // 1 at (-0.3, 0.20), 0.10 m before it; object 2 at (-0.28, 0.05) lies on
+  // the straight line back, between the robot node and object 1's location
+  // but off the bent path the T-graph could take... here on the straight one:
+  // with the wrist corridor the pick from object 1's location is blocked.
+  const Instance inst =
+      make_instance({{0, -0.3, 0.30, 0.03, 0.15}, {0, -0.3, 0.20, 0.03, 0.15}, {0, -0.27, 0.06, 0.03, 0.15}}, 0);
+  Scene wrist = hand_scene();
+  ObjectSet removed;
+  removed.insert(1);
+  const Vec2 freed{-0.3, 0.20};
+  EXPECT_TRUE(Clutter(inst, wrist).pick_free(freed, 1, 0, removed));
+  wrist.tgraph.wrist_length = 0.30;
+  EXPECT_FALSE(Clutter(inst, wrist).pick_free(freed, 1, 0, removed));
+  wrist.tgraph.wrist_length = 0.12;  // ends before object 2
+  EXPECT_TRUE(Clutter(inst, wrist).pick_free(freed, 1, 0, removed));
+}
+
+TEST(TGraphHand, BandEntersStraightInFrontOfTheObject) {
+  // A blocker in front of robot 1's node hides the target from the node; with
+  // a band the hand enters straight in front of the target, where it is free.
+  const Instance inst = make_instance({{0, 0.1, 0.30, 0.03, 0.15}, {0, -0.2, 0.10, 0.03, 0.15}}, 0);
+  Scene band = hand_scene();
+  const Clutter point(inst, band);
+  ASSERT_EQ(point.entries(1).size(), 1u);
+  EXPECT_FALSE(point.approach_from(1, 0, {}, {}));  // the blocker stands on the line from the node
+  band.access = AccessModel{{{-0.55, 0.15}, {-0.15, 0.55}}, 0.01};
+  const Clutter banded(inst, band);
+  EXPECT_EQ(banded.entries(1).size(), 71u);
+  EXPECT_DOUBLE_EQ(banded.entries(1).back().x, 0.15);
+  const auto from = banded.approach_from(1, 0, {}, {});
+  ASSERT_TRUE(from);
+  EXPECT_NEAR(from->x, 0.1, 1e-12);  // the straightest entry
+  EXPECT_EQ(from->y, band.robot(1).node.y);
+  // Blocked straight in front: the nearest free entry to the side.
+  const Instance blocked = make_instance({{0, 0.1, 0.30, 0.03, 0.15}, {0, 0.1, 0.12, 0.03, 0.15}}, 0);
+  const auto side = Clutter(blocked, band).approach_from(1, 0, {}, {});
+  ASSERT_TRUE(side);
+  EXPECT_GT(std::abs(side->x - 0.1), 0.05);
+  // Outside the band: no entry reaches it without a pass.
+  const Instance far = make_instance({{0, 0.45, 0.05, 0.03, 0.15}}, 0);
+  const auto edge = Clutter(far, band).approach_from(1, 0, {}, {});
+  ASSERT_TRUE(edge);
+  EXPECT_DOUBLE_EQ(edge->x, 0.15);  // the band's end
+}
 }  // namespace
 }  // namespace duet
