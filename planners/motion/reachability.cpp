@@ -31,7 +31,12 @@ bool grasp_reachable(const Scene& scene, const IkSolver& ik, int robot, Vec2 p) 
   const CollisionWorld world(scene, empty_shelf());
   const Object probe{0, p.x, p.y, 0.03, 0.1};
   const auto check = [&](const JointVector& q) { return world.valid(arms_with(scene, robot, q)); };
-  for (const Eigen::Isometry3d& pose : grasp_poses(grasp_candidates(scene, probe, scene.robot(robot).node)))
+  // The five-yaw set whatever the scene's grasp grid: the grid is the sampler's
+  // workspace, which should not move with the pick's grasp model (docs/decisions.md,
+  // "Grasps sampled at a stated resolution").
+  Scene five = scene;
+  five.grasps.reset();
+  for (const Eigen::Isometry3d& pose : grasp_poses(grasp_candidates(five, probe, scene.robot(robot).node)))
     if (ik.solve(robot, pose, scene.robot(robot).standby, check)) return true;
   return false;
 }

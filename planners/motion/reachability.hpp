@@ -17,7 +17,8 @@ namespace duet {
 class CollisionWorld;
 
 /// Whether robot `robot` has a collision-free horizontal grasp at floor point p
-/// (approach from its robot node, the scene's yaw perturbations), other arms
+/// (approach from its robot node, the five-yaw set of grasp_candidates whatever
+/// the scene's grasp grid), other arms
 /// at their standby configurations, nothing in the shelf.
 bool grasp_reachable(const Scene& scene, const IkSolver& ik, int robot, Vec2 p);
 
