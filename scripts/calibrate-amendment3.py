@@ -12,16 +12,19 @@ The criterion is the README's, fixed before the sweep; this script only applies 
 
 import argparse
 import glob
+import importlib.util
 import json
 import os
 import sys
 
-PAPER_RELOCATED = {12: 2.40, 16: 3.30, 20: 4.00}          # Table I, SEARCH
-PAPER_RANDOM_SWITCHING = {12: 41.1, 16: 39.5, 20: 33.1}   # Table I, RANDOM (%)
-MAX_INFEASIBLE = 0.10
-SUCCESS = 93.0
-TIE_POINTS = 3.0
-TIE = 0.005
+# The targets and the infeasible bound of the earlier stages, from their script.
+_spec = importlib.util.spec_from_file_location("calibrate_preset", os.path.join(os.path.dirname(__file__), "calibrate-preset.py"))
+_preset = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(_preset)
+PAPER_RELOCATED, PAPER_RANDOM_SWITCHING = _preset.PAPER_RELOCATED, _preset.PAPER_RANDOM_SWITCHING
+MAX_INFEASIBLE, TIE = _preset.MAX_INFEASIBLE, _preset.TIE
+SUCCESS = 93.0      # the paper's least success rate (Table I)
+TIE_POINTS = 3.0    # about one standard error of a 300-run success rate
 SIZES = (12, 16, 20)
 
 
