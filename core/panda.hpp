@@ -101,7 +101,7 @@ std::array<Transform<T>, 11> link_frames(const T* q) {
   return f;
 }
 
-/// The same frames in the world, for the collision checks (issue 14): the
+/// The same frames in the world, for the collision checks (the fast check, docs/performance.md): the
 /// chain starts at the base and uses that every Panda twist alpha is 0 or
 /// +-pi/2 (a column permutation, not a product with cos(pi/2) ~ 6e-17).
 /// Equal to base * link_frames(q) up to rounding (~1e-16 m); doubles only.

@@ -148,7 +148,7 @@ Scene paper_v1_scene() {
   return s;
 }
 
-// Three Pandas in front of a wider shelf (1.5 m), 0.45 m apart (issue 10):
+// Three Pandas in front of a wider shelf (1.5 m), 0.45 m apart (DESIGN §3):
 // not the paper's, a scene for M = 3 (at 0.35 m apart a standing neighbour's
 // elbow blocked every place of an outer arm).  The outer robots place beside
 // the shelf on their own side, 0.4-0.6 m from their base as in the paper

@@ -1,5 +1,5 @@
 // Sine and cosine of one angle together, for the collision checks' forward
-// kinematics (issue 14), where libm's sincos was a sixth of a check.
+// kinematics (docs/performance.md), where libm's sincos was a sixth of a check.
 //
 // Written here rather than taken from libm because the checks need less than
 // libm gives and pay for it: joint angles are a few radians, so a two-part

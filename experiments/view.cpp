@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <set>
+#include <utility>
 
 #include "core/json_io.hpp"
 #include "core/panda.hpp"
@@ -230,6 +231,71 @@ json view_data(const json& trajectory, const std::string& file) {
           {"tgraph", tgraph_data(scene, instance)}};
 }
 
+const ReplanEntry& failed_pick_entry(const RunRecord& record, int index, const std::string& file,
+                                     const std::string& pointer) {
+  const auto n = static_cast<int>(record.replan_log.size());
+  if (n == 0)
+    throw InputError(file, pointer + "/replan_log",
+                     "is empty: the run of " + record.method + " on " + record.instance + " has no replan to show");
+  if (index < 0 || index >= n)
+    throw InputError(file, pointer + "/replan_log",
+                     "has no entry " + std::to_string(index) + " (--replan takes 0 to " + std::to_string(n - 1) + ")");
+  const ReplanEntry& e = record.replan_log[static_cast<std::size_t>(index)];
+  if (!e.nearest) {
+    std::string why = "cause \"" + std::string(replan_cause_name(e.cause)) + "\"";
+    if (e.cause == ReplanCause::collision) why += ", from a build that did not record it";
+    throw InputError(file, pointer + "/replan_log/" + std::to_string(index),
+                     "has no nearest colliding solution (" + why + ")");
+  }
+  return e;
+}
+
+json failed_pick_data(json data, const ReplanEntry& e, int index, const std::string& file, const std::string& pointer) {
+  if (!e.nearest) throw InputError(file, pointer, "has no nearest colliding solution");
+  const auto robots = static_cast<int>(data.at("scene").at("robots").size());
+  if (e.robot < 1 || e.robot > robots)
+    throw InputError(file, pointer + "/robot",
+                     "is " + std::to_string(e.robot) + ", but the scene has " + std::to_string(robots) + " robots");
+  if (e.object < 0 || e.object >= static_cast<int>(data.at("objects").size()))
+    throw InputError(file, pointer + "/object", "is not an object of the instance");
+  // The scene when the step was planned: after the steps executed before it.
+  json& steps = data.at("steps");
+  if (e.step < 0 || static_cast<std::size_t>(e.step) > steps.size())
+    throw InputError(file, pointer + "/step",
+                     "is " + std::to_string(e.step) + ", but the re-run executed " + std::to_string(steps.size()) +
+                         " steps (it differs from the record)");
+  steps.erase(steps.begin() + e.step, steps.end());
+  // The atlas, most solutions first (ties by name), and the nearest contact split into PIECE / WHAT.
+  std::vector<std::pair<std::string, int>> atlas(e.contacts.begin(), e.contacts.end());
+  std::stable_sort(atlas.begin(), atlas.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
+  json top = json::array();
+  int colliding = 0;
+  for (const auto& [what, n] : atlas) colliding += n;
+  for (std::size_t i = 0; i < atlas.size() && i < 5; ++i) top.push_back({atlas[i].first, atlas[i].second});
+  const std::string& contact = e.nearest_contact;
+  const std::size_t cut = contact.find(" / ");
+  const std::string piece = cut == std::string::npos ? "" : contact.substr(0, cut);
+  const std::string touches = cut == std::string::npos ? "" : contact.substr(cut + 3);
+  const std::string caption = "robot " + std::to_string(e.robot) + " cannot pick object " + std::to_string(e.object) +
+                              " (step " + std::to_string(e.step) + "): " + std::to_string(e.solutions) + " IK solution" +
+                              (e.solutions == 1 ? ", colliding" : "s, all colliding") + "; the nearest touches: " +
+                              (contact.empty() ? "(not recorded)" : contact);
+  data["failure"] = {{"replan", index},
+                     {"step", e.step},
+                     {"robot", e.robot},
+                     {"object", e.object},
+                     {"cause", replan_cause_name(e.cause)},
+                     {"solutions", e.solutions},
+                     {"colliding", colliding},
+                     {"contact_kinds", atlas.size()},
+                     {"contacts", top},
+                     {"nearest", {{"q", *e.nearest}, {"contact", contact}}},
+                     {"piece", piece},
+                     {"touches", touches},
+                     {"caption", caption}};
+  return data;
+}
+
 std::string render_view_page(const json& data) {
   // '<' appears in JSON only inside strings, where \u003c means the same: no
   // "</script>" or "<!--" can end the data block early.
@@ -243,7 +309,9 @@ std::string render_view_page(const json& data) {
     else safe += ch;
   }
   const json& run = data.at("run");
-  const std::string title = "duet view: " + run.at("method").get<std::string>() + " on " + run.at("instance").get<std::string>();
+  std::string title = "duet view: " + run.at("method").get<std::string>() + " on " + run.at("instance").get<std::string>();
+  if (data.contains("failure"))
+    title += ", replan " + std::to_string(data["failure"].at("replan").get<int>()) + " (a failed pick)";
   const std::string escaped = html_escape(title);
   return fill(view_assets::page_html(), {{"TITLE", escaped},
                                          {"CSS", view_assets::viewer_css()},
@@ -254,7 +322,8 @@ std::string render_view_page(const json& data) {
 }
 
 json rerun_trajectory(const std::string& instances, const std::string& results, const std::string& instance,
-                      const std::string& method, std::string* difference) {
+                      const std::string& method, std::string* difference,
+                      const std::function<void(const ResultsLine&)>& check) {
   const InstanceSet set = load_instances(instances);
   const ResultsFile file = read_results_file(results);
   if (!file.header) throw InputError(results, "", "has no header (a sweep killed before it wrote one)");
@@ -277,6 +346,7 @@ json rerun_trajectory(const std::string& instances, const std::string& results, 
   });
   if (stored == file.runs.end())
     throw InputError(results, "", "has no run of " + method + " on " + instance + " (an unfinished sweep?)");
+  if (check) check(*stored);
 
   // The run's options as its header records them.
   SweepOptions options;
@@ -311,17 +381,27 @@ std::string write_view_page(const ViewOptions& options) {
   std::string note;
   json trajectory;
   std::string source = options.trajectory;
+  std::optional<ReplanEntry> failed;  // --replan: the stored entry, and its pointer
+  std::string failed_at;
   if (!options.trajectory.empty()) {
     trajectory = read_json_file(options.trajectory, FileKind::trajectory);
   } else {
     std::string difference;
-    trajectory = rerun_trajectory(options.instances, options.results, options.instance, options.method, &difference);
+    const auto check = [&](const ResultsLine& stored) {
+      if (!options.replan) return;
+      const std::string record = "/line/" + std::to_string(stored.line);
+      failed = failed_pick_entry(stored.record, *options.replan, options.results, record);
+      failed_at = record + "/replan_log/" + std::to_string(*options.replan);
+    };
+    trajectory =
+        rerun_trajectory(options.instances, options.results, options.instance, options.method, &difference, check);
     source = options.results;
     if (!difference.empty())
       note = "the re-run differs from its record in " + options.results + " at " + difference +
              "; the page shows the re-run";
   }
-  const json data = view_data(trajectory, source);
+  json data = view_data(trajectory, source);
+  if (failed) data = failed_pick_data(std::move(data), *failed, *options.replan, options.results, failed_at);
   write_file_atomic(options.out, render_view_page(data));
   return note;
 }

@@ -30,7 +30,7 @@ using Clock = std::chrono::steady_clock;
 // (CollisionWorld::contact); the answers, and so the paths, are the same.
 // A whole run's `fast` = 0 also times paths with Ceres as it was (automatic
 // differentiation, dense QR: use_reference_timing), whose durations agree with
-// the current solver's to rounding (issue 14, item 5; docs/decisions.md).
+// the current solver's to rounding (docs/decisions.md).
 struct CheckerChoice {
   explicit CheckerChoice(benchmark::State& state, int arg, bool timing = false) : timing_(timing) {
     CollisionWorld::use_reference_checks(state.range(arg) == 0);

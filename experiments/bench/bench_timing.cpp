@@ -2,7 +2,7 @@
 // 14-DOF paths of 5, 10 and 20 waypoints (target: <= 1 ms for 10 waypoints
 // at 7 DOF), with the ratios of the result to the stop-and-go baseline and
 // to the velocity-only lower bound as counters (mean, and the worst).
-// `analytic:0` is the solver as it was before issue 14 (automatic
+// `analytic:0` is the solver as it was before the analytic cost (automatic
 // differentiation, dense QR); `analytic:1` the analytic Jacobian and the
 // normal equations the pipeline uses.
 #include <benchmark/benchmark.h>

@@ -7,12 +7,19 @@
 // carried objects with the hand that holds them, and offers a timeline on the
 // makespan's time axis.  window.duetView exposes what it computes, so that a
 // browser test can compare it with the C++ model (tests/browser).
+//
+// A failed pick (duet view --replan, data.failure): the steps are those
+// executed before the replan's step, and the page holds still at their end,
+// with the failing robot's arm at its nearest colliding IK solution, the
+// piece of the arm named first in its contact in red and what it touches in
+// magenta, and the replan's caption and its most frequent contacts in the panel.
 (function () {
   'use strict';
   const data = JSON.parse(document.getElementById('duet-data').textContent);
   const P = data.panda;
   const M = data.scene.robots.length;
   const J = P.dh.length; // 7 joints per arm
+  const failure = data.failure || null;
 
   // ---- rigid transforms {R: row-major 3x3, p: 3}, in double precision ----
   const ident = () => ({ R: [1, 0, 0, 0, 1, 0, 0, 0, 1], p: [0, 0, 0] });
@@ -101,6 +108,12 @@
     for (let r = 0; r < M; ++r) qs.push(row.slice(1 + J * r, 1 + J * (r + 1)));
     return qs;
   }
+  // What the page draws at t: on a failure page, the failing arm at its nearest colliding solution.
+  function drawn(t) {
+    const qs = configurations(t);
+    if (failure) qs[failure.robot - 1] = failure.nearest.q.slice();
+    return qs;
+  }
 
   // ---- objects: in the shelf, carried (from the first step that starts with
   // it in a hand to the last), then where the hand released it ----
@@ -185,15 +198,16 @@
 
   // The shelf: floor, ceiling, side and back walls around the interior (as planners/motion/collision_world.cpp).
   const shelfGroup = new THREE.Group();
+  const slabNames = ['floor', 'ceiling', 'left wall', 'right wall', 'back wall']; // the failure atlas's words, in this order
+  const slabs = [];
   {
     const s = data.scene.shelf, t = s.wall, half = s.width / 2;
-    const slabs = [
+    slabs.push(
       [[0, s.depth / 2 + t / 2, -t / 2], [s.width + 2 * t, s.depth + t, t]],
       [[0, s.depth / 2 + t / 2, s.height + t / 2], [s.width + 2 * t, s.depth + t, t]],
       [[-half - t / 2, s.depth / 2 + t / 2, s.height / 2], [t, s.depth + t, s.height]],
       [[half + t / 2, s.depth / 2 + t / 2, s.height / 2], [t, s.depth + t, s.height]],
-      [[0, s.depth + t / 2, s.height / 2], [s.width, t, s.height]],
-    ];
+      [[0, s.depth + t / 2, s.height / 2], [s.width, t, s.height]]);
     slabs.forEach(([c, size], i) => {
       const mesh = box(c, size, material(0xb8a27a, { opacity: i === 0 ? 0.55 : 0.16, flat: 0xdddddd }));
       mesh.renderOrder = 2;
@@ -207,10 +221,12 @@
   }
   scene.add(shelfGroup);
   // The tables under the place slots, and the slots.
-  for (const table of data.scene.tables) {
+  const tableMeshes = data.scene.tables.map((table) => {
     const c = [0, 1, 2].map((i) => (table.lo[i] + table.hi[i]) / 2), size = [0, 1, 2].map((i) => table.hi[i] - table.lo[i]);
-    scene.add(box(c, size, material(0xd9cdb8, { flat: 0xcccccc })));
-  }
+    const mesh = box(c, size, material(0xd9cdb8, { flat: 0xcccccc }));
+    scene.add(mesh);
+    return mesh;
+  });
   data.scene.robots.forEach((r) => {
     r.place_slots.forEach((slot) => {
       const ring = new THREE.Mesh(new THREE.RingBufferGeometry(0.028, 0.036, 32), new THREE.MeshBasicMaterial({ color: flat ? 0xaaaaaa : robotColour(r.id), transparent: !flat, opacity: 0.6 }));
@@ -256,7 +272,11 @@
     const mesh = new THREE.Mesh(geometry, material(colour, { flat: 0x999999, emissive: target ? 0x553c00 : 0 }));
     mesh.matrixAutoUpdate = false;
     scene.add(mesh);
-    if (rel || target) {
+    if (failure && o.id === failure.object) {
+      const tag = label('#' + o.id + (target ? ' T' : ''), '#b00000'); // the object whose pick failed, by its id
+      labels.add(tag);
+      mesh.userData.tag = tag;
+    } else if (rel || target) {
       const tag = label(target ? (rel ? rel.n + ' T' : 'T') : String(rel.n), rel ? css(robotColour(rel.robot)) : '#a07800');
       labels.add(tag);
       mesh.userData.tag = tag;
@@ -265,8 +285,13 @@
   });
   if (!flat) scene.add(labels);
 
-  // Arms from their collision geometry: capsules (a segment swept by a radius) and the finger boxes.
-  const arms = data.scene.robots.map((r) => {
+  // Arms from their collision geometry: capsules (a segment swept by a radius) and the finger boxes,
+  // each mesh under the failure atlas's name of its piece ("link 0".."link 7", "hand", "finger").
+  const pieceName = (link) => (link <= J ? 'link ' + link : 'hand');
+  const pieces = data.scene.robots.map(() => ({}));
+  function addPiece(robot, name, mesh) { (pieces[robot - 1][name] = pieces[robot - 1][name] || []).push(mesh); }
+  // `ghost`: translucent, for the failing arm where it was (failure pages).
+  function buildArm(r, ghost) {
     const links = [];
     const group = new THREE.Group();
     for (let i = 0; i < J + 4; ++i) {
@@ -275,26 +300,32 @@
       group.add(link);
       links.push(link);
     }
-    const mat = material(robotColour(r.id), { flat: flatRobot[(r.id - 1) % flatRobot.length] });
-    const dark = material(0x3a3f47, { flat: flatRobot[(r.id - 1) % flatRobot.length] });
+    const failing = failure && failure.robot === r.id && !flat && !ghost; // grey, so that the red piece stands out
+    const mat = material(failing ? 0xb9bec6 : robotColour(r.id), { flat: flatRobot[(r.id - 1) % flatRobot.length], opacity: ghost ? 0.25 : 0 });
+    const dark = material(failing ? 0x6d737c : 0x3a3f47, { flat: flatRobot[(r.id - 1) % flatRobot.length], opacity: ghost ? 0.25 : 0 });
+    const add = (name, mesh) => { if (!ghost) addPiece(r.id, name, mesh); return mesh; };
     for (const c of P.capsules) {
       const a = new THREE.Vector3(...c.a), b = new THREE.Vector3(...c.b), axis = b.clone().sub(a), length = axis.length();
       const piece = new THREE.Group();
-      const body = new THREE.Mesh(new THREE.CylinderBufferGeometry(c.radius, c.radius, length, 24, 1, true), c.link >= J + 2 ? dark : mat);
+      const body = add(pieceName(c.link), new THREE.Mesh(new THREE.CylinderBufferGeometry(c.radius, c.radius, length, 24, 1, true), c.link >= J + 2 ? dark : mat));
       body.position.copy(a.clone().add(b).multiplyScalar(0.5));
       if (length > 0) body.quaternion.setFromUnitVectors(new THREE.Vector3(0, 1, 0), axis.clone().normalize());
       piece.add(body);
       for (const end of [a, b]) {
-        const cap = new THREE.Mesh(new THREE.SphereBufferGeometry(c.radius, 20, 14), c.link >= J + 2 ? dark : mat);
+        const cap = add(pieceName(c.link), new THREE.Mesh(new THREE.SphereBufferGeometry(c.radius, 20, 14), c.link >= J + 2 ? dark : mat));
         cap.position.copy(end);
         piece.add(cap);
       }
       links[c.link].add(piece);
     }
-    for (const f of P.fingers) links[f.link].add(box(f.centre, f.size, dark));
+    for (const f of P.fingers) links[f.link].add(add('finger', box(f.centre, f.size, dark)));
     scene.add(group);
+    links.group = group;
     return links;
-  });
+  }
+  const arms = data.scene.robots.map((r) => buildArm(r, false));
+  const ghost = failure ? buildArm(data.scene.robots[failure.robot - 1], true) : null; // the failing arm where it was
+  if (ghost) ghost.group.visible = false;
 
   // Overlays: each robot's T-graph in the initial state and its plan O_R^i (paper §IV-A).
   const overlays = {};
@@ -333,20 +364,74 @@
     overlays['plan' + g.robot] = plan;
   }
 
+  // ---- a failed pick: the piece of the arm in red, what it touches in magenta ----
+  const highlight = { piece: 0, touches: 0, kind: '' }; // meshes highlighted and what was touched, for the probe
+  const notes = [];
+  if (failure) {
+    const red = material(0xe5122a, { flat: 0xff8000, emissive: 0x5a0000 });
+    const magenta = material(0xe01bd0, { flat: 0x008080, emissive: 0x4a0044 });
+    const paint = (meshes, mat) => { meshes.forEach((m) => { m.material = mat; }); return meshes.length; };
+    const armMeshes = (robot) => [].concat(...Object.values(pieces[robot - 1] || {}));
+    const R = failure.robot, own = pieces[R - 1], p = failure.piece, w = failure.touches;
+    const frameOf = (name) => (name === 'hand' ? J + 2 : name === 'finger' ? J + 3 : Number(name.slice(5)));
+    let at = null; // where the piece is: its frame's origin, for the nearest table
+    const other = /^robot (\d+)$/.exec(p); // between two other arms: "robot 2 / robot 3"
+    if (own[p]) {
+      highlight.piece = paint(own[p], red);
+      at = worldFrames(R, failure.nearest.q)[frameOf(p)].p;
+    } else if (other && Number(other[1]) <= M) {
+      highlight.piece = paint(armMeshes(Number(other[1])), red);
+    }
+    const slab = /^(front edge of the )?(.*)$/.exec(w), part = slabNames.indexOf(slab[2]);
+    const thing = /^(object|robot) (\d+)$/.exec(w);
+    if (part >= 0) {
+      // The slab, translucent; or its front edge, the strip within the wall's thickness of the opening (y = 0), opaque.
+      highlight.kind = 'shelf';
+      const [c, size] = slabs[part], t = data.scene.shelf.wall, lo = c[1] - size[1] / 2, hi = Math.min(c[1] + size[1] / 2, t);
+      const grow = (v) => v.map((x) => x + 0.003);
+      if (slab[1] && hi > lo) scene.add(box([c[0], (lo + hi) / 2, c[2]], grow([size[0], hi - lo, size[2]]), magenta));
+      else scene.add(box(c, grow(size), material(0xe01bd0, { flat: 0x008080, opacity: 0.45 })));
+      highlight.touches = 1;
+    } else if (w === 'table' && tableMeshes.length) {
+      highlight.kind = 'table';
+      let best = data.scene.tables.findIndex((x) => x.robot === R);
+      if (at) {
+        const gap = (x) => Math.hypot(...[0, 1, 2].map((i) => Math.max(x.lo[i] - at[i], 0, at[i] - x.hi[i])));
+        data.scene.tables.forEach((x, i) => { if (best < 0 || gap(x) < gap(data.scene.tables[best])) best = i; });
+      }
+      highlight.touches = paint([tableMeshes[Math.max(best, 0)]], magenta);
+    } else if (thing && thing[1] === 'object' && objectMeshes[Number(thing[2])]) {
+      highlight.kind = 'object';
+      highlight.touches = paint([objectMeshes[Number(thing[2])]], magenta);
+    } else if (thing && thing[1] === 'robot' && Number(thing[2]) <= M) {
+      highlight.kind = 'robot';
+      highlight.touches = paint(armMeshes(Number(thing[2])), magenta);
+      notes.push('The other arms are drawn where they were when the step began; in a step shared with another arm, the pick ' +
+        'was checked against an arm that moves first at that arm\'s goal.');
+    } else if (own[w]) {
+      highlight.kind = 'self';
+      highlight.touches = paint(own[w], magenta);
+    }
+    if (!highlight.piece || !highlight.touches) notes.push('Not drawn highlighted: ' + (!highlight.piece ? '"' + p + '"' : '') +
+      (!highlight.piece && !highlight.touches ? ' and ' : '') + (!highlight.touches ? '"' + w + '"' : '') + '.');
+  }
+
   // ---- posing everything at time t ----
   const scratch = new THREE.Matrix4();
   let now = 0;
+  function poseArm(links, robot, q) {
+    const f = worldFrames(robot, q);
+    // link0..7 and the hand; the flange carries no geometry; the TCP neither.
+    for (let i = 0; i < links.length; ++i) toMatrix(f[i], links[i].matrix);
+    links.forEach((l) => l.matrixWorldNeedsUpdate = true);
+  }
   function pose(t) {
-    now = Math.max(0, Math.min(total, t));
-    const qs = configurations(now);
-    arms.forEach((links, r) => {
-      const f = worldFrames(r + 1, qs[r]);
-      // link0..7 and the hand; the flange carries no geometry; the TCP neither.
-      for (let i = 0; i < links.length; ++i) toMatrix(f[i], links[i].matrix);
-      links.forEach((l) => l.matrixWorldNeedsUpdate = true);
-    });
+    now = failure ? total : Math.max(0, Math.min(total, t)); // a failed pick holds still at its moment
+    const qs = drawn(now);
+    arms.forEach((links, r) => poseArm(links, r + 1, qs[r]));
+    if (ghost) poseArm(ghost, failure.robot, configurations(now)[failure.robot - 1]);
     objectMeshes.forEach((mesh, o) => {
-      toMatrix(objectPose(o, now, qs), mesh.matrix);
+      toMatrix(objectPose(o, now, failure ? configurations(now) : qs), mesh.matrix);
       mesh.matrixWorldNeedsUpdate = true;
       const tag = mesh.userData.tag;
       if (tag) { scratch.copy(mesh.matrix); tag.position.setFromMatrixPosition(scratch); tag.position.z += objects[o].h / 2 + 0.03; }
@@ -361,9 +446,30 @@
     const play = $('play'), scrub = $('scrub'), speed = $('speed'), clockText = $('clock'), current = $('current'), list = $('steps');
     const name = (a) => 'R' + a.robot + ' ' + a.action + (a.action === 'standby' ? (a.carrying ? ' (carrying ' + a.object + ')' : '') : ' ' + a.object) +
       (a.action === 'place' ? ' \u2192 slot ' + a.slot : '');
-    $('title').textContent = data.run.method.toUpperCase() + ' on ' + data.run.instance;
+    $('title').textContent = data.run.method.toUpperCase() + ' on ' + data.run.instance + (failure ? ': a failed pick' : '');
     $('summary').textContent = objects.length + ' objects, target ' + data.target + ', ' + steps.length + ' steps, ' +
       order.filter((x) => x).length + ' relocated, makespan ' + total.toFixed(2) + ' s' + (data.run.success ? '' : ' (unsuccessful run)');
+    if (failure) {
+      document.body.classList.add('failure');
+      $('failure').hidden = false;
+      $('caption').textContent = failure.caption;
+      $('summary').textContent = 'Replan ' + failure.replan + ' of the run (cause "' + failure.cause + '"): the scene after its first ' +
+        steps.length + ' steps, ' + order.filter((x) => x).length + ' objects relocated, robot ' + failure.robot +
+        '\'s arm (grey) at the colliding IK solution nearest its configuration then.';
+      $('legend').textContent = 'Red: ' + (failure.piece || '?') + ' of robot ' + failure.robot + '. Magenta: ' + (failure.touches || '?') +
+        '. #' + failure.object + ': the object it was to pick. ' + notes.join(' ');
+      const table = $('contacts');
+      const row = (cells, tag) => {
+        const tr = document.createElement('tr');
+        cells.forEach((text) => { const td = document.createElement(tag || 'td'); td.textContent = text; tr.appendChild(td); });
+        table.appendChild(tr);
+      };
+      row(['first contact', 'IK solutions'], 'th');
+      let listed = 0;
+      for (const [what, n] of failure.contacts) { row([what, String(n)]); listed += n; }
+      if (failure.contact_kinds > failure.contacts.length)
+        row([(failure.contact_kinds - failure.contacts.length) + ' more kinds', String(failure.colliding - listed)]);
+    }
     scrub.max = String(total);
     const rows = steps.map((s, k) => {
       const li = document.createElement('li');
@@ -389,6 +495,7 @@
       const apply = () => {
         if (key === 'shelf') shelfGroup.visible = box.checked && !flat; // flat: nothing translucent over the arms
         else if (key === 'labels') labels.visible = box.checked;
+        else if (key === 'then') { if (ghost) ghost.group.visible = box.checked; }
         else for (const k of Object.keys(overlays)) if (k.startsWith(key)) overlays[k].visible = box.checked;
         renderer.render(scene, camera);
       };
@@ -417,7 +524,7 @@
 
   let playing = false, last = 0;
   function setPlaying(on) {
-    playing = on;
+    playing = on && !failure; // a failed pick holds still
     if (playing && now >= total) now = 0;
     last = performance.now();
     ui.update(now);
@@ -450,6 +557,8 @@
     revision: THREE.REVISION,
     makespan: total,
     setTime: (t) => { setPlaying(false); pose(t); },
+    failure: failure,
+    highlight: highlight,
     time: () => now,
     configurations: configurations,
     worldFrames: worldFrames,
@@ -466,7 +575,14 @@
         poses.push({ t: t, objects: objects.map((o) => objectPose(o.id, t, qs)) });
       }
       const end = objects.map((o) => ({ id: o.id, pose: objectPose(o.id, total, configurations(total)), placed: !!(carriage[o.id] && carriage[o.id].placed) }));
-      return { makespan: total, steps: steps.length, times: times, arms: arms, poses: poses, objects: end };
+      const out = { makespan: total, steps: steps.length, times: times, arms: arms, poses: poses, objects: end };
+      if (failure) {
+        // The failing arm as drawn, and what was highlighted.
+        const q = drawn(total)[failure.robot - 1];
+        out.failure = { robot: failure.robot, q: q, frames: worldFrames(failure.robot, q), highlight: highlight,
+          caption: document.getElementById('caption').textContent, rows: document.querySelectorAll('#contacts tr').length };
+      }
+      return out;
     },
     ready: true,
   };

@@ -630,7 +630,7 @@ std::atomic<bool> reference_checks{false};
 
 void CollisionWorld::use_reference_checks(bool on) { reference_checks = on; }
 
-// The fast check (issue 14): the same geometry, the same closed-form capsule
+// The fast check (docs/performance.md): the same geometry, the same closed-form capsule
 // test and the same FCL narrow-phase calls on the same pairs as contact(),
 // so the same answer; but FCL's boxes are reproduced from the pieces'
 // positions alone, the dynamic tree is replaced by a list filtered by the

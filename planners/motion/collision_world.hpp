@@ -127,7 +127,7 @@ class CollisionWorld {
   const Instance& instance() const;
 
   /// For benchmarks only: valid() runs through contact(), the checker as it
-  /// was before issue 14, so that both are timed in one run.  Same answers.
+  /// was before the fast check, so that both are timed in one run.  Same answers.
   static void use_reference_checks(bool on);
 
  private:

@@ -68,7 +68,7 @@ struct TimingResult {
   int refinements = 0;
 };
 
-/// For benchmarks and tests only: Ceres solves as it did before issue 14
+/// For benchmarks and tests only: Ceres solves as it did before the analytic cost (docs/performance.md)
 /// (automatic differentiation, dense QR) instead of with the analytic
 /// Jacobian and the normal equations, so that both are timed in one run.
 void use_reference_timing(bool on);

@@ -12,7 +12,7 @@
 // Jacobian comes from differentiating the spline's tridiagonal knot-velocity
 // system (one extra solve per interval and coordinate), and Ceres' automatic
 // differentiation of the same code, kept as the reference for the tests and
-// the benchmark's ratio (issue 14).
+// the benchmark's ratio (docs/benchmarks.md).
 #pragma once
 
 #include <cstddef>

@@ -13,7 +13,12 @@ headless Chromium from file:// with every host unresolvable, and checks:
 - those configurations are the trajectory's samples, interpolated in time;
 - every object the run placed ends upright, its base on its slot's table top;
 - screenshots at two times: the page draws (not blank), and the moving arm's
-  pixels (flat colours, #mode=flat) move between the two times.
+  pixels (flat colours, #mode=flat) move between the two times;
+- a failed pick (duet view --replan) of another real run: the page runs
+  without an error, shows the replan's caption and contacts, poses the failing
+  arm at the entry's nearest colliding solution (forward kinematics against
+  core/panda's), highlights the piece and what it touches, and draws (not
+  blank, the highlighted piece visible).
 Exit status 0 only if every check holds.
 """
 
@@ -29,6 +34,8 @@ import matplotlib.image
 import numpy as np
 
 FLAT = {1: (1.0, 0.0, 0.0), 2: (0.0, 0.0, 1.0), 3: (0.0, 1.0, 0.0)}  # #mode=flat arm colours (viewer.js flatRobot)
+FLAT_PIECE = (1.0, 128 / 255.0, 0.0)  # #mode=flat: the highlighted piece of a failed pick (viewer.js, `red`)
+BACKGROUND = np.array([0xf4, 0xf5, 0xf7]) / 255.0
 failures = []
 
 
@@ -75,9 +82,28 @@ def configuration(traj, t, robot):
         start = end
 
 
-def arm_mask(png, robot):
+def colour_mask(png, colour):
     image = matplotlib.image.imread(png)[:, :, :3]
-    return np.all(np.abs(image - np.array(FLAT[robot])) < 1e-3, axis=2)
+    return np.all(np.abs(image - np.array(colour)) < 1e-3, axis=2)
+
+
+def arm_mask(png, robot):
+    return colour_mask(png, FLAT[robot])
+
+
+def probe_of(browser, profile, url):
+    """What the page computed (#probe), or None."""
+    dom = chromium(browser, profile, url, "--dump-dom")
+    m = re.search(r'<pre id="duet-probe"[^>]*>(.*?)</pre>', dom, re.S)
+    check(m is not None and m.group(1) != "", "the page wrote its probe")
+    return json.loads(html.unescape(m.group(1))) if m and m.group(1) else None
+
+
+def draws(png):
+    """The share of pixels that differ from the background, and the number of colours."""
+    image = matplotlib.image.imread(png)[:, :, :3]
+    drawn = float(np.mean(np.any(np.abs(image - BACKGROUND) > 2 / 255.0, axis=2)))
+    return drawn, len(np.unique((image * 255).round().astype(np.int32).reshape(-1, 3), axis=0))
 
 
 def main(duet, fk_probe, work):
@@ -180,15 +206,73 @@ def main(duet, fk_probe, work):
         shots[key] = png
     if len(shots) < 3 or not all(os.path.exists(p) for p in shots.values()):
         return
-    image = matplotlib.image.imread(shots["page"])[:, :, :3]
-    background = np.array([0xf4, 0xf5, 0xf7]) / 255.0
-    drawn = float(np.mean(np.any(np.abs(image - background) > 2 / 255.0, axis=2)))
-    colours = len(np.unique((image * 255).round().astype(np.int32).reshape(-1, 3), axis=0))
+    drawn, colours = draws(shots["page"])
     check(drawn > 0.2 and colours > 200, "the page draws (%.0f %% of pixels, %d colours)" % (100 * drawn, colours))
     a, b = arm_mask(shots["flat0"], mover), arm_mask(shots["flat1"], mover)
     moved = float(np.logical_xor(a, b).sum()) / max(1, np.logical_or(a, b).sum())
     check(a.sum() > 500 and b.sum() > 500, "robot %d's arm is drawn (%d and %d pixels)" % (mover, a.sum(), b.sum()))
     check(moved > 0.2, "robot %d's arm pixels move between t = 0 and %.2f s (%.0f %% of them)" % (mover, t_far, 100 * moved))
+
+
+def failed_pick(duet, fk_probe, work):
+    """duet view --replan on the first collision replan with a nearest colliding solution of a real sweep."""
+    print("--- a failed pick ---")
+    browser = shutil.which("chromium") or shutil.which("chromium-browser")
+    inst, res = os.path.join(work, "fail-instances.json"), os.path.join(work, "fail-results.jsonl")
+    run([duet, "generate", "--objects", "20", "--count", "6", "--seed", "101", "--out", inst])
+    run([duet, "run", "--instances", inst, "--methods", "search", "--workers", "2", "--no-progress", "--out", res])
+    found = None
+    with open(res) as f:
+        for line in f.readlines()[1:]:
+            record = json.loads(line)
+            for k, entry in enumerate(record.get("replan_log", [])):
+                if "nearest" in entry and not found:
+                    found = (record, k, entry)
+    check(found is not None, "a replan with a nearest colliding solution to view")
+    if not found:
+        return
+    record, k, entry = found
+    print("viewing %s, replan %d: robot %d, object %d, step %d, %s" % (record["instance"], k, entry["robot"], entry["object"],
+                                                                      entry["step"], entry["nearest"]["contact"]))
+    page = os.path.join(work, "failed.html")
+    run([duet, "view", "--instances", inst, "--results", res, "--instance", record["instance"], "--method", "search",
+         "--replan", str(k), "--out", page])
+    url = "file://" + os.path.abspath(page)
+    profile = os.path.join(work, "profile")
+    out = probe_of(browser, profile, url + "#probe=2")
+    if not out:
+        return
+    check(out["ready"] and out["errors"] == [], "no JavaScript error on the failed pick's page (%s)" % out["errors"])
+    failure = out["probe"].get("failure")
+    check(failure is not None, "the page shows a failed pick")
+    if not failure:
+        return
+    caption = "robot %d cannot pick object %d (step %d): %d IK solution%s; the nearest touches: %s" % (
+        entry["robot"], entry["object"], entry["step"], entry["solutions"],
+        ", colliding" if entry["solutions"] == 1 else "s, all colliding", entry["nearest"]["contact"])
+    check(failure["caption"] == caption, "the caption: %s" % failure["caption"])
+    check(failure["rows"] >= 2, "the contacts table has %d rows" % failure["rows"])
+    check(out["probe"]["steps"] == entry["step"], "the scene after the %d steps before the replan's" % entry["step"])
+    check(failure["q"] == entry["nearest"]["q"], "robot %d's arm is at the nearest colliding solution" % entry["robot"])
+    reference = json.loads(run_stdin(fk_probe, json.dumps({"scene": json.loads(open(inst).read())["scene"],
+                                                            "arms": [{"robot": failure["robot"], "q": failure["q"]}]})))
+    worst = max(abs(a - b) for f, g in zip(failure["frames"], reference[0]) for a, b in zip(f["p"], g["p"]))
+    check(worst < 1e-9, "its forward kinematics is core/panda's (largest difference %.1e m)" % worst)
+    h = failure["highlight"]
+    check(h["piece"] > 0 and h["touches"] > 0, "the piece and what it touches are highlighted (%d and %d meshes, %s)" %
+          (h["piece"], h["touches"], h["kind"]))
+    shots = {}
+    for key, frag in (("fail", ""), ("fail-flat", "#mode=flat")):
+        png = os.path.join(work, key + ".png")
+        chromium(browser, profile, url + frag, "--screenshot=" + png)
+        check(os.path.exists(png), "screenshot of the failed pick %s" % frag)
+        shots[key] = png
+    if not all(os.path.exists(p) for p in shots.values()):
+        return
+    drawn, colours = draws(shots["fail"])
+    check(drawn > 0.2 and colours > 200, "the failed pick's page draws (%.0f %% of pixels, %d colours)" % (100 * drawn, colours))
+    piece = int(colour_mask(shots["fail-flat"], FLAT_PIECE).sum())
+    check(piece > 30, "the highlighted piece (%s) is drawn (%d pixels)" % (entry["nearest"]["contact"].split(" / ")[0], piece))
 
 
 def run_stdin(cmd, text):
@@ -200,5 +284,6 @@ def run_stdin(cmd, text):
 
 if __name__ == "__main__":
     main(*sys.argv[1:4])
+    failed_pick(*sys.argv[1:4])
     print("%d failed" % len(failures) if failures else "every check holds")
     sys.exit(1 if failures else 0)

@@ -33,7 +33,7 @@ TEST(Sampler, InstanceIDoesNotDependOnTheCount) {
 TEST(Sampler, PinnedFirstInstance) {
   // Pins the portable stream end to end: if this changes, every published
   // instance set changes.  Update only with a format version bump or a
-  // change of the paper preset (r_g calibration, issue 5).
+  // change of the paper preset (the r_g calibration, paper_results/paper-v1/calibration).
   const Instance inst = draw_instance(paper(), 12, 1, 0);
   EXPECT_EQ(inst.id, "n12-s1-0000");
   EXPECT_EQ(inst.seed, instance_stream_seed(1, 12, 0));

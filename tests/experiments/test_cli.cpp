@@ -940,5 +940,125 @@ TEST_F(Cli, ViewWritesOneSelfContainedPageAndRefusesBadInput) {
   EXPECT_TRUE(fs::is_empty(path("afolder")));
 }
 
+// duet view --replan (a failed pick): the scene before the replan's step, the
+// failing arm at its nearest colliding IK solution, the caption and the
+// contacts; an entry it cannot show is one line naming the file and pointer.
+TEST_F(Cli, ViewShowsAFailedPickAndRefusesAReplanItCannotShow) {
+  generate("i.json", 20, 6, 101);
+  ASSERT_EQ(duet("run --instances i.json --methods search --no-progress --out r.jsonl").status, 0);
+  // The first collision replan with a nearest colliding solution, and a run without replans.
+  std::vector<std::string> lines;
+  {
+    std::istringstream in(slurp(path("r.jsonl")));
+    for (std::string line; std::getline(in, line);) lines.push_back(line);
+  }
+  int line = 0, k = -1, calm = 0;  // 1-based line numbers
+  for (std::size_t i = 1; i < lines.size(); ++i) {
+    const json r = json::parse(lines[i]);
+    if (r["replan_log"].empty() && !calm) calm = static_cast<int>(i) + 1;
+    for (std::size_t e = 0; e < r["replan_log"].size() && k < 0; ++e)
+      if (r["replan_log"][e].contains("nearest")) {
+        line = static_cast<int>(i) + 1;
+        k = static_cast<int>(e);
+      }
+  }
+  ASSERT_GE(k, 0) << "no replan with a nearest colliding solution in 6 runs (N = 20, seed 101)";
+  ASSERT_GT(calm, 0) << "no run without a replan";
+  const json record = json::parse(lines[static_cast<std::size_t>(line - 1)]);
+  const json& entry = record["replan_log"][static_cast<std::size_t>(k)];
+  const std::string id = record["instance"], contact = entry["nearest"]["contact"];
+  const std::string rerun = "view --instances i.json --results r.jsonl --instance " + id + " --method search";
+  const Result r = duet(rerun + " --replan " + std::to_string(k) + " --out failed.html");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.err.find("warning"), std::string::npos) << r.err;
+  const std::string page = slurp(path("failed.html"));
+  const std::string caption = "robot " + std::to_string(entry["robot"].get<int>()) + " cannot pick object " +
+                              std::to_string(entry["object"].get<int>()) + " (step " + std::to_string(entry["step"].get<int>()) +
+                              "): " + std::to_string(entry["solutions"].get<int>()) +
+                              " IK solutions, all colliding; the nearest touches: " + contact;
+  EXPECT_NE(page.find(caption), std::string::npos) << caption;
+  EXPECT_EQ(page.find("<script src"), std::string::npos);
+  EXPECT_NE(page.find("REVISION=\"111\""), std::string::npos);
+  const auto data_of = [](const std::string& text) {
+    const std::size_t open = text.find("<script type=\"application/json\" id=\"duet-data\">");
+    if (open == std::string::npos) return json();
+    const std::size_t begin = text.find('>', open) + 1, end = text.find("</script>", begin);
+    return json::parse(text.substr(begin, end - begin));
+  };
+  const json data = data_of(page);
+  ASSERT_TRUE(data.is_object());
+  const json& f = data["failure"];
+  EXPECT_EQ(f["caption"], caption);
+  EXPECT_EQ(f["nearest"]["q"], entry["nearest"]["q"]);
+  EXPECT_EQ(f["nearest"]["contact"], contact);
+  EXPECT_EQ(f["piece"].get<std::string>() + " / " + f["touches"].get<std::string>(), contact);
+  EXPECT_EQ(f["robot"], entry["robot"]);
+  EXPECT_EQ(f["replan"], k);
+  EXPECT_EQ(data["steps"].size(), entry["step"].get<std::size_t>());  // the steps executed before the replan's
+  // The top 5 contacts, most solutions first, and the contact named in them all.
+  ASSERT_EQ(f["contacts"].size(), std::min<std::size_t>(5, entry["contacts"].size()));
+  for (std::size_t i = 0; i < f["contacts"].size(); ++i) {
+    EXPECT_EQ(entry["contacts"][f["contacts"][i][0].get<std::string>()], f["contacts"][i][1]);
+    if (i > 0) {
+      EXPECT_GE(f["contacts"][i - 1][1].get<int>(), f["contacts"][i][1].get<int>());
+    }
+  }
+  EXPECT_TRUE(entry["contacts"].contains(contact));
+  // Without --replan the page is the run's, as before.
+  ASSERT_EQ(duet(rerun + " --out whole.html").status, 0);
+  const json whole = data_of(slurp(path("whole.html")));
+  EXPECT_FALSE(whole.contains("failure"));
+  EXPECT_GE(whole["steps"].size(), data["steps"].size());
+
+  // Bad input: one line naming the file and the pointer, exit 2, no page.
+  const std::string at = "/line/" + std::to_string(line) + "/replan_log";
+  const auto n = record["replan_log"].size();
+  expect_bad(rerun + " --replan " + std::to_string(n) + " --out p.html",
+             "r.jsonl: " + at + ": has no entry " + std::to_string(n) + " (--replan takes 0 to " + std::to_string(n - 1) + ")",
+             "p.html");
+  expect_bad(rerun + " --replan -1 --out p.html", "--replan", "p.html");
+  expect_bad(rerun + " --replan one --out p.html", "--replan", "p.html");
+  expect_bad("view --trajectory t.json --replan 0 --out p.html", "a trajectory file has no replan_log", "p.html");
+  const std::string calm_id = json::parse(lines[static_cast<std::size_t>(calm - 1)])["instance"];
+  expect_bad("view --instances i.json --results r.jsonl --instance " + calm_id + " --method search --replan 0 --out p.html",
+             "r.jsonl: /line/" + std::to_string(calm) + "/replan_log: is empty", "p.html");
+  // An entry without a nearest solution: an unreachable pick, or a file written before they were kept.
+  const auto rewrite = [&](const std::string& name, const std::function<void(json&)>& change) {
+    std::vector<std::string> copy = lines;
+    json changed = record;
+    change(changed["replan_log"][static_cast<std::size_t>(k)]);
+    if (changed["replan_log"][static_cast<std::size_t>(k)]["cause"] == "unreachable") {
+      json& causes = changed["replan_causes"];
+      if (causes["collision"].get<int>() == 1) causes.erase("collision");
+      else causes["collision"] = causes["collision"].get<int>() - 1;
+      causes["unreachable"] = causes.value("unreachable", 0) + 1;
+    }
+    copy[static_cast<std::size_t>(line - 1)] = changed.dump();
+    std::string text;
+    for (const std::string& l : copy) text += l + "\n";
+    write(name, text);
+  };
+  rewrite("unreachable.jsonl", [](json& e) {
+    e["cause"] = "unreachable";
+    e["solutions"] = 0;
+    e["collisions"] = json::object();
+    e.erase("contacts");
+    e.erase("nearest");
+  });
+  const std::string pointer = at + "/" + std::to_string(k);
+  expect_bad("view --instances i.json --results unreachable.jsonl --instance " + id + " --method search --replan " +
+                 std::to_string(k) + " --out p.html",
+             "unreachable.jsonl: " + pointer + ": has no nearest colliding solution (cause \"unreachable\")", "p.html");
+  rewrite("older.jsonl", [](json& e) { e.erase("nearest"); });
+  expect_bad("view --instances i.json --results older.jsonl --instance " + id + " --method search --replan " +
+                 std::to_string(k) + " --out p.html",
+             "older.jsonl: " + pointer + ": has no nearest colliding solution (cause \"collision\"", "p.html");
+  // A step the re-run never reached: the record and this build differ.
+  rewrite("later.jsonl", [](json& e) { e["step"] = 1000; });
+  expect_bad("view --instances i.json --results later.jsonl --instance " + id + " --method search --replan " +
+                 std::to_string(k) + " --out p.html",
+             "later.jsonl: " + pointer + "/step: is 1000, but the re-run executed", "p.html");
+}
+
 }  // namespace
 }  // namespace duet

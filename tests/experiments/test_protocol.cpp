@@ -1,6 +1,6 @@
-// The frozen protocol (issue 5, DESIGN §10).  The first preset's sets,
+// The frozen protocol (DESIGN §10).  The first preset's sets,
 // committed in paper_results/paper-v1/instances before the preset was kept
-// as "paper-v1" (issue 11), are what the sampler still draws for it and seed
+// as "paper-v1" (DESIGN §14), are what the sampler still draws for it and seed
 // 2022: the same instances, object for object, and the same scene but for
 // its name and the keys added since (target_region, the draw counts), which
 // load as the first version's values.  If this fails, the sampler or the
@@ -40,7 +40,7 @@ TEST(Protocol, FirstPresetsFrozenSetsAreWhatTheSamplerDraws) {
 // The default preset's protocol sets (paper_results/instances): what the
 // sampler draws for "paper" and seed 2022, byte for byte, with at most 10 %
 // of the draws redrawn as infeasible at every N (DESIGN §4, §14).  The
-// calibrated preset before the carried-tilt bound (issue 11's, now
+// calibrated preset before the carried-tilt bound (DESIGN §14's, now
 // "paper-v2") drew the same instances; its sets, which its files call
 // "paper", are paper_results/paper-v2/instances, byte for byte; so are the
 // sets of the preset before coordinated shared steps ("paper-v3", which its

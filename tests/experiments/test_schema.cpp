@@ -1,4 +1,4 @@
-// One results schema (issue 10): the writer, the typed reader and the Python
+// One results schema (docs/formats.md): the writer, the typed reader and the Python
 // reader's copy (analysis/duet_analysis/schema.json) agree, and every name
 // table round-trips.
 #include <gtest/gtest.h>

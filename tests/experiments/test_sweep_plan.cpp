@@ -1,4 +1,4 @@
-// How a sweep's runs are dealt to shards (issue 16): the slices are disjoint
+// How a sweep's runs are dealt to shards (docs/slurm.md): the slices are disjoint
 // and cover the sweep, their counts differ by at most one, and with as many
 // shards as methods every shard holds every method, each as often as the
 // instance count allows (a plain round robin gave shard 0 every SEARCH run).

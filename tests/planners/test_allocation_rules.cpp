@@ -1,5 +1,5 @@
 // The allocation rules of DESIGN §5-§6 on hand-built shelves whose answers
-// are derived by hand from the geometry, not from the code (issue 15).
+// are derived by hand from the geometry, not from the code.
 //
 // Every shelf uses the disc rule with r_g = 0.06 m and m = 0.005 m and
 // objects of radius 0.03 m, so an edge is blocked by an object whose centre

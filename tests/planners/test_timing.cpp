@@ -276,8 +276,9 @@ TEST(Timing, AnalyticSolverTimesLikeTheReferenceOne) {
   // The analytic Jacobian and the normal equations change the solver's
   // steps by rounding only. Levenberg-Marquardt runs to its tolerance, so it
   // ends where the reference solver ends: durations within 1e-6, far inside
-  // issue 14's 0.1 %. These synthetic paths converge within 100 iterations;
-  // the real paths that do not are the next test's.
+  // the 0.1 % the fast timing keeps (docs/performance.md). These synthetic
+  // paths converge within 100 iterations; the real paths that do not are the
+  // next test's.
   RandomStream rng(31);
   double worst = 0;
   for (int k = 0; k < 40; ++k) {

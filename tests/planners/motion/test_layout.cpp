@@ -51,7 +51,7 @@ TEST(Layout, BasesCarryTheirSlots) {
     EXPECT_NEAR(wide.robot(2).place_slots[k].x - paper.robot(2).place_slots[k].x, 0.15, 1e-12);
 }
 
-// Height and depth of the bases (issue 30's base placement): the bases move
+// Height and depth of the bases (base placement, DESIGN §3): the bases move
 // there, the slots with them in depth but not in height, and the standby is
 // recalibrated inside the limits and clear (apply_layout checks both).
 TEST(Layout, BasesMoveInHeightAndDepth) {
