@@ -4,7 +4,6 @@
 // motion planner can be chosen.
 #include <gtest/gtest.h>
 
-#include <regex>
 #include <set>
 #include <thread>
 
@@ -47,9 +46,26 @@ RunOptions with_repeatable_motion(const std::string& planner = "rrtconnect") {
 // (its contact among the atlas's keys), and the record round-trips.
 TEST(MotionRun, CollisionReplansCarryTheFailureAtlas) {
   const InstanceSet set = generate_instances(paper(), 20, 6, 101);
-  const std::regex piece("(link [0-7]|hand|finger|carried object) / "
-                         "((front edge of the )?(floor|ceiling|left wall|right wall|back wall)|table|object [0-9]+|"
-                         "robot [0-9]|link [0-7]|hand|finger)");
+  // The atlas's words: a piece, " / ", then a shelf part (or its front edge), the table, an object,
+  // an arm or another piece.  (Not std::regex: GCC 12's <regex> warns under the sanitizer build.)
+  const std::set<std::string> pieces{"link 0", "link 1", "link 2", "link 3", "link 4", "link 5", "link 6",
+                                     "link 7", "hand", "finger", "carried object"};
+  const std::set<std::string> parts{"floor", "ceiling", "left wall", "right wall", "back wall"};
+  const auto numbered = [](const std::string& s, const std::string& word) {
+    return s.size() > word.size() && s.rfind(word, 0) == 0 &&
+           s.find_first_not_of("0123456789", word.size()) == std::string::npos;
+  };
+  const auto in_atlas = [&](const std::string& key) {
+    const std::size_t bar = key.find(" / ");
+    if (bar == std::string::npos || !pieces.contains(key.substr(0, bar))) return false;
+    std::string what = key.substr(bar + 3);
+    if (what.rfind("front edge of the ", 0) == 0) return parts.contains(what.substr(18));
+    return parts.contains(what) || what == "table" || pieces.contains(what) || numbered(what, "object ") ||
+           numbered(what, "robot ");
+  };
+  ASSERT_TRUE(in_atlas("link 5 / front edge of the floor"));
+  ASSERT_FALSE(in_atlas("link 5 / front edge of the table"));
+  ASSERT_FALSE(in_atlas("wrist / floor"));
   int replans = 0;
   for (const Instance& inst : set.instances) {
     const RunRecord r = run_pipeline(paper(), inst, "search", with_motion());
@@ -64,7 +80,7 @@ TEST(MotionRun, CollisionReplansCarryTheFailureAtlas) {
       for (const auto& [object, n] : e.objects) blockers += n;
       for (const auto& [what, n] : e.contacts) {
         atlas += n;
-        EXPECT_TRUE(std::regex_match(what, piece)) << what;
+        EXPECT_TRUE(in_atlas(what)) << what;
       }
       EXPECT_EQ(atlas, blockers) << inst.id;
       EXPECT_LE(atlas, e.solutions);
