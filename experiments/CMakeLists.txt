@@ -1,7 +1,7 @@
 # duet::experiments — the drivers (DESIGN §1): the duet tool and the benchmarks.
 add_library(duet_experiments build_info.cpp results_file.cpp sweep_plan.cpp runner.cpp progress.cpp trajectory.cpp
                              sweep.cpp merge.cpp reproduce.cpp study.cpp analysis_call.cpp show.cpp durations.cpp view.cpp view_assets.cpp
-                             cli/commands.cpp cli/generate.cpp cli/run.cpp cli/merge.cpp cli/report.cpp cli/show.cpp cli/calibrate.cpp
+                             cli/commands.cpp cli/generate.cpp cli/run.cpp cli/merge.cpp cli/report.cpp cli/show.cpp cli/calibrate.cpp cli/agreement.cpp
                              cli/reproduce.cpp cli/study.cpp cli/schema.cpp cli/params.cpp cli/durations.cpp cli/view.cpp)
 add_library(duet::experiments ALIAS duet_experiments)
 # duet view embeds three.js r111 and its OrbitControls from Debian's libjs-three

@@ -32,6 +32,7 @@ CommandAction declare_merge(CLI::App& c);
 CommandAction declare_show(CLI::App& c);
 CommandAction declare_view(CLI::App& c);
 CommandAction declare_calibrate(CLI::App& c);
+CommandAction declare_agreement(CLI::App& c);
 CommandAction declare_report(CLI::App& c);
 CommandAction declare_reproduce(CLI::App& c);
 CommandAction declare_study(CLI::App& c);

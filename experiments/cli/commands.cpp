@@ -20,6 +20,7 @@ const std::vector<Command>& commands() {
       {"study", "a regime study: scene keys x N x methods, then the regime report (DESIGN §14)", declare_study},
       {"durations", "fit or check MAKESPAN's duration model on timed runs", declare_durations},
       {"calibrate", "compute a scene's standby configurations and reach grid (IK)", declare_calibrate},
+      {"agreement", "the ORP-motion agreement: T-graph-accessible picks that have a collision-free grasp", declare_agreement},
       {"params", "list the declared parameters of every method and motion planner (for run --param)", declare_params},
       {"schema", "print the results files' schema (record keys, name tables) as JSON", declare_schema},
   };

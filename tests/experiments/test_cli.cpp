@@ -1061,4 +1061,29 @@ TEST_F(Cli, ViewShowsAFailedPickAndRefusesAReplanItCannotShow) {
 }
 
 }  // namespace
+// duet agreement: the ORP–motion agreement of a set, in its own scene or
+// judged in another (a grasp grid finds every grasp five yaws find); bad
+// input one line, exit 2.
+TEST_F(Cli, AgreementCountsTheAccessiblePicksThatHaveAGrasp) {
+  generate("i.json", 12, 4, 5);
+  const Result own = duet("agreement --instances i.json");
+  ASSERT_EQ(own.status, 0) << own.err;
+  const nlohmann::json a = nlohmann::json::parse(own.out);
+  EXPECT_EQ(a["instances"], 4);
+  EXPECT_GT(a["accessible"].get<int>(), 0);
+  EXPECT_LE(a["graspable"].get<int>(), a["accessible"].get<int>());
+  EXPECT_DOUBLE_EQ(a["fraction"].get<double>(), a["graspable"].get<double>() / a["accessible"].get<double>());
+  nlohmann::json scene = nlohmann::json::parse(slurp(path("i.json")))["scene"];
+  scene["grasps"] = {{"yaw_step_deg", 10.0}, {"yaw_arc_deg", 60.0}, {"depth_step", 0.005}, {"depth_max", 0.009},
+                     {"height_step", 0.025}, {"floor_clearance", 0.05}, {"top_clearance", 0.015}};
+  write("grid.json", scene.dump());
+  const Result grid = duet("agreement --instances i.json --scene grid.json");
+  ASSERT_EQ(grid.status, 0) << grid.err;
+  const nlohmann::json b = nlohmann::json::parse(grid.out);
+  EXPECT_EQ(b["accessible"], a["accessible"]);
+  EXPECT_GE(b["graspable"].get<int>(), a["graspable"].get<int>());
+  expect_bad("agreement --instances i.json --scene three", "has 3 robots");
+  expect_bad("agreement --instances missing.json", "missing.json");
+}
+
 }  // namespace duet
