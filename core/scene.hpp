@@ -165,7 +165,7 @@ struct GraspSampling {
 };
 
 /// Where the hand enters the shelf in the T-graph (DESIGN §5, docs/decisions.md
-/// "The access model"): absent, the robot node R_i (a point, every preset so
+/// "The hand rule's zones and the access model are scene keys"): absent, the robot node R_i (a point, every preset so
 /// far); "band", anywhere along the opening's line y = R_i.y within the
 /// robot's band [lo, hi] of x, on a grid of `step` (and hi): the robot node
 /// is free toward an object when some entry point is, the one tried first

@@ -129,13 +129,19 @@ bool Clutter::pick_free(Vec2 a, int a_object, int b_object, const ObjectSet& rem
   const Vec2 s = standoff_point(a, b, params_.standoff);
   const double rb = radii_[static_cast<std::size_t>(b_object)];
   // The optional zones (TGraphParams): the straight corridor's far end and the palm's stretch.
-  const double dx = b.x - a.x, dy = b.y - a.y, length = std::sqrt(dx * dx + dy * dy);
-  const double ux = length > 0.0 ? dx / length : 0.0, uy = length > 0.0 ? dy / length : 1.0;
-  const auto behind = [&](double d) { return Vec2{b.x - d * ux, b.y - d * uy}; };
-  const bool wrist = params_.wrist_length > length;
-  const Vec2 wrist_end = behind(params_.wrist_length);
+  // Computed only when a zone is on: pick_free is the T-graph's innermost test.
   const bool palm = params_.palm_half_width > 0.0;
-  const Vec2 palm_far = behind(kPalmFar), palm_near = behind(kPalmNear);
+  bool wrist = false;
+  Vec2 wrist_end, palm_far, palm_near;
+  if (palm || params_.wrist_length > 0.0) {
+    const double dx = b.x - a.x, dy = b.y - a.y, length = std::sqrt(dx * dx + dy * dy);
+    const double ux = length > 0.0 ? dx / length : 0.0, uy = length > 0.0 ? dy / length : 1.0;
+    const auto behind = [&](double d) { return Vec2{b.x - d * ux, b.y - d * uy}; };
+    wrist = params_.wrist_length > length;
+    wrist_end = behind(params_.wrist_length);
+    palm_far = behind(kPalmFar);
+    palm_near = behind(kPalmNear);
+  }
   for (int k = 0; k < object_count(); ++k) {
     if (k == a_object || k == b_object || removed.contains(k)) continue;
     const auto ku = static_cast<std::size_t>(k);

@@ -288,8 +288,8 @@ TEST(JsonIo, AccessBandsAndHandZonesAreOptionalAndChecked) {
   hand["tgraph"]["wrist_length"] = 3.0;
   expect_scene_error(hand, "/tgraph/wrist_length", "at most 1");
   json disc = physical_scene_json();
-  disc["tgraph"]["palm_half_width"] = 0.09;
-  if (disc["tgraph"].value("rule", "disc") == "disc") expect_scene_error(disc, "/tgraph/palm_half_width", "rule \"hand\"");
+  disc["tgraph"] = {{"gripper_radius", 0.06}, {"margin", 0.005}, {"palm_half_width", 0.09}};
+  expect_scene_error(disc, "/tgraph/palm_half_width", "rule \"hand\"");
 }
 
 // Case 3: grasp below every object's top and the ceiling; standby under the ceiling.
