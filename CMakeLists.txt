@@ -14,6 +14,7 @@ option(DUET_WERROR "Treat compiler warnings as errors (on in CI)" OFF)
 option(DUET_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(DUET_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(DUET_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(DUET_BUILD_VIEW "Embed the 3-D viewer (three.js from Debian's libjs-three) for duet view and the reproduction's views" ON)
 
 # Portability of results (DESIGN §10): no fused multiply-add contraction, so
 # the same inputs give the same doubles on every compiler and CPU.

@@ -289,6 +289,7 @@ json scene_to_json(const Scene& s) {
   // Written only when set, so that scenes from before the key keep their bytes.
   if (s.carried_tilt_max_deg) out["carried_tilt_max_deg"] = *s.carried_tilt_max_deg;
   if (s.coordination != Coordination::composite) out["coordination"] = std::string(coordination_name(s.coordination));
+  if (s.motion_check_step) out["motion_check_step"] = *s.motion_check_step;
   if (s.grasps)
     out["grasps"] = {{"yaw_step_deg", s.grasps->yaw_step_deg},     {"yaw_arc_deg", s.grasps->yaw_arc_deg},
                      {"depth_step", s.grasps->depth_step},         {"depth_max", s.grasps->depth_max},
@@ -402,6 +403,12 @@ Scene scene_from_json(const JsonCursor& c) {
     const auto mode = coordination_from_name(k.string());
     if (!mode) k.fail("unknown coordination (known: composite, coordinated)");
     s.coordination = *mode;
+  }
+  // Absent in files before it: checks every centimetre of motion (DESIGN §8).
+  if (c.has("motion_check_step")) {
+    const JsonCursor k = c.at("motion_check_step");
+    s.motion_check_step = k.positive();
+    if (*s.motion_check_step > 0.05) k.fail("must be at most 0.05 (m): coarser checks step over the thinnest obstacles");
   }
   // Absent in files before it: the five-yaw grasp set (DESIGN §8).
   if (c.has("grasps")) {

@@ -204,6 +204,58 @@ Scene paper_scene() {
   return s;
 }
 
+namespace {
+// Grasps sampled on a grid and the bases 0.30 m below the shelf floor and
+// 0.45 m in front of it: the calibration's Amendment 3 (paper_results/
+// calibration/README.md), which found no candidate reaching the paper's
+// success within 10 % infeasible draws and chose the one of largest least
+// success.  The standby configurations and reach grids are what `duet calibrate
+// --node-separation 0.50 --base-height -0.30 --base-depth 0.45` computes
+// (Layout.ThePresetsOwnLayoutIsThePreset recomputes them); the place slots
+// move with their base in depth, 0.10 m toward the robots.
+constexpr double kLowBaseHeight = -0.30;
+constexpr double kLowBaseDepth = 0.45;
+constexpr JointVector kLowStandby1{-0.3380279096165406, -0.962618337602097, 0.24840445102386324, -2.7715377070792, 2.5531621956472046, 2.794288386283255, 1.5527000000000006};
+constexpr JointVector kLowStandby2{-0.597364798770033, -1.221826795910805, 0.816408740452739, -2.767122514279129, 2.568151821597876, 2.804985720143103, 2.1027000000000005};
+const char* const kLowReach1[] = {
+      ".#####################.",
+      ".#####################.",
+      ".####################..",
+      ".###################...",
+      ".##################....",
+      ".#################.....",
+      ".################......",
+      ".##############........",
+      ".#############.........",
+      "..#########............",
+      "......................."};
+const char* const kLowReach2[] = {
+      ".#####################.",
+      ".#####################.",
+      "..####################.",
+      "...###################.",
+      "....##################.",
+      ".....#################.",
+      "......################.",
+      ".......###############.",
+      ".........#############.",
+      "............#########..",
+      "......................."};
+
+Scene low_bases(Scene s) {
+  for (RobotSetup& r : s.robots) {
+    const double dy = -kLowBaseDepth - r.base.y;
+    r.base.y += dy;
+    r.base.z = kLowBaseHeight;
+    for (Vec3& slot : r.place_slots) slot.y += dy;
+  }
+  s.robots[0].standby = kLowStandby1;
+  s.robots[1].standby = kLowStandby2;
+  set_reach_grids(s, {kLowReach1, kLowReach2});
+  return s;
+}
+}  // namespace
+
 // Carried objects stay within this angle of upright (docs/decisions.md
 // "Carried upright"); the presets before it, paper-v2 and three-v1, are the
 // same scenes without the bound, so that every results file made with them
@@ -227,18 +279,28 @@ Scene coordinated(Scene s) {
   s.coordination = Coordination::coordinated;
   return s;
 }
+
+// Grasps on a grid and motion checks every 4 mm (DESIGN §8); the presets
+// before them, paper-v4 and three-v3, try the five-yaw set and check every 1 cm.
+Scene grid_grasps(Scene s) {
+  s.grasps = GraspSampling{};
+  s.motion_check_step = 0.004;  // twice the hand's 2 mm margin (docs/decisions.md "Motion checks guarantee the raw geometry")
+  return s;
+}
 }  // namespace
 
 std::vector<std::string> scene_preset_names() {
-  return {"paper", "paper-v3", "paper-v2", "paper-v1", "three", "three-v2", "three-v1"};
+  return {"paper", "paper-v4", "paper-v3", "paper-v2", "paper-v1", "three", "three-v3", "three-v2", "three-v1"};
 }
 
 std::optional<Scene> scene_preset(std::string_view name) {
-  if (name == "paper") return coordinated(upright(paper_scene()));
+  if (name == "paper") return low_bases(grid_grasps(coordinated(upright(paper_scene()))));
+  if (name == "paper-v4") return renamed(coordinated(upright(paper_scene())), "paper-v4");
   if (name == "paper-v3") return renamed(upright(paper_scene()), "paper-v3");
   if (name == "paper-v2") return renamed(paper_scene(), "paper-v2");
   if (name == "paper-v1") return paper_v1_scene();
-  if (name == "three") return coordinated(upright(three_scene()));
+  if (name == "three") return grid_grasps(coordinated(upright(three_scene())));
+  if (name == "three-v3") return renamed(coordinated(upright(three_scene())), "three-v3");
   if (name == "three-v2") return renamed(upright(three_scene()), "three-v2");
   if (name == "three-v1") return renamed(three_scene(), "three-v1");
   return std::nullopt;

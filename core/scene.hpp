@@ -226,6 +226,14 @@ struct Scene {
   std::optional<GraspSampling> grasps;
   /// The access model (DESIGN §5).  Absent in scene files before it: point robot nodes.
   std::optional<AccessModel> access;
+  /// How far any arm point may move between two collision checks of a motion
+  /// (m; DESIGN §8, docs/decisions.md "Motion checks guarantee the raw
+  /// geometry"): twice the hand's margin in `paper` and `three`, so that the
+  /// raw geometry is clear between checks.  Absent in scene files before it:
+  /// kLegacyMotionCheckStep.
+  std::optional<double> motion_check_step;
+  static constexpr double kLegacyMotionCheckStep = 0.01;
+  double motion_check_step_m() const { return motion_check_step.value_or(kLegacyMotionCheckStep); }
   friend bool operator==(const Scene&, const Scene&) = default;
 
   int robot_count() const { return static_cast<int>(robots.size()); }

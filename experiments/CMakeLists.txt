@@ -6,16 +6,21 @@ add_library(duet_experiments build_info.cpp results_file.cpp sweep_plan.cpp runn
 add_library(duet::experiments ALIAS duet_experiments)
 # duet view embeds three.js r111 and its OrbitControls from Debian's libjs-three
 # (scripts/install-deps.sh), and the viewer's own files (experiments/view/).
-find_file(DUET_THREE_JS three.min.js PATHS /usr/share/javascript/three NO_DEFAULT_PATH)
-find_file(DUET_ORBIT_JS OrbitControls.js PATHS /usr/share/javascript/three/examples/js/controls NO_DEFAULT_PATH)
-if(NOT DUET_THREE_JS OR NOT DUET_ORBIT_JS)
-  message(FATAL_ERROR "duet view needs three.js from Debian's libjs-three: run scripts/install-deps.sh")
+# With DUET_BUILD_VIEW off the tool builds without them: duet view refuses,
+# duet reproduce writes no views.
+if(DUET_BUILD_VIEW)
+  find_file(DUET_THREE_JS three.min.js PATHS /usr/share/javascript/three NO_DEFAULT_PATH)
+  find_file(DUET_ORBIT_JS OrbitControls.js PATHS /usr/share/javascript/three/examples/js/controls NO_DEFAULT_PATH)
+  if(NOT DUET_THREE_JS OR NOT DUET_ORBIT_JS)
+    message(FATAL_ERROR "duet view needs three.js from Debian's libjs-three: run scripts/install-deps.sh, "
+                        "or configure with -DDUET_BUILD_VIEW=OFF")
+  endif()
+  set(DUET_VIEW_FILES view/page.html view/viewer.css view/viewer.js)
+  list(TRANSFORM DUET_VIEW_FILES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
+  set_source_files_properties(view_assets.cpp PROPERTIES
+    OBJECT_DEPENDS "${DUET_THREE_JS};${DUET_ORBIT_JS};${DUET_VIEW_FILES}"
+    COMPILE_DEFINITIONS "DUET_THREE_JS=\"${DUET_THREE_JS}\";DUET_ORBIT_JS=\"${DUET_ORBIT_JS}\";DUET_VIEW_ASSETS=\"${CMAKE_CURRENT_SOURCE_DIR}/view\"")
 endif()
-set(DUET_VIEW_FILES view/page.html view/viewer.css view/viewer.js)
-list(TRANSFORM DUET_VIEW_FILES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
-set_source_files_properties(view_assets.cpp PROPERTIES
-  OBJECT_DEPENDS "${DUET_THREE_JS};${DUET_ORBIT_JS};${DUET_VIEW_FILES}"
-  COMPILE_DEFINITIONS "DUET_THREE_JS=\"${DUET_THREE_JS}\";DUET_ORBIT_JS=\"${DUET_ORBIT_JS}\";DUET_VIEW_ASSETS=\"${CMAKE_CURRENT_SOURCE_DIR}/view\"")
 set_target_properties(duet_experiments PROPERTIES EXPORT_NAME experiments)
 target_link_libraries(duet_experiments PUBLIC duet_planners CLI11::CLI11 Threads::Threads)
 target_compile_definitions(duet_experiments PRIVATE DUET_VERSION="${PROJECT_VERSION}" DUET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -17,13 +17,13 @@
 #include "experiments/build_info.hpp"
 #include "experiments/sweep.hpp"
 #include "experiments/view.hpp"
+#include "experiments/view_assets.hpp"
 #include "planners/allocation/registry.hpp"
 
 namespace duet {
 namespace {
 
 constexpr int kSizes[] = {12, 16, 20};
-constexpr const char* kPaperMethods[] = {"search", "greedy", "distance", "random"};
 constexpr const char* kViewMethods[] = {"search", "distance"};  // the runs shown as 3-D pages
 
 
@@ -49,7 +49,7 @@ int run_reproduce(const ReproduceOptions& options) {
   if (!std::filesystem::is_directory(options.out, ec)) throw InputError(options.out, "", "cannot be created as a folder");
   const Scene scene = load_scene(options.scene);
   // The paper's four methods, whatever else the registry holds.
-  const std::vector<std::string> methods(std::begin(kPaperMethods), std::end(kPaperMethods));
+  const std::vector<std::string> methods = paper_methods();
   int exit_status = 0;
 
   // Every instance set first, so that the progress line counts the whole protocol.
@@ -88,7 +88,7 @@ int run_reproduce(const ReproduceOptions& options) {
   // 3-D pages of a few runs (duet view): the first instance of each N, by
   // SEARCH and DISTANCE, re-run with trajectories (runs are deterministic).
   nlohmann::json views = nlohmann::json::array();
-  if (motion_mode(options.motion) == MotionMode::planned) {
+  if (motion_mode(options.motion) == MotionMode::planned && view_assets::available()) {  // not in builds without the viewer
     std::filesystem::create_directories(options.out + "/views", ec);
     for (std::size_t i = 0; i < std::size(kSizes); ++i) {
       const std::string n = std::to_string(kSizes[i]), &id = first_ids[i];

@@ -27,6 +27,7 @@
 
 #include "core/scene.hpp"
 #include "experiments/sweep_plan.hpp"
+#include "planners/allocation/registry.hpp"
 
 namespace duet {
 
@@ -51,7 +52,7 @@ struct StudyPlan {
   std::string scene = "paper"; // preset or JSON file (relative to the plan's folder)
   std::vector<int> objects{12, 16, 20};
   std::vector<double> velocity_scalings{1.0};
-  std::vector<std::string> methods{"search", "greedy", "distance", "random"};
+  std::vector<std::string> methods = paper_methods();
   int count = 100;
   std::uint64_t seed = 1;
   std::string motion = "none";

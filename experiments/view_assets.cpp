@@ -3,6 +3,7 @@
 // (experiments/CMakeLists.txt) and rebuilds this file when one changes.
 #include "experiments/view_assets.hpp"
 
+#ifdef DUET_THREE_JS
 #define DUET_INCBIN(name, path)                                                                    \
   __asm__(".section .rodata\n.balign 16\n.globl " #name "\n" #name ":\n.incbin \"" path "\"\n.globl " \
           #name "_end\n" #name "_end:\n.byte 0\n.previous\n");                                     \
@@ -28,5 +29,16 @@ std::string_view orbit_controls_js() { return span(duet_asset_orbit_js, duet_ass
 std::string_view page_html() { return span(duet_asset_page_html, duet_asset_page_html_end); }
 std::string_view viewer_css() { return span(duet_asset_viewer_css, duet_asset_viewer_css_end); }
 std::string_view viewer_js() { return span(duet_asset_viewer_js, duet_asset_viewer_js_end); }
+bool available() { return true; }
 
 }  // namespace duet::view_assets
+#else   // built with DUET_BUILD_VIEW=OFF
+namespace duet::view_assets {
+std::string_view three_js() { return {}; }
+std::string_view orbit_controls_js() { return {}; }
+std::string_view page_html() { return {}; }
+std::string_view viewer_css() { return {}; }
+std::string_view viewer_js() { return {}; }
+bool available() { return false; }
+}  // namespace duet::view_assets
+#endif

@@ -7,6 +7,10 @@
 
 namespace duet::view_assets {
 
+/// Whether the tool was built with the viewer (CMake option DUET_BUILD_VIEW);
+/// without it every file below is empty.
+bool available();
+
 std::string_view three_js();
 std::string_view orbit_controls_js();
 std::string_view page_html();

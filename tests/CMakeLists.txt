@@ -35,13 +35,15 @@ set_tests_properties(Replay.ExportedTrajectoriesHoldThePhysicalInvariants PROPER
 # JavaScript errors, its arms move between two times, its forward kinematics
 # agrees with core/panda's (fk_probe), and every placed object stands upright
 # on its slot at the end.
-add_executable(duet_fk_probe browser/fk_probe.cpp)
-target_link_libraries(duet_fk_probe PRIVATE duet_core)
-target_compile_options(duet_fk_probe PRIVATE ${DUET_WARNINGS})
-add_test(NAME Browser.ViewPagePlaysARealRun
-         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/browser/test_view_page.py $<TARGET_FILE:duet>
-                 $<TARGET_FILE:duet_fk_probe> ${CMAKE_CURRENT_BINARY_DIR}/browser-check)
-set_tests_properties(Browser.ViewPagePlaysARealRun PROPERTIES TIMEOUT 300)
+if(DUET_BUILD_VIEW)
+  add_executable(duet_fk_probe browser/fk_probe.cpp)
+  target_link_libraries(duet_fk_probe PRIVATE duet_core)
+  target_compile_options(duet_fk_probe PRIVATE ${DUET_WARNINGS})
+  add_test(NAME Browser.ViewPagePlaysARealRun
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/browser/test_view_page.py $<TARGET_FILE:duet>
+                   $<TARGET_FILE:duet_fk_probe> ${CMAKE_CURRENT_BINARY_DIR}/browser-check)
+  set_tests_properties(Browser.ViewPagePlaysARealRun PROPERTIES TIMEOUT 300)
+endif()
 
 # Every reference to a section of docs/design.md ("DESIGN §N" in the code,
 # links to its #sN anchors in the docs) names a section it has, and nothing

@@ -7,6 +7,7 @@
 #include "core/file_rules.hpp"
 #include "experiments/cli/command.hpp"
 #include "experiments/view.hpp"
+#include "experiments/view_assets.hpp"
 
 namespace duet {
 
@@ -23,6 +24,8 @@ CommandAction declare_view(CLI::App& c) {
                    "with the re-run: show entry K of the run's replan_log, a failed pick (its nearest colliding IK solution)");
   c.add_option("--out", o->out, "HTML page to write")->required();
   return [o, replan, replan_option] {
+    if (!view_assets::available())
+      throw InputError("duet view", "", "this build has no 3-D viewer (configured with -DDUET_BUILD_VIEW=OFF)");
     const bool rerun = !o->instances.empty() || !o->results.empty() || !o->instance.empty() || !o->method.empty();
     if (o->trajectory.empty() == !rerun)
       throw InputError("--trajectory", "", "give either --trajectory FILE or --instances, --results, --instance and --method");

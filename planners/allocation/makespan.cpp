@@ -27,13 +27,13 @@ namespace {
 // per action kind (constant s, s per metre, s per radian) at velocity
 // scaling 1, the overlap per arm beyond the first, the velocity exponent.
 constexpr double kDefaults[4][3] = {
-    {0.27038902487173744, 2.4450795106218313, -0.22445505175646868},  // pick
-    {0.31650774901920264, 2.6521630624690045, -0.3629194446967778},  // carrying standby
-    {-3.0409063898456496, 12.739964513421034, -2.948480765026173},  // place
-    {-1.2886193957266716, 6.334701034857673, -1.3258607759208247},  // empty standby
+    {0.90298327808252832, 2.4909539392068929, -1.0238738994061474},  // pick
+    {1.3405607297760227, 3.275782626300384, -1.9603795332956662},  // carrying standby
+    {2.8904442743790146, -16.439670867658645, 7.375130297760248},  // place
+    {-0.28006452114129671, 4.6956585660998451, -1.1424570721928009},  // empty standby
 };
-constexpr double kDefaultExponent = 0.83;  // velocity_scaling^-α
-constexpr double kDefaultOverlap = 0.04461262992630356;  // s per arm beyond the first in a step
+constexpr double kDefaultExponent = 0.81;  // velocity_scaling^-α
+constexpr double kDefaultOverlap = 0.0;  // s per arm beyond the first in a step (fitted at 0: not below)
 constexpr const char* kKindParameter[4] = {"pick", "carry", "place", "empty"};
 
 struct MakespanLabel {
@@ -109,7 +109,7 @@ std::vector<ParameterSpec> makespan_parameters() {
       specs.push_back({std::string(kKindParameter[k]) + units[c], ParameterType::real, kDefaults[k][c], -1000.0, 1000.0,
                        std::string("duration model, ") + kKindParameter[k] + " motion at velocity scaling 1: " +
                            meaning[c]});
-  specs.push_back({"overlap_s", ParameterType::real, kDefaultOverlap, -1000.0, 1000.0,
+  specs.push_back({"overlap_s", ParameterType::real, kDefaultOverlap, 0.0, 1000.0,  // >= 0: the heuristic's admissibility
                    "duration model: seconds a step's motion gains per arm beyond the first, at velocity scaling 1"});
   specs.push_back({"velocity_exponent", ParameterType::real, kDefaultExponent, 0.0, 2.0,
                    "duration model: motions last velocity_scaling^-exponent times as long as at scaling 1"});

@@ -32,6 +32,8 @@ const AllocatorInfo* find_allocator(std::string_view name) { return find_named(a
 
 std::string allocator_names() { return joined_names(allocator_registry()); }
 
+std::vector<std::string> paper_methods() { return {"search", "greedy", "distance", "random"}; }
+
 ParameterValues allocator_parameters(const AllocatorInfo& info) { return ParameterValues(info.parameters); }
 
 }  // namespace duet

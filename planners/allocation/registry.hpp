@@ -35,6 +35,9 @@ const std::vector<AllocatorInfo>& allocator_registry();
 const AllocatorInfo* find_allocator(std::string_view name);
 /// "search, greedy, distance, random": for error messages.
 std::string allocator_names();
+/// The paper's four methods in its column order: the protocol's (DESIGN §10)
+/// and a study's default.
+std::vector<std::string> paper_methods();
 /// The method's declared parameters at their defaults: what create() takes
 /// unless the user sets some.
 ParameterValues allocator_parameters(const AllocatorInfo& info);

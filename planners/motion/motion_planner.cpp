@@ -1,6 +1,9 @@
 #include "planners/motion/motion_planner.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <iterator>
+#include <numbers>
 #include <stdexcept>
 
 #include "planners/motion/planner_registry.hpp"
@@ -38,6 +41,14 @@ double displacement_bound(const double* dq) {
   double sum = 0.0;
   for (int j = 0; j < kJoints; ++j) sum += kLever[j] * std::abs(dq[j]);
   return sum;
+}
+
+VerifiedWorld verified_world(const Scene& scene, double resolution_m, CollisionMargins margins) {
+  const double half = resolution_m / 2;
+  VerifiedWorld v{scene, CollisionMargins{std::max(0.0, margins.links - half), std::max(0.0, margins.hand - half)}};
+  if (v.scene.carried_tilt_max_deg)
+    *v.scene.carried_tilt_max_deg += half / *std::min_element(std::begin(kLever), std::end(kLever)) * 180.0 / std::numbers::pi;
+  return v;
 }
 
 bool MotionChecker::segment_valid(const MotionQuery& query, const std::vector<double>& a, const std::vector<double>& b,

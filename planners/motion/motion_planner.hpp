@@ -31,7 +31,9 @@ namespace duet {
 struct MotionPlannerOptions {
   std::string planner = "rrtconnect";  // a name of planner_registry()
   ParameterValues parameters;          // the planner's declared parameters; empty: its defaults
-  double resolution_m = 0.01;          // no robot point moves more than this between checks
+  /// No robot point moves more than this between checks.  Runs take the
+  /// scene's (Scene::motion_check_step_m()).
+  double resolution_m = Scene::kLegacyMotionCheckStep;
 };
 
 struct MotionQuery {
@@ -59,6 +61,19 @@ struct MotionResult {
 /// Upper bound of how far any point of an arm (a carried object included)
 /// moves when its joints move by dq: sum over joints of lever_j |dq_j|.
 double displacement_bound(const double* dq);
+
+/// What checks every `resolution_m` of motion guarantee between them: every
+/// configuration between two checked ones is within resolution_m / 2 of
+/// motion of one of them, so the geometry is clear with each margin less that
+/// much (none below zero), and a carried object is within the scene's tilt
+/// bound plus the turn that motion allows (its axis turns by at most
+/// Σ_j |Δq_j| <= resolution_m / 2 / min_j lever_j).  The dense re-check of
+/// RunOptions::verify_motions checks against this world.
+struct VerifiedWorld {
+  Scene scene;
+  CollisionMargins margins;
+};
+VerifiedWorld verified_world(const Scene& scene, double resolution_m, CollisionMargins margins = {});
 
 /// Collision checks of a query's configurations (all moving coordinates,
 /// concatenated per robot) against the world, without planning.

@@ -9,7 +9,6 @@
 #include "core/robots.hpp"
 #include "core/random.hpp"
 #include "core/tgraph.hpp"
-#include "planners/allocation/registry.hpp"
 #include "planners/motion/collision_world.hpp"
 #include "planners/motion/coordination.hpp"
 #include "planners/motion/grasps.hpp"
@@ -71,6 +70,12 @@ Execution failed(Failure kind, std::string detail) {
 
 // Plans, times and executes MMAS steps, keeping the arms' configurations,
 // the grasps and the place slots used.
+// The run's planner options with the scene's spacing of motion checks.
+MotionPlannerOptions with_check_step(MotionPlannerOptions options, const Scene& scene) {
+  options.resolution_m = scene.motion_check_step_m();
+  return options;
+}
+
 class StepPlanner {
  public:
   StepPlanner(const Scene& scene, const Instance& instance, const RunOptions& options, std::uint64_t seed)
@@ -81,9 +86,15 @@ class StepPlanner {
         world_(scene, instance),
         ik_(scene),
         local_ik_(scene, NumericIkOptions{0, 1e-7, 1e-7, 50, 1, panda::kPlanningLimitMargin}),
-        planner_(make_motion_planner(world_, options.planner)),
+        planner_options_(with_check_step(options.planner, scene)),
+        planner_(make_motion_planner(world_, planner_options_)),
         seeds_(derive_seed(seed, hash_name("motion"))) {
     for (const RobotSetup& r : scene.robots) arms_.push_back(ArmState{r.standby, 0, false});
+    if (options.verify_motions) {
+      const VerifiedWorld v = verified_world(scene, planner_options_.resolution_m);
+      verify_world_ = std::make_unique<CollisionWorld>(v.scene, instance, v.margins);
+      verifier_ = std::make_unique<MotionChecker>(*verify_world_);
+    }
   }
 
   // Plans and executes step `s` of the schedule: a step in which several arms
@@ -225,13 +236,15 @@ class StepPlanner {
     return g;
   }
 
-  // Counts the segments of a planned path that fail the dense re-check (RunOptions::verify_motions).
+  // Counts the segments of a planned path that fail the dense re-check
+  // (RunOptions::verify_motions): four times finer, against what the checks
+  // at the planner's resolution guarantee between them (verified_world).
   int verification_failures(const MotionQuery& query, const MotionResult& result) const {
     int failures = 0;
-    if (options_.verify_motions)
+    if (verifier_)
       for (std::size_t i = 0; i + 1 < result.path.waypoints.size(); ++i)
-        if (!planner_->segment_valid(query, result.path.waypoints[i], result.path.waypoints[i + 1],
-                                     options_.planner.resolution_m / 4))
+        if (!verifier_->segment_valid(query, result.path.waypoints[i], result.path.waypoints[i + 1],
+                                      planner_options_.resolution_m / 4))
           ++failures;
     return failures;
   }
@@ -245,6 +258,8 @@ class StepPlanner {
       arms_[a.robot].q = goals[k];
       if (a.kind == ActionKind::pick) world_.grasp(a.robot, a.object, goals[k]);
       if (a.kind == ActionKind::place) world_.release(a.robot, goals[k]);
+      if (verify_world_ && a.kind == ActionKind::pick) verify_world_->grasp(a.robot, a.object, goals[k]);
+      if (verify_world_ && a.kind == ActionKind::place) verify_world_->release(a.robot, goals[k]);
     }
     for (const auto& [robot, slot] : placed) arms_[robot].next_slot = slot + 1;
     for (const Action& a : step)
@@ -310,8 +325,8 @@ class StepPlanner {
     const StackedConfig approach_all = stack(lowered_from), goal_all = stack(goals);
     MotionQuery support = main;  // a carried object may touch the floor it leaves, the table it is set on
     support.exempt = f.at_goals;
-    if ((lifts && !planner_->segment_valid(support, start_all, lifted_all, options_.planner.resolution_m)) ||
-        (lowers && !planner_->segment_valid(support, approach_all, goal_all, options_.planner.resolution_m)))
+    if ((lifts && !planner_->segment_valid(support, start_all, lifted_all, planner_options_.resolution_m)) ||
+        (lowers && !planner_->segment_valid(support, approach_all, goal_all, planner_options_.resolution_m)))
     {
       Execution e = failed(Failure::no_motion, " for step " + std::to_string(s) + " (lift or lowering blocked)");
       e.motion_queries = out.motion_queries;
@@ -394,8 +409,8 @@ class StepPlanner {
       const std::vector<double> start_q(current.begin(), current.end()), goal_q(g.goal->begin(), g.goal->end());
       MotionQuery support = query;  // a carried object may touch the floor it leaves, the table it is set on
       support.exempt = f.at_goals;
-      if ((g.lifted && !planner_->segment_valid(support, start_q, result.path.waypoints.front(), options_.planner.resolution_m)) ||
-          (g.approach && !planner_->segment_valid(support, result.path.waypoints.back(), goal_q, options_.planner.resolution_m))) {
+      if ((g.lifted && !planner_->segment_valid(support, start_q, result.path.waypoints.front(), planner_options_.resolution_m)) ||
+          (g.approach && !planner_->segment_valid(support, result.path.waypoints.back(), goal_q, planner_options_.resolution_m))) {
         Execution e = failed(Failure::no_motion, " for step " + std::to_string(s) + " (lift or lowering blocked)");
         e.motion_queries = out.motion_queries;
         e.verification_failures = out.verification_failures;
@@ -411,7 +426,7 @@ class StepPlanner {
     }
     // The arms together in time.
     CoordinationOptions coordination;
-    coordination.resolution_m = options_.planner.resolution_m;
+    coordination.resolution_m = planner_options_.resolution_m;
     const CoordinatedSchedule schedule =
         coordinate(timed, [this](std::span<const ArmPose> arms) { return world_.arms_apart(arms); }, coordination);
     const double gripper = gripper_time(step);
@@ -478,7 +493,7 @@ class StepPlanner {
     };
     const auto accept = [&](const JointVector& c) {
       const std::vector<double> a(q.begin(), q.end()), b(c.begin(), c.end());
-      return straight(c) && planner_->segment_valid(segment, a, b, options_.planner.resolution_m);
+      return straight(c) && planner_->segment_valid(segment, a, b, planner_options_.resolution_m);
     };
     if (const auto local = local_ik_.solve_from(robot, target, q); local && accept(*local)) return local;
     // The closed-form sweep only when the local solve did not do.
@@ -570,7 +585,7 @@ class StepPlanner {
       return d;
     };
     TimingOptions options;
-    options.check_resolution_m = options_.planner.resolution_m;
+    options.check_resolution_m = planner_options_.resolution_m;
     TimingResult t = time_parametrize(result.path.waypoints, limits, planner_->state_check(query), displacement, options);
     std::vector<std::shared_ptr<const TimedPath>> pieces;
     const auto straight = [&](const std::vector<double>& a, const std::vector<double>& b) {
@@ -647,7 +662,10 @@ class StepPlanner {
   CollisionWorld world_;
   IkSolver ik_;
   NumericIkSolver local_ik_;  // local solves for straight lifts and lowerings
+  MotionPlannerOptions planner_options_;  // the run's, checking motions every scene.motion_check_step_m()
   std::unique_ptr<const MotionPlanner> planner_;
+  std::unique_ptr<CollisionWorld> verify_world_;  // with RunOptions::verify_motions: the world kept in step with world_
+  std::unique_ptr<MotionChecker> verifier_;       // checks against verify_world_
   std::uint64_t seeds_;
   // Where each arm is and what it has done.
   struct ArmState {

@@ -208,7 +208,11 @@ DurationModel fit_at(const std::vector<TimedStep>& steps, double alpha) {
     xy += x * (t.motion_s * std::pow(t.velocity_scaling, alpha) - longest);
     xx += x * x;
   }
-  model.overlap_s = xx > 0.0 ? xy / xx : 0.0;
+  // Not below 0: a step lasts at least its longest action (DESIGN §8), and
+  // MAKESPAN's heuristic is admissible only if arms moving together add to
+  // a step.  The least-squares slope is negative where the lines overestimate
+  // the actions of shared steps (the default preset's fit: -0.055 s).
+  model.overlap_s = xx > 0.0 ? std::max(0.0, xy / xx) : 0.0;
   return model;
 }
 

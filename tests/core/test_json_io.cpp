@@ -140,7 +140,7 @@ json one_object(double x, double y, double r) {
 // that their files keep their bytes; the default presets coordinate, and
 // differ from the presets before (paper-v3, three-v2) in that and the name only.
 TEST(JsonIo, CoordinationIsOptionalAndNamed) {
-  const Scene now = *scene_preset("paper"), before = *scene_preset("paper-v3");
+  const Scene now = *scene_preset("paper-v4"), before = *scene_preset("paper-v3");
   EXPECT_EQ(now.coordination, Coordination::coordinated);
   EXPECT_EQ(scene_to_json(now).at("coordination"), "coordinated");
   EXPECT_EQ(scene_from_json(JsonCursor(scene_to_json(now), "s")), now);
@@ -151,7 +151,7 @@ TEST(JsonIo, CoordinationIsOptionalAndNamed) {
   same.coordination = Coordination::composite;
   same.name = "paper-v3";
   EXPECT_EQ(same, before);
-  Scene three = *scene_preset("three");
+  Scene three = *scene_preset("three-v3");
   EXPECT_EQ(three.coordination, Coordination::coordinated);
   three.coordination = Coordination::composite;
   three.name = "three-v2";
@@ -226,11 +226,34 @@ TEST(JsonIo, InstanceIdsMustBeSafeFileNames) {
   }
 }
 
+// The spacing of motion checks (DESIGN §8): optional (then 1 cm, and not
+// written), 4 mm in the default preset, positive and at most 5 cm.
+TEST(JsonIo, MotionCheckStepIsOptionalAndBounded) {
+  EXPECT_EQ(scene_preset("paper")->motion_check_step, 0.004);
+  EXPECT_EQ(scene_preset("three")->motion_check_step, 0.004);
+  const Scene before = *scene_preset("paper-v4");
+  EXPECT_FALSE(before.motion_check_step);
+  EXPECT_EQ(before.motion_check_step_m(), 0.01);
+  EXPECT_FALSE(scene_to_json(before).contains("motion_check_step"));
+  json scene = physical_scene_json();
+  EXPECT_EQ(scene.at("motion_check_step"), 0.004);
+  EXPECT_EQ(scene_from_json(JsonCursor(scene, "s.json")).motion_check_step_m(), 0.004);
+  for (const json& bad : {json(0.0), json(-0.01), json("0.004")}) {
+    scene["motion_check_step"] = bad;
+    expect_scene_error(scene, "/motion_check_step", bad.is_string() ? "number" : "positive");
+  }
+  scene["motion_check_step"] = 0.06;
+  expect_scene_error(scene, "/motion_check_step", "at most 0.05");
+}
+
 // The grasp grid (DESIGN §8): optional, round-trips, and physical: yaw steps
 // of at most 10 deg, the axis between the pads, the pads on every object.
 TEST(JsonIo, GraspGridIsOptionalRoundTripsAndPhysical) {
   json scene = physical_scene_json();
+  EXPECT_EQ(scene.at("grasps"), scene_to_json(*scene_preset("paper")).at("grasps"));  // the default preset's
+  scene.erase("grasps");
   EXPECT_FALSE(scene_from_json(JsonCursor(scene, "s.json")).grasps);
+  EXPECT_FALSE(scene_to_json(*scene_preset("paper-v4")).contains("grasps"));
   scene["grasps"] = {{"yaw_step_deg", 10.0}, {"yaw_arc_deg", 60.0}, {"depth_step", 0.005}, {"depth_max", 0.009},
                      {"height_step", 0.025}, {"floor_clearance", 0.05}, {"top_clearance", 0.015}};
   const Scene s = scene_from_json(JsonCursor(scene, "s.json"));

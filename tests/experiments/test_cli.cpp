@@ -12,6 +12,7 @@
 
 #include "core/json_io.hpp"
 #include "core/sampler.hpp"
+#include "experiments/view_assets.hpp"
 #include "planners/pipeline/run_record.hpp"
 #include "tests/experiments/cli_fixture.hpp"
 #include "tests/physical_scene.hpp"
@@ -546,6 +547,7 @@ TEST_F(Cli, ReproduceAtTaskLevel) {
 // With motion, reproduce writes the 3-D pages of the first instance of each N by SEARCH and
 // DISTANCE, each the page of its run's re-run, and report.md links them.
 TEST_F(Cli, ReproduceWritesViewPagesAndLinksThem) {
+  if (!view_assets::available()) GTEST_SKIP() << "built without the viewer (DUET_BUILD_VIEW=OFF)";
   const Result r = duet("reproduce --count 1 --out rep");
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(r.err.find("warning"), std::string::npos) << r.err;
@@ -872,6 +874,7 @@ namespace {
 // file and from re-running the results file's run; bad input is one line.
 // (tests/browser/test_view_page.py loads the page in Chromium.)
 TEST_F(Cli, ViewWritesOneSelfContainedPageAndRefusesBadInput) {
+  if (!view_assets::available()) GTEST_SKIP() << "built without the viewer (DUET_BUILD_VIEW=OFF)";
   generate("i.json", 12, 2);
   ASSERT_EQ(duet("run --instances i.json --methods search --no-progress --trajectories traj --out r.jsonl").status, 0);
   const json set = json::parse(slurp(path("i.json")));
@@ -944,6 +947,7 @@ TEST_F(Cli, ViewWritesOneSelfContainedPageAndRefusesBadInput) {
 // failing arm at its nearest colliding IK solution, the caption and the
 // contacts; an entry it cannot show is one line naming the file and pointer.
 TEST_F(Cli, ViewShowsAFailedPickAndRefusesAReplanItCannotShow) {
+  if (!view_assets::available()) GTEST_SKIP() << "built without the viewer (DUET_BUILD_VIEW=OFF)";
   generate("i.json", 20, 6, 101);
   ASSERT_EQ(duet("run --instances i.json --methods search --no-progress --out r.jsonl").status, 0);
   // The first collision replan with a nearest colliding solution, and a run without replans.

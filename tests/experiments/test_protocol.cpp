@@ -39,33 +39,36 @@ TEST(Protocol, FirstPresetsFrozenSetsAreWhatTheSamplerDraws) {
 
 // The default preset's protocol sets (paper_results/instances): what the
 // sampler draws for "paper" and seed 2022, byte for byte, with at most 10 %
-// of the draws redrawn as infeasible at every N (DESIGN §4, §14).  The
-// calibrated preset before the carried-tilt bound (DESIGN §14's, now
-// "paper-v2") drew the same instances; its sets, which its files call
-// "paper", are paper_results/paper-v2/instances, byte for byte; so are the
-// sets of the preset before coordinated shared steps ("paper-v3", which its
-// files call "paper"), paper_results/paper-v3/instances.
-TEST(Protocol, CalibratedPresetsFrozenSetsAreWhatTheSamplerDraws) {
-  const Scene scene = *scene_preset("paper"), before = *scene_preset("paper-v2"), v3 = *scene_preset("paper-v3");
+// of the draws redrawn as infeasible at every N (DESIGN §4, §14).
+TEST(Protocol, DefaultPresetsFrozenSetsAreWhatTheSamplerDraws) {
+  const Scene scene = *scene_preset("paper");
   for (int n : {12, 16, 20}) {
-    const std::string name = "/instances-n" + std::to_string(n) + ".json";
-    const std::string path = std::string(DUET_SOURCE_DIR) + "/paper_results/instances" + name;
-    const std::string path_v2 = std::string(DUET_SOURCE_DIR) + "/paper_results/paper-v2/instances" + name;
+    const std::string path = std::string(DUET_SOURCE_DIR) + "/paper_results/instances/instances-n" + std::to_string(n) + ".json";
     const InstanceSet drawn = generate_instances(scene, n, 30, kProtocolSeed);
     EXPECT_EQ(dump_pretty(instances_to_json(drawn)), read_text_file(path)) << path;
     ASSERT_TRUE(drawn.generator.draws.has_value());
     const DrawCounts& d = *drawn.generator.draws;
     EXPECT_LE(10 * d.infeasible, d.total) << path << ": more than 10 % of the draws infeasible";
     EXPECT_EQ(load_instances(path).scene, scene) << path;
-    InstanceSet drawn_v2 = generate_instances(before, n, 30, kProtocolSeed);
-    EXPECT_EQ(drawn_v2.instances, drawn.instances) << path_v2;
-    drawn_v2.scene.name = "paper";
-    EXPECT_EQ(dump_pretty(instances_to_json(drawn_v2)), read_text_file(path_v2)) << path_v2;
-    const std::string path_v3 = std::string(DUET_SOURCE_DIR) + "/paper_results/paper-v3/instances" + name;
-    InstanceSet drawn_v3 = generate_instances(v3, n, 30, kProtocolSeed);
-    EXPECT_EQ(drawn_v3.instances, drawn.instances) << path_v3;
-    drawn_v3.scene.name = "paper";
-    EXPECT_EQ(dump_pretty(instances_to_json(drawn_v3)), read_text_file(path_v3)) << path_v3;
+  }
+}
+
+// The calibrated presets before it, whose files call them "paper": DESIGN
+// §14's (now "paper-v2"), the one with the carried-tilt bound ("paper-v3")
+// and the one with coordinated shared steps ("paper-v4") draw the same
+// instances (none of the keys between them moves the sampler's workspace);
+// their sets are paper_results/paper-v{2,3,4}/instances, byte for byte.
+TEST(Protocol, EarlierCalibratedPresetsFrozenSetsAreWhatTheSamplerDraws) {
+  for (int n : {12, 16, 20}) {
+    const std::string name = "/instances/instances-n" + std::to_string(n) + ".json";
+    const InstanceSet v2 = generate_instances(*scene_preset("paper-v2"), n, 30, kProtocolSeed);
+    for (const char* preset : {"paper-v2", "paper-v3", "paper-v4"}) {
+      const std::string path = std::string(DUET_SOURCE_DIR) + "/paper_results/" + preset + name;
+      InstanceSet drawn = generate_instances(*scene_preset(preset), n, 30, kProtocolSeed);
+      EXPECT_EQ(drawn.instances, v2.instances) << path;
+      drawn.scene.name = "paper";
+      EXPECT_EQ(dump_pretty(instances_to_json(drawn)), read_text_file(path)) << path;
+    }
   }
 }
 

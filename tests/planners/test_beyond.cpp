@@ -247,6 +247,13 @@ TEST(DurationModel, FitRecoversAKnownModel) {
   }
   EXPECT_NEAR(fitted.overlap_s, truth.overlap_s, 1e-9);
   EXPECT_EQ(fitted.velocity_exponent, truth.velocity_exponent);
+  // Shared steps shorter than the lines' longest action fit no negative
+  // overlap: a step lasts at least its longest action, and MAKESPAN's
+  // heuristic counts on it.
+  std::vector<TimedStep> shorter = steps;
+  for (TimedStep& t : shorter)
+    if (t.actions.size() > 1) t.motion_s -= truth.overlap_at(t.velocity_scaling) + 0.2;
+  EXPECT_EQ(fit_duration_model(shorter).overlap_s, 0.0);
   // The step estimate adds the overlap per arm beyond the first.
   const Instance& inst = set.instances.front();
   const Schedule two = sequence_actions({{0, 1}, {1, 2}});  // robot 2's pick overlaps robot 1's place

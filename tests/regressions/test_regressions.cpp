@@ -258,15 +258,17 @@ CarriedTilts carried_tilts(const Scene& scene, const Instance& inst, const RunRe
 // upside down there, and RRTConnect tilted 346 more past 45 degrees on the
 // way.  In n12-s2022-0004 with SEARCH, on the preset before the fix
 // (paper-v2), an object grasped with the other roll reached the standby at
-// 180 degrees.  Now (paper: carried_tilt_max_deg = 30) the carrying standby
+// 180 degrees.  Since (paper-v4 and after: carried_tilt_max_deg = 30) the carrying standby
 // keeps the grasp's roll, and no sample of the run, 10 ms apart, tilts a
 // carried object more than the bound (plus 0.5 degrees: the bound is
 // checked every centimetre of motion, the samples fall between checks).
 TEST(Regression, CarriedObjectsStayUprightInTransitInN12Instance4BySearch) {
-  const InstanceSet set = load_instances(std::string(DUET_SOURCE_DIR) + "/paper_results/instances/instances-n12.json");
+  const InstanceSet set = load_instances(std::string(DUET_SOURCE_DIR) + "/paper_results/paper-v4/instances/instances-n12.json");
   const Instance& inst = by_id(set, "n12-s2022-0004");
-  const Scene before = *scene_preset("paper-v2"), upright = *scene_preset("paper");
-  ASSERT_EQ(set.scene, upright);
+  const Scene before = *scene_preset("paper-v2"), upright = *scene_preset("paper-v4");
+  Scene frozen = set.scene;  // its file calls it "paper"
+  frozen.name = "paper-v4";
+  ASSERT_EQ(frozen, upright);
   ASSERT_EQ(upright.carried_tilt_max_deg, 30.0);
 
   const RunRecord old = run_with_motions(before, inst, "search");

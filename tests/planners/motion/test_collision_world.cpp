@@ -236,10 +236,11 @@ TEST(CollisionWorld, ACarriedObjectMayNotTiltBeyondTheScenesBound) {
 }
 
 TEST(CollisionWorld, ShelfWallsAreObstacles) {
-  const Scene scene = *scene_preset("paper");
+  const Scene scene = *scene_preset("paper-v4");
   CollisionWorld world(scene, one_object(0.4, 0.4));
-  // Arm 1 straight up: its upper links pass the shelf's floor plane? The base is
-  // 0.40 m below and 0.25 m in front of the shelf; an upright arm stays outside it.
+  // Arm 1 straight up: its upper links pass the shelf's floor plane? The base
+  // (paper-v4's) is 0.40 m below and 0.35 m in front of the shelf; an upright
+  // arm stays outside it.
   const JointVector up{0, 0, 0, -0.0698, 0, M_PI / 2, 0};
   const ArmPose a{1, up};
   EXPECT_TRUE(world.valid(std::span(&a, 1)));

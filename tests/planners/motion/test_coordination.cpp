@@ -42,7 +42,7 @@ bool apart_densely(const CollisionWorld& world, const std::vector<TimedArm>& arm
 }
 
 struct SwingStep {
-  Scene scene = *scene_preset("paper");
+  Scene scene = *scene_preset("paper-v4");  // the hand-built swings are built around its standby
   Instance instance;
   std::unique_ptr<CollisionWorld> world;
   std::vector<TimedArm> arms;
@@ -140,7 +140,7 @@ TEST(Coordination, FallsBackToTheSequentialScheduleWhenNoShorterDelayIsApart) {
 // Carried objects against each other: two arms each carrying an object whose
 // cylinders overlap touch, by both checks, and only the carried-carried pair does.
 TEST(Coordination, CarriedObjectsOfTwoArmsTouchEachOther) {
-  Scene scene = *scene_preset("paper");
+  Scene scene = *scene_preset("paper-v4");  // the hand-built swings are built around its standby
   scene.carried_tilt_max_deg.reset();
   Instance probe_instance;
   probe_instance.id = "probe";

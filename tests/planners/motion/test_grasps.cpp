@@ -19,8 +19,9 @@
 namespace duet {
 namespace {
 
+// The preset before the grid, with it.
 Scene sampling_scene() {
-  Scene s = *scene_preset("paper");
+  Scene s = *scene_preset("paper-v4");
   s.grasps = GraspSampling{};
   return s;
 }
@@ -111,7 +112,7 @@ TEST(Grasps, TheGridIsCompleteAtItsResolution) {
 
 // Without the key, the five yaws with both rolls at grasp_height on the axis, all of cost 0.
 TEST(Grasps, WithoutTheKeyTheFiveYawSet) {
-  const Scene scene = *scene_preset("paper");
+  const Scene scene = *scene_preset("paper-v4");
   ASSERT_FALSE(scene.grasps);
   const Object o{0, 0.0, 0.3, 0.03, 0.15};
   const auto grasps = grasp_candidates(scene, o, scene.robot(1).node);
@@ -133,7 +134,7 @@ TEST(Grasps, AShelfTheFiveYawSetCannotGraspTheGridCan) {
   inst.target = 0;
   inst.objects = {Object{0, -0.25, 0.32, 0.03, 0.20}, Object{1, -0.325, 0.26, 0.03, 0.10},
                   Object{2, -0.175, 0.26, 0.03, 0.10}};
-  const Scene five = *scene_preset("paper"), grid = sampling_scene();
+  const Scene five = *scene_preset("paper-v4"), grid = sampling_scene();
   const Vec2 from = five.robot(1).node;
   const CollisionWorld five_world(five, inst), grid_world(grid, inst);
   EXPECT_FALSE(has_grasp(five, five_world, IkSolver(five), inst, 1, 0, from));
@@ -141,12 +142,12 @@ TEST(Grasps, AShelfTheFiveYawSetCannotGraspTheGridCan) {
 }
 
 // The ORP–motion agreement on a fixed set (the first 12 instances of the
-// protocol's N = 12 set): the fraction of T-graph-accessible picks that have
+// paper-v4 protocol's N = 12 set, in its scene): the fraction of T-graph-accessible picks that have
 // a collision-free grasp, pinned for the five-yaw set and for the grid (which
 // finds every grasp the five-yaw set finds, and more).  Before anything is
 // relocated: the picks a run starts with.
 TEST(Grasps, OrpMotionAgreementOnAFixedSet) {
-  const InstanceSet set = load_instances(std::string(DUET_SOURCE_DIR) + "/paper_results/instances/instances-n12.json");
+  const InstanceSet set = load_instances(std::string(DUET_SOURCE_DIR) + "/paper_results/paper-v4/instances/instances-n12.json");
   const std::vector<Instance> first(set.instances.begin(), set.instances.begin() + 12);
   Scene five = set.scene, grid = set.scene;
   grid.grasps = GraspSampling{};

@@ -55,7 +55,7 @@ TEST(Layout, BasesCarryTheirSlots) {
 // there, the slots with them in depth but not in height, and the standby is
 // recalibrated inside the limits and clear (apply_layout checks both).
 TEST(Layout, BasesMoveInHeightAndDepth) {
-  const Scene paper = *scene_preset("paper");
+  const Scene paper = *scene_preset("paper-v4");  // bases 0.40 m below the floor, 0.35 m in front
   const Scene moved = apply_layout(paper, Layout{0.50, std::nullopt, -0.30, 0.45}, "test");
   for (int id : {1, 2}) {
     EXPECT_DOUBLE_EQ(moved.robot(id).base.z, -0.30);

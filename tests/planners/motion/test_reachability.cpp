@@ -64,13 +64,15 @@ TEST(Reachability, TargetRegionIsReachableByBothArms) {
     EXPECT_TRUE(grasp_reachable(scene, ik, 2, p)) << p.x << ", " << p.y;
     ++checked;
   }
-  // The region is most of the shelf floor.
+  // The region is a large part of the shelf floor: 47 % with the bases 0.30 m
+  // below it and 0.45 m in front (the preset's), about 60 % at 0.40 m and 0.35 m
+  // (paper-v4's).
   int inside = 0;
   for (int k = 0; k < 2000; ++k) {
     const Vec2 p{(rng.uniform01() - 0.5) * scene.shelf.width, rng.uniform01() * scene.shelf.depth};
     inside += in_workspace(scene, 1, p) && in_workspace(scene, 2, p);
   }
-  EXPECT_GT(inside, 1000);
+  EXPECT_GT(inside, 800);
 }
 
 }  // namespace
