@@ -1,0 +1,32 @@
+// Scenes as JSON (DESIGN §3, docs/formats.md), and the physical limits
+// every scene keeps whatever its values (validate_scene).
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <string>
+
+#include "core/json_cursor.hpp"
+#include "core/scene.hpp"
+
+namespace duet {
+
+nlohmann::json workspace_to_json(const WorkspaceModel& workspace);
+nlohmann::json scene_to_json(const Scene& scene);
+/// Reads a scene and checks it with validate_scene.
+Scene scene_from_json(const JsonCursor& c);
+/// The physical limits of DESIGN §3 that hold whatever a scene's values:
+/// - 0 < grasp_height < objects.height_min and < shelf.height (the hand grasps
+///   every object below its top, under the ceiling); 0 < standby_height < shelf.height;
+/// - objects fit the open hand: 2 x radius_max + 2 x panda::kGraspClearance <=
+///   panda::kMaxOpening;
+/// - every robot's standby lies at least panda::kStandbyLimitMargin inside
+///   every Panda joint position limit;
+/// - every robot has place slots, all outside the shelf's footprint (walls
+///   included: |x| <= width/2 + wall and 0 <= y <= depth + wall is the shelf).
+/// InputError(file, pointer + "/<key>", ...) at the first violation, where
+/// `pointer` is where the scene sits in its file ("" or "/scene").
+/// (Collision-free standbys need the collision world, planners/motion.)
+void validate_scene(const Scene& scene, const std::string& file, const std::string& pointer = "");
+
+}  // namespace duet
