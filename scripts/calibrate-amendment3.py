@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Amendment 3 of the default preset's calibration (paper_results/calibration/README.md, issue 30).
+"""Amendment 3 of the default preset's calibration (paper_results/calibration/README.md).
 
     build/experiments/duet study --plan paper_results/calibration/amendment3/levers/NAME-plan.json --out LEVERS-NAME
     scripts/calibrate-amendment3.py summary --study LEVERS-NAME [...] --out paper_results/calibration/amendment3/levers.json

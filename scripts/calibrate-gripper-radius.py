@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Calibrate the gripper surrogate radius r_g (issue 5, docs/design.md §5).
+"""Calibrate the gripper surrogate radius r_g (docs/design.md §5).
 
 r_g is the one geometric parameter of the T-graph that the paper does not
 publish.  We choose it so that SEARCH's mean number of objects relocated per N

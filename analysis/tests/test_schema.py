@@ -1,4 +1,4 @@
-"""The Python reader and the C++ writer agree on the results schema (issue 10).
+"""The Python reader and the C++ writer agree on the results schema.
 
 schema.json is `duet schema`'s output (a C++ test checks that it still is); the fixtures
 schema-*-n16.jsonl were written by the C++ side (see fixtures/README.md). Here: every key the C++

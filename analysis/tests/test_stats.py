@@ -238,7 +238,7 @@ def test_significant_rank_test_with_a_ci_containing_0_is_flagged(tmp_path):
 
 
 def test_bootstrap_intervals_cover_a_known_mean_and_reduction_about_95_percent():
-    """Coverage on synthetic paired data with a known truth (issue 15): over 200 seeded samples, the
+    """Coverage on synthetic paired data with a known truth: over 200 seeded samples, the
     nominal 95 % percentile intervals contain the true mean difference (40 pairs) and the true
     relative reduction (60 pairs) at least 93 % of the time, and are not so wide that they always do
     (at most 99.5 %). Measured: 197 and 189 of 200; passing 90 % intervals off as 95 % gives 184 and

@@ -25,7 +25,7 @@ namespace {
 using namespace duet;
 using Clock = std::chrono::steady_clock;
 
-// Issue 14's ratios in one run: with the benchmark argument `fast` = 0, every
+// The fast checks' ratios in one run: with the benchmark argument `fast` = 0, every
 // collision check goes through the checker as it was before the fast check
 // (CollisionWorld::contact); the answers, and so the paths, are the same.
 // A whole run's `fast` = 0 also times paths with Ceres as it was (automatic

@@ -82,7 +82,7 @@ TEST_F(Cli, ThreeArmSceneRunsAtTaskLevelAndWithMotion) {
   EXPECT_EQ(files, 8);
 }
 
-// Declared parameters from the command line (issue 10): --param sets one,
+// Declared parameters from the command line: --param sets one,
 // the header records every parameter in force and the libraries' versions,
 // --planner selects another motion planner; bad assignments are one line.
 TEST_F(Cli, ParamSetsADeclaredParameterAndTheHeaderShowsIt) {
@@ -382,7 +382,7 @@ TEST_F(Cli, RunWithMotionWritesTrajectories) {
   }
 }
 
-// Scale-out (issue 5): n shards merged are the single-process file, timing
+// Scale-out: n shards merged are the single-process file, timing
 // fields and the header's host and date aside; with motion too.
 TEST_F(Cli, ShardsMergeIntoTheSingleProcessFile) {
   generate("i.json", 16, 7);
@@ -456,7 +456,7 @@ TEST_F(Cli, MergeRefusesWhatIsNotOneWholeSweep) {
   EXPECT_NE(r.err.find("already exists"), std::string::npos) << r.err;
 }
 
-// merge --check (issue 16): one line per shard saying what it holds, exit 0
+// merge --check: one line per shard saying what it holds, exit 0
 // only when merge would succeed, 1 while shards are missing or unfinished,
 // and never a file written; files of another sweep are still bad input.
 TEST_F(Cli, MergeCheckSaysWhichShardsAreMissingOrUnfinished) {
@@ -490,7 +490,7 @@ TEST_F(Cli, MergeCheckSaysWhichShardsAreMissingOrUnfinished) {
   EXPECT_FALSE(fs::exists(path("x.jsonl")));
 }
 
-// duet report (issue 16): the analysis from the tool, wherever it runs (the
+// duet report: the analysis from the tool, wherever it runs (the
 // installed copy of analysis/ beside the binary, else the source tree); a
 // file that cannot be read is one line and exit 2.
 TEST_F(Cli, ReportRunsTheAnalysisOnResultsFiles) {
@@ -826,7 +826,7 @@ TEST_F(Cli, StudyRefusesBadPlansWithOneLine) {
 namespace duet {
 namespace {
 
-// The methods beyond the paper by name (issue 12), and `duet durations`:
+// The methods beyond the paper by name, and `duet durations`:
 // a fit on timed runs that, checked on the same runs, reports what the fit
 // reported; bad input is one line.
 TEST_F(Cli, MethodsBeyondThePaperRunByNameAndDurationsFitsTheirModel) {
@@ -870,7 +870,7 @@ TEST_F(Cli, MethodsBeyondThePaperRunByNameAndDurationsFitsTheirModel) {
 namespace duet {
 namespace {
 
-// duet view (issue 13): one self-contained page, the same from the trajectory
+// duet view: one self-contained page, the same from the trajectory
 // file and from re-running the results file's run; bad input is one line.
 // (tests/browser/test_view_page.py loads the page in Chromium.)
 TEST_F(Cli, ViewWritesOneSelfContainedPageAndRefusesBadInput) {
@@ -936,7 +936,7 @@ TEST_F(Cli, ViewWritesOneSelfContainedPageAndRefusesBadInput) {
   ASSERT_EQ(duet("run --instances i.json --methods search --motion none --no-progress --out task.jsonl").status, 0);
   expect_bad("view --instances i.json --results task.jsonl --instance " + id + " --method search --out p.html",
              "task-level", "p.html");
-  // A failed rename (issue 15): the page is computed and written to its temporary file, and the
+  // A failed rename: the page is computed and written to its temporary file, and the
   // final rename onto an existing folder fails; one line, exit 2, the temporary file removed.
   fs::create_directories(path("afolder"));
   expect_bad("view --trajectory " + traj + " --out afolder", "is a folder", "afolder");

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The project's own trajectory invariants (issue 9): run every method with
+# The project's own trajectory invariants: run every method with
 # motion on a few instances of each N (seeds disjoint from the protocol's),
 # and of the three-arm scene,
 # export the trajectories, and replay them through analysis/replay.py — an

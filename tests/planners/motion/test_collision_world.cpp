@@ -251,7 +251,7 @@ TEST(CollisionWorld, ShelfWallsAreObstacles) {
   EXPECT_FALSE(world.valid(std::span(&b, 1)));
 }
 
-// Issue 14: valid() is the fast check, contact() the checker as it was; they
+// valid() is the fast check, contact() the checker as it was; they
 // must agree on every configuration, at the boundary of contact too.
 // Configurations: IK solutions at grasp poses in the shelf and at the standby
 // (contact is near), perturbed at four scales, and points found by bisection
