@@ -16,17 +16,11 @@
 #include "core/instance.hpp"
 #include "core/robots.hpp"
 #include "core/scene.hpp"
+#include "core/task.hpp"
 #include "core/tgraph.hpp"
 #include "planners/outcome.hpp"
 
 namespace duet {
-
-/// A relocation task: `robot` picks `object` and places it outside the shelf.
-struct Task {
-  int object = 0;
-  int robot = 0;
-  friend bool operator==(const Task&, const Task&) = default;
-};
 
 /// What an allocator decides from.
 struct AllocationState {

@@ -28,7 +28,7 @@
 #include "core/instance.hpp"
 #include "core/robots.hpp"
 #include "core/scene.hpp"
-#include "planners/allocation/allocator.hpp"
+#include "core/task.hpp"
 #include "planners/sequencing/mmas.hpp"
 
 namespace duet {

@@ -11,7 +11,7 @@
 #include <string_view>
 #include <vector>
 
-#include "planners/allocation/allocator.hpp"
+#include "core/task.hpp"
 
 namespace duet {
 
