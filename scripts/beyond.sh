@@ -8,8 +8,8 @@
 # Raw runs go to $DUET_BEYOND_WORK (default build/beyond-work); what is
 # committed goes to paper_results/beyond.  Needs the Release build of
 # ./scripts/reproduce.sh (build/experiments/duet).  Wall times on this
-# 2-core machine: fit 5 min (7cf022a); k300 2.5 min, regimes 9.5 min, three
-# 1.5 min (17c374a).
+# 2-core machine on the default preset (991af00): fit 3.4 min, k300 15 min,
+# three 8 min; regimes 8.5 min on paper-v4 (9d40f1b), about 40 min expected.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 duet="$root/build/experiments/duet"
