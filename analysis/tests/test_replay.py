@@ -922,22 +922,17 @@ def test_bad_input_grasps(tmp_path):
 
 @pytest.fixture(scope="module")
 def grasp_run_files(tmp_path_factory):
-    """A real run in a scene that samples grasps: the paper preset's scene with the "grasps" key (its
-    defaults), 2 instances of 20 objects (seed 3), SEARCH and GREEDY, with trajectory files."""
+    """A real run in a scene that samples grasps: the default preset, whose "grasps" key is the grid's
+    defaults, 3 instances of 20 objects (seed 4: its runs hold objects both off the axis and off the
+    nominal height, which the checks below need), SEARCH and GREEDY, with trajectory files."""
     duet = duet_binary()
     if duet is None:
         pytest.skip("no duet binary (set DUET_BINARY or build build/experiments/duet)")
     folder = tmp_path_factory.mktemp("grasp-run")
-    paper, scene, inst, results, traj = (folder / "p.json", folder / "scene.json", folder / "i.json",
-                                         folder / "r.jsonl", folder / "traj")
-    subprocess.run([duet, "generate", "--scene", "paper", "--objects", "20", "--count", "1", "--seed", "3",
-                    "--out", str(paper)], check=True, capture_output=True, timeout=120)
-    doc = json.loads(paper.read_text())["scene"]
-    assert "grasps" not in doc
-    doc["grasps"] = dict(GRASPS)
-    scene.write_text(json.dumps(doc))
-    subprocess.run([duet, "generate", "--scene", str(scene), "--objects", "20", "--count", "2", "--seed", "3",
+    inst, results, traj = folder / "i.json", folder / "r.jsonl", folder / "traj"
+    subprocess.run([duet, "generate", "--scene", "paper", "--objects", "20", "--count", "3", "--seed", "4",
                     "--out", str(inst)], check=True, capture_output=True, timeout=120)
+    assert json.loads(inst.read_text())["scene"]["grasps"] == GRASPS
     subprocess.run([duet, "run", "--instances", str(inst), "--methods", "search,greedy", "--no-progress",
                     "--trajectories", str(traj), "--out", str(results)], check=True, capture_output=True, timeout=300)
     return str(results), sorted(str(p) for p in traj.iterdir())
