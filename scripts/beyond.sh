@@ -9,7 +9,7 @@
 # committed goes to paper_results/beyond.  Needs the Release build of
 # ./scripts/reproduce.sh (build/experiments/duet).  Wall times on this
 # 2-core machine on the default preset (991af00): fit 3.4 min, k300 15 min,
-# three 8 min; regimes 8.5 min on paper-v4 (9d40f1b), about 40 min expected.
+# three 8 min, regimes 26 min.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 duet="$root/build/experiments/duet"
